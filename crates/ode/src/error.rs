@@ -1,0 +1,51 @@
+//! Typed errors. Outcomes of a step attempt (accepted, rejected) are data, not errors.
+
+use thiserror::Error;
+
+/// Everything that can stop a solve. Each variant carries the fields a user needs to find the cause.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The caller passed something that cannot be integrated (negative step, NaN, wrong dimension, ...).
+    #[error("invalid input: {what}")]
+    InvalidInput {
+        /// What is wrong, in words a student understands.
+        what: String,
+    },
+    /// A NaN or an infinity appeared in the state.
+    #[error("non-finite value in component {component} of the state after step {step} at t = {t}")]
+    NonFinite {
+        /// Number of the step (1-based) after which the value appeared.
+        step: u64,
+        /// Time reached by that step.
+        t: f64,
+        /// Index of the first non-finite component.
+        component: usize,
+    },
+    /// An adaptive solver needed a step smaller than it can represent.
+    #[error("step size too small: h = {h} at t = {t}")]
+    StepSizeTooSmall {
+        /// Time at which the step failed.
+        t: f64,
+        /// The step size that was too small.
+        h: f64,
+    },
+    /// The step budget was exhausted before reaching the end time.
+    #[error("maximum number of steps ({max_steps}) reached at t = {t}")]
+    MaxStepsReached {
+        /// Time reached.
+        t: f64,
+        /// The budget.
+        max_steps: u64,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(what: impl Into<String>) -> Self {
+        Error::InvalidInput { what: what.into() }
+    }
+}
+
+/// Result alias used throughout the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

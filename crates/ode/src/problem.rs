@@ -1,0 +1,172 @@
+//! The mathematics: first-order problems y' = f(t, y), their second-order form p'' = a(t, p), and the scalar
+//! abstraction that lets a right-hand side be evaluated on dual numbers.
+
+use crate::dual::Dual;
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A scalar a right-hand side can be written over once and evaluated on `f64` or on [`Dual`] numbers.
+pub trait Scalar:
+    Copy
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+{
+    /// A constant.
+    fn cst(x: f64) -> Self;
+    /// The real part (the value, for a dual number).
+    fn re(self) -> f64;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Exponential.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Integer power.
+    fn powi(self, n: i32) -> Self;
+}
+
+impl Scalar for f64 {
+    fn cst(x: f64) -> Self {
+        x
+    }
+    fn re(self) -> f64 {
+        self
+    }
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    fn ln(self) -> Self {
+        f64::ln(self)
+    }
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    fn powi(self, n: i32) -> Self {
+        f64::powi(self, n)
+    }
+}
+
+/// A first-order initial value problem's right-hand side, y' = f(t, y).
+///
+/// Only [`dim`](Problem::dim) and [`rhs`](Problem::rhs) are required. The optional methods let solvers use
+/// more of the mathematics when the problem knows it.
+pub trait Problem {
+    /// Number of components of y.
+    fn dim(&self) -> usize;
+
+    /// Writes f(t, y) into `dydt` (both of length [`dim`](Problem::dim)). Must not allocate if the solver
+    /// calling it is to stay allocation-free.
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]);
+
+    /// Writes the analytic Jacobian ∂f/∂y into `jac`, column-major (`jac[i + j * n] = ∂fᵢ/∂yⱼ`), and returns
+    /// `true`; returns `false` (the default) when the problem provides none.
+    fn jacobian(&self, _t: f64, _y: &[f64], _jac: &mut [f64]) -> bool {
+        false
+    }
+
+    /// The right-hand side over dual numbers, for forward-mode differentiation. Returns `false` (the
+    /// default) when the problem has no scalar-generic right-hand side.
+    fn rhs_dual(&self, _t: Dual, _y: &[Dual], _dydt: &mut [Dual]) -> bool {
+        false
+    }
+
+    /// Writes the exact solution through (t0, y0) at time t into `out` and returns `true`; `false` (the
+    /// default) when it is unknown for this initial value.
+    fn exact(&self, _t0: f64, _y0: &[f64], _t: f64, _out: &mut [f64]) -> bool {
+        false
+    }
+
+    /// The problem's second-order form, if it is one: the state is laid out as `[p; v]` with
+    /// `p, v` of length `dim() / 2`, and `f(t, [p; v]) = [v; a(t, p, v)]`.
+    fn second_order(&self) -> Option<&dyn SecondOrder> {
+        None
+    }
+}
+
+/// A second-order problem p'' = a(t, p) (the seed's "pure 2-order ODEs"), the input of the Verlet family.
+///
+/// As a [`Problem`], the state is `[p; v]`. Forces that depend on velocity are allowed in the trait (so
+/// that the same problem runs under Runge–Kutta schemes) but must say so through
+/// [`velocity_dependent`](SecondOrder::velocity_dependent): the Verlet-family schemes refuse them.
+pub trait SecondOrder {
+    /// Number of position components (half the first-order dimension).
+    fn positions(&self) -> usize;
+    /// Writes a(t, p, v) into `acc`.
+    fn acceleration(&self, t: f64, p: &[f64], v: &[f64], acc: &mut [f64]);
+    /// `true` when the acceleration depends on the velocity (drag, damping, Coriolis forces).
+    fn velocity_dependent(&self) -> bool {
+        false
+    }
+}
+
+/// Evaluates a second-order problem's first-order right-hand side `[v; a(t, p, v)]`.
+pub fn second_order_rhs(so: &dyn SecondOrder, t: f64, y: &[f64], dydt: &mut [f64]) {
+    let n = so.positions();
+    let (p, v) = y.split_at(n);
+    let (dp, dv) = dydt.split_at_mut(n);
+    dp.copy_from_slice(v);
+    so.acceleration(t, p, v, dv);
+}
+
+/// Checks the dimension of a state against a problem, with a message that names both.
+pub fn check_dim(problem: &(impl Problem + ?Sized), y: &[f64], what: &str) -> crate::Result<()> {
+    if y.len() != problem.dim() {
+        return Err(crate::Error::invalid(format!(
+            "{what} has {} components but the problem has dimension {}",
+            y.len(),
+            problem.dim()
+        )));
+    }
+    Ok(())
+}
+
+/// A problem given by a closure, for quick use and doctests.
+pub struct FnProblem<F> {
+    dim: usize,
+    f: F,
+}
+
+impl<F: Fn(f64, &[f64], &mut [f64])> FnProblem<F> {
+    /// Wraps `f(t, y, dydt)` as a problem of dimension `dim`.
+    pub fn new(dim: usize, f: F) -> Self {
+        Self { dim, f }
+    }
+}
+
+impl<F: Fn(f64, &[f64], &mut [f64])> Problem for FnProblem<F> {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        (self.f)(t, y, dydt)
+    }
+}
+
+/// A right-hand side written once over any [`Scalar`], so it runs on `f64` and on [`Dual`] numbers.
+///
+/// Implement this and forward [`Problem::rhs`] and [`Problem::rhs_dual`] to it (the zoo does, through the
+/// crate's `scalar_problem!` pattern) to get Jacobians by forward-mode differentiation for free.
+pub trait ScalarRhs {
+    /// Writes f(t, y) into `dydt`.
+    fn rhs_generic<S: Scalar>(&self, t: S, y: &[S], dydt: &mut [S]);
+}

@@ -1,0 +1,51 @@
+//! Solvers own the state, the stage buffers and the statistics. `new` allocates; `step` never does.
+
+mod explicit_rk;
+mod second_order;
+
+pub use explicit_rk::ExplicitRk;
+pub use second_order::{SplittingSolver, StormerVerlet, VelocityVerlet};
+
+use crate::{Error, Problem, Result, Stats};
+
+/// A one-step solver advancing its own state `(t, y)` by steps of a given size.
+///
+/// Implemented by every fixed-step scheme; the driver [`crate::integrate_fixed`] calls it in a loop.
+pub trait Stepper<P: Problem + ?Sized> {
+    /// The scheme's kebab-case name.
+    fn name(&self) -> &str;
+    /// The scheme's global order of convergence.
+    fn order(&self) -> u32;
+    /// Restarts from `(t0, y0)`. Allocates only if the dimension changes; checks `y0` against the problem.
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()>;
+    /// Advances the state by `h > 0`. Never allocates.
+    fn step(&mut self, problem: &P, h: f64) -> Result<()>;
+    /// Current time.
+    fn t(&self) -> f64;
+    /// Current state.
+    fn y(&self) -> &[f64];
+    /// Work done since the last reset.
+    fn stats(&self) -> &Stats;
+}
+
+/// Rejects steps a student might pass by mistake, with the scheme's name in the message.
+pub(crate) fn check_step(scheme: &str, h: f64) -> Result<()> {
+    if !h.is_finite() || h <= 0.0 {
+        return Err(Error::invalid(format!(
+            "scheme {scheme}: the step size must be a positive finite number, got h = {h} \
+             (to integrate backward in time, negate the velocities and run forward)"
+        )));
+    }
+    Ok(())
+}
+
+/// Checks that a state vector is finite before a solve starts.
+pub(crate) fn check_finite_state(y0: &[f64]) -> Result<()> {
+    if let Some(i) = y0.iter().position(|x| !x.is_finite()) {
+        return Err(Error::invalid(format!(
+            "component {i} of the initial state is {}, not a finite number",
+            y0[i]
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,340 @@
+//! The Verlet family: schemes for p'' = a(t, p) on the state `[p; v]`.
+
+use super::{Stepper, check_finite_state, check_step};
+use crate::problem::{SecondOrder, check_dim};
+use crate::schemes::splitting::Splitting;
+use crate::schemes::{velocity_verlet, verlet};
+use crate::{Error, Problem, Result, Stats};
+
+/// The problem's second-order view, or `InvalidInput` naming the scheme and saying why it cannot run.
+fn second_order_of<'p, P: Problem + ?Sized>(
+    problem: &'p P,
+    scheme: &str,
+) -> Result<&'p dyn SecondOrder> {
+    let so = problem.second_order().ok_or_else(|| {
+        Error::invalid(format!(
+            "scheme {scheme} integrates second-order problems p'' = a(t, p) only; this problem is not given in \
+             that form (use a Runge-Kutta scheme such as rk4)"
+        ))
+    })?;
+    if so.velocity_dependent() {
+        return Err(Error::invalid(format!(
+            "scheme {scheme} needs an acceleration a(t, p) that does not depend on velocity, but this problem's \
+             force does (drag, damping or Coriolis terms); use a Runge-Kutta scheme such as rk4"
+        )));
+    }
+    if 2 * so.positions() != problem.dim() {
+        return Err(Error::invalid(format!(
+            "scheme {scheme}: the problem has dimension {} but declares {} positions (expected half)",
+            problem.dim(),
+            so.positions()
+        )));
+    }
+    Ok(so)
+}
+
+fn check_start<P: Problem + ?Sized>(problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+    check_dim(problem, y0, "the initial state")?;
+    check_finite_state(y0)?;
+    if !t0.is_finite() {
+        return Err(Error::invalid(format!(
+            "the start time must be finite, got t0 = {t0}"
+        )));
+    }
+    Ok(())
+}
+
+/// Position (Störmer) Verlet with its central-difference velocity; see [`crate::schemes::verlet`].
+#[derive(Debug, Clone)]
+pub struct StormerVerlet {
+    n: usize,
+    t: f64,
+    /// `[p; v]` at t.
+    y: Vec<f64>,
+    /// p(t − h′) once a step has been taken.
+    p_prev: Vec<f64>,
+    /// a(t, p(t)), reused by the next step.
+    acc: Vec<f64>,
+    /// The previous step h′; `None` before the first step (Taylor start-up).
+    h_prev: Option<f64>,
+    stats: Stats,
+}
+
+impl StormerVerlet {
+    /// A solver for `positions` position components (state dimension 2·positions).
+    pub fn new(positions: usize) -> Self {
+        Self {
+            n: positions,
+            t: 0.0,
+            y: vec![0.0; 2 * positions],
+            p_prev: vec![0.0; positions],
+            acc: vec![0.0; positions],
+            h_prev: None,
+            stats: Stats::default(),
+        }
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for StormerVerlet {
+    fn name(&self) -> &str {
+        verlet::NAME
+    }
+    fn order(&self) -> u32 {
+        verlet::ORDER
+    }
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        check_start(problem, t0, y0)?;
+        let so = second_order_of(problem, verlet::NAME)?;
+        if so.positions() != self.n {
+            *self = StormerVerlet::new(so.positions());
+        }
+        self.t = t0;
+        self.y.copy_from_slice(y0);
+        self.h_prev = None;
+        self.stats = Stats::default();
+        let (p, v) = self.y.split_at(self.n);
+        so.acceleration(t0, p, v, &mut self.acc);
+        self.stats.rhs_evals = 1;
+        Ok(())
+    }
+    fn step(&mut self, problem: &P, h: f64) -> Result<()> {
+        check_step(verlet::NAME, h)?;
+        let so = second_order_of(problem, verlet::NAME)?;
+        let n = self.n;
+        let (p, v) = self.y.split_at_mut(n);
+        match self.h_prev {
+            None => {
+                // Taylor start-up p₁ = p₀ + h v₀ + h²/2 a₀; p_prev ← p₀.
+                self.p_prev.copy_from_slice(p);
+                for i in 0..n {
+                    p[i] += h * v[i] + 0.5 * h * h * self.acc[i];
+                }
+            }
+            Some(hp) => {
+                let r = h / hp;
+                let c = 0.5 * h * (h + hp);
+                for i in 0..n {
+                    let pn = p[i];
+                    p[i] = pn + r * (pn - self.p_prev[i]) + c * self.acc[i];
+                    self.p_prev[i] = pn;
+                }
+            }
+        }
+        self.t += h;
+        so.acceleration(self.t, p, v, &mut self.acc);
+        // Central-difference velocity, evaluated without look-ahead (see the scheme's docs).
+        for i in 0..n {
+            v[i] = (p[i] - self.p_prev[i]) / h + 0.5 * h * self.acc[i];
+        }
+        self.h_prev = Some(h);
+        self.stats.steps += 1;
+        self.stats.rhs_evals += 1;
+        Ok(())
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+/// Velocity Verlet; see [`crate::schemes::velocity_verlet`].
+#[derive(Debug, Clone)]
+pub struct VelocityVerlet {
+    n: usize,
+    t: f64,
+    y: Vec<f64>,
+    acc: Vec<f64>,
+    acc_new: Vec<f64>,
+    stats: Stats,
+}
+
+impl VelocityVerlet {
+    /// A solver for `positions` position components.
+    pub fn new(positions: usize) -> Self {
+        Self {
+            n: positions,
+            t: 0.0,
+            y: vec![0.0; 2 * positions],
+            acc: vec![0.0; positions],
+            acc_new: vec![0.0; positions],
+            stats: Stats::default(),
+        }
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for VelocityVerlet {
+    fn name(&self) -> &str {
+        velocity_verlet::NAME
+    }
+    fn order(&self) -> u32 {
+        velocity_verlet::ORDER
+    }
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        check_start(problem, t0, y0)?;
+        let so = second_order_of(problem, velocity_verlet::NAME)?;
+        if so.positions() != self.n {
+            *self = VelocityVerlet::new(so.positions());
+        }
+        self.t = t0;
+        self.y.copy_from_slice(y0);
+        self.stats = Stats::default();
+        let (p, v) = self.y.split_at(self.n);
+        so.acceleration(t0, p, v, &mut self.acc);
+        self.stats.rhs_evals = 1;
+        Ok(())
+    }
+    fn step(&mut self, problem: &P, h: f64) -> Result<()> {
+        check_step(velocity_verlet::NAME, h)?;
+        let so = second_order_of(problem, velocity_verlet::NAME)?;
+        let n = self.n;
+        let (p, v) = self.y.split_at_mut(n);
+        for i in 0..n {
+            p[i] += h * v[i] + 0.5 * h * h * self.acc[i];
+        }
+        self.t += h;
+        so.acceleration(self.t, p, v, &mut self.acc_new);
+        for i in 0..n {
+            v[i] += 0.5 * h * (self.acc[i] + self.acc_new[i]);
+        }
+        std::mem::swap(&mut self.acc, &mut self.acc_new);
+        self.stats.steps += 1;
+        self.stats.rhs_evals += 1;
+        Ok(())
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+/// The generic kick–drift loop for any [`Splitting`] (leapfrog, symplectic Euler, Yoshida, user methods).
+#[derive(Debug, Clone)]
+pub struct SplittingSolver {
+    method: Splitting,
+    n: usize,
+    t: f64,
+    y: Vec<f64>,
+    acc: Vec<f64>,
+    /// `acc` holds a(t, p) for the current p (so the next kick needs no evaluation).
+    acc_valid: bool,
+    stats: Stats,
+}
+
+impl SplittingSolver {
+    /// A solver for `method` with `positions` position components; fails if the coefficients are
+    /// inconsistent (Σ kicks ≠ 1, Σ drifts ≠ 1, or the kick and drift counts do not interleave).
+    pub fn new(method: Splitting, positions: usize) -> Result<Self> {
+        let m = method.drifts.len();
+        if m == 0 || !(method.kicks.len() == m || method.kicks.len() == m + 1) {
+            return Err(Error::invalid(format!(
+                "splitting {}: needs m drifts and m or m + 1 kicks, got {} drifts and {} kicks",
+                method.name,
+                m,
+                method.kicks.len()
+            )));
+        }
+        let sk: f64 = method.kicks.iter().sum();
+        let sd: f64 = method.drifts.iter().sum();
+        if (sk - 1.0).abs() > 1e-14 || (sd - 1.0).abs() > 1e-14 {
+            return Err(Error::invalid(format!(
+                "splitting {}: kicks sum to {sk} and drifts to {sd}; both must be 1",
+                method.name
+            )));
+        }
+        Ok(Self {
+            method,
+            n: positions,
+            t: 0.0,
+            y: vec![0.0; 2 * positions],
+            acc: vec![0.0; positions],
+            acc_valid: false,
+            stats: Stats::default(),
+        })
+    }
+
+    /// The coefficients.
+    pub fn method(&self) -> &Splitting {
+        &self.method
+    }
+
+    fn kick(&mut self, so: &dyn SecondOrder, t: f64, b: f64, h: f64) {
+        let n = self.n;
+        let (p, v) = self.y.split_at_mut(n);
+        if !self.acc_valid {
+            so.acceleration(t, p, v, &mut self.acc);
+            self.stats.rhs_evals += 1;
+            self.acc_valid = true;
+        }
+        let bh = b * h;
+        for i in 0..n {
+            v[i] += bh * self.acc[i];
+        }
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for SplittingSolver {
+    fn name(&self) -> &str {
+        self.method.name
+    }
+    fn order(&self) -> u32 {
+        self.method.order
+    }
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        check_start(problem, t0, y0)?;
+        let so = second_order_of(problem, self.method.name)?;
+        if so.positions() != self.n {
+            *self = SplittingSolver::new(self.method, so.positions())?;
+        }
+        self.t = t0;
+        self.y.copy_from_slice(y0);
+        self.acc_valid = false;
+        self.stats = Stats::default();
+        Ok(())
+    }
+    fn step(&mut self, problem: &P, h: f64) -> Result<()> {
+        check_step(self.method.name, h)?;
+        let so = second_order_of(problem, self.method.name)?;
+        let n = self.n;
+        let m = self.method.drifts.len();
+        let mut tau = self.t;
+        for s in 0..m {
+            let b = self.method.kicks[s];
+            if b != 0.0 {
+                self.kick(so, tau, b, h);
+            }
+            let ah = self.method.drifts[s] * h;
+            let (p, v) = self.y.split_at_mut(n);
+            for i in 0..n {
+                p[i] += ah * v[i];
+            }
+            tau += ah;
+            self.acc_valid = false;
+        }
+        // Land exactly on t + h, whatever rounding the partial sums of the drifts carry.
+        self.t += h;
+        if let Some(&b) = self.method.kicks.get(m) {
+            self.kick(so, self.t, b, h);
+        }
+        self.stats.steps += 1;
+        Ok(())
+    }
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}

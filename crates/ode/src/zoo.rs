@@ -1,0 +1,773 @@
+//! A public zoo of reference problems with exact solutions or cited reference values, shared by tests,
+//! benchmarks and studies. Each has a stable kebab-case name ([`NAMES`]).
+
+use crate::dual::Dual;
+use crate::problem::{Problem, Scalar, ScalarRhs, SecondOrder};
+use crate::{Error, Result};
+
+/// Forwards `rhs` and `rhs_dual` to the problem's [`ScalarRhs`] implementation.
+macro_rules! scalar_rhs {
+    () => {
+        fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+            self.rhs_generic(t, y, dydt)
+        }
+        fn rhs_dual(&self, t: Dual, y: &[Dual], dydt: &mut [Dual]) -> bool {
+            self.rhs_generic(t, y, dydt);
+            true
+        }
+    };
+}
+
+/// Where a zoo entry's solution at t_end comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reference {
+    /// The problem's [`Problem::exact`] solution.
+    Exact,
+    /// Reference values at t_end, with their source.
+    Values {
+        /// The solution at t_end.
+        y: Vec<f64>,
+        /// How the values were obtained.
+        source: &'static str,
+    },
+}
+
+/// A named initial value problem: the right-hand side, the initial state, the span and the reference.
+pub struct ZooEntry {
+    /// Stable kebab-case name.
+    pub name: &'static str,
+    /// One line for `stepwise list`.
+    pub summary: &'static str,
+    /// The right-hand side.
+    pub problem: Box<dyn Problem + Send + Sync>,
+    /// Start time.
+    pub t0: f64,
+    /// Initial state.
+    pub y0: Vec<f64>,
+    /// End time of the standard run.
+    pub t_end: f64,
+    /// Where the solution at t_end comes from.
+    pub reference: Reference,
+    /// Component names, for tables.
+    pub components: Vec<&'static str>,
+    /// Largest step of the standard convergence study (chosen so Euler is stable on it).
+    pub h_max: f64,
+}
+
+impl ZooEntry {
+    /// The solution at t_end (allocates).
+    pub fn solution_at_end(&self) -> Vec<f64> {
+        match &self.reference {
+            Reference::Values { y, .. } => y.clone(),
+            Reference::Exact => {
+                let mut out = vec![0.0; self.y0.len()];
+                let ok = self.problem.exact(self.t0, &self.y0, self.t_end, &mut out);
+                debug_assert!(ok, "zoo entry {} claims an exact solution", self.name);
+                out
+            }
+        }
+    }
+
+    /// `true` when the problem is second-order with a velocity-independent force (Verlet family applies).
+    pub fn accepts_verlet(&self) -> bool {
+        self.problem
+            .second_order()
+            .is_some_and(|s| !s.velocity_dependent())
+    }
+}
+
+/// Every zoo name.
+pub const NAMES: &[&str] = &[
+    "logistic",
+    "decay",
+    "riccati",
+    "sine",
+    "harmonic",
+    "damped",
+    "kepler",
+    "arenstorf",
+    "lorenz",
+    "linear",
+];
+
+/// A zoo entry by name; `InvalidInput` listing the names otherwise.
+pub fn get(name: &str) -> Result<ZooEntry> {
+    let e = match name {
+        "logistic" => ZooEntry {
+            name: "logistic",
+            summary: "the seed's worked example dy/dt = 6y - 0.007y^2, y0 = 10 (exact)",
+            problem: Box::new(Logistic::SEED),
+            t0: 0.0,
+            y0: vec![10.0],
+            t_end: 2.0,
+            reference: Reference::Exact,
+            components: vec!["y"],
+            h_max: 0.05,
+        },
+        "decay" => ZooEntry {
+            name: "decay",
+            summary: "the seed's p' = -10p, p0 = 1 (exact, linear)",
+            problem: Box::new(Decay { lambda: -10.0 }),
+            t0: 0.0,
+            y0: vec![1.0],
+            t_end: 1.0,
+            reference: Reference::Exact,
+            components: vec!["p"],
+            h_max: 0.05,
+        },
+        "riccati" => ZooEntry {
+            name: "riccati",
+            summary: "the seed's p' = t^2 p - 3p^2 + 7, p(0) = 1, to t = 2 (high-accuracy reference)",
+            problem: Box::new(Riccati),
+            t0: 0.0,
+            y0: vec![1.0],
+            t_end: 2.0,
+            reference: Reference::Values {
+                y: vec![2.243_430_042_927_730_7],
+                source: "Taylor-series integration at 40 digits (mpmath.odefun), 2.24343004292773065882872797339",
+            },
+            components: vec!["p"],
+            h_max: 0.1,
+        },
+        "sine" => ZooEntry {
+            name: "sine",
+            summary: "u' = sin u, u0 = 1, u = 2 acot(e^-t cot(u0/2)) (exact, nonlinear)",
+            problem: Box::new(Sine),
+            t0: 0.0,
+            y0: vec![1.0],
+            t_end: 2.0,
+            reference: Reference::Exact,
+            components: vec!["u"],
+            h_max: 0.2,
+        },
+        "harmonic" => ZooEntry {
+            name: "harmonic",
+            summary: "harmonic oscillator q'' = -q, (q, v) = (1, 0) (exact, linear)",
+            problem: Box::new(Harmonic { omega: 1.0 }),
+            t0: 0.0,
+            y0: vec![1.0, 0.0],
+            t_end: 10.0,
+            reference: Reference::Exact,
+            components: vec!["q", "v"],
+            h_max: 0.1,
+        },
+        "damped" => ZooEntry {
+            name: "damped",
+            summary: "damped oscillator q'' = -q - 0.2 q' (zeta = 0.1), (1, 0) (exact, linear)",
+            problem: Box::new(Damped {
+                omega: 1.0,
+                zeta: 0.1,
+            }),
+            t0: 0.0,
+            y0: vec![1.0, 0.0],
+            t_end: 10.0,
+            reference: Reference::Exact,
+            components: vec!["q", "v"],
+            h_max: 0.1,
+        },
+        "kepler" => {
+            let k = Kepler { e: 0.5 };
+            ZooEntry {
+                name: "kepler",
+                summary: "Kepler two-body orbit, eccentricity 0.5, from pericentre (exact via Kepler's equation)",
+                y0: k.state_at(0.0).to_vec(),
+                problem: Box::new(k),
+                t0: 0.0,
+                t_end: 5.0,
+                reference: Reference::Exact,
+                components: vec!["x", "y", "vx", "vy"],
+                h_max: 0.05,
+            }
+        }
+        "arenstorf" => ZooEntry {
+            name: "arenstorf",
+            summary: "Arenstorf's periodic orbit of the restricted three-body problem, one period",
+            problem: Box::new(Arenstorf::HAIRER),
+            t0: 0.0,
+            y0: Arenstorf::Y0.to_vec(),
+            t_end: Arenstorf::PERIOD,
+            reference: Reference::Values {
+                y: Arenstorf::Y0.to_vec(),
+                source: "periodic: y(T) = y(0), T = 17.0652165601579625588917206249 (Hairer, Nørsett & Wanner, Solving ODEs I, §II.0)",
+            },
+            components: vec!["y1", "y2", "y1'", "y2'"],
+            h_max: 1e-3,
+        },
+        "lorenz" => ZooEntry {
+            name: "lorenz",
+            summary: "Lorenz system (10, 28, 8/3) from (1, 1, 1) to t = 2 (high-accuracy reference)",
+            problem: Box::new(Lorenz::CLASSIC),
+            t0: 0.0,
+            y0: vec![1.0, 1.0, 1.0],
+            t_end: 2.0,
+            reference: Reference::Values {
+                y: vec![
+                    -8.173_499_932_242_25,
+                    -9.562_023_686_798_8,
+                    24.620_702_049_679_666,
+                ],
+                source: "Taylor-series integration at 40 digits (mpmath.odefun): -8.17349993224224961295, -9.56202368679879946236, 24.6207020496796656574",
+            },
+            components: vec!["x", "y", "z"],
+            h_max: 0.01,
+        },
+        "linear" => ZooEntry {
+            name: "linear",
+            summary: "y' = A y with a full 3x3 A = Q B Q (rotation-decay block and a decay, Householder Q): exact via exp(At)",
+            problem: Box::new(Linear::standard()),
+            t0: 0.0,
+            y0: vec![1.0, 0.0, 1.0],
+            t_end: 3.0,
+            reference: Reference::Exact,
+            components: vec!["y1", "y2", "y3"],
+            h_max: 0.1,
+        },
+        _ => {
+            return Err(Error::invalid(format!(
+                "unknown problem '{name}'; known problems: {}",
+                NAMES.join(", ")
+            )));
+        }
+    };
+    Ok(e)
+}
+
+/// Every zoo entry.
+pub fn all() -> Vec<ZooEntry> {
+    NAMES.iter().map(|n| get(n).expect("listed")).collect()
+}
+
+/// Logistic growth y' = r y − a y², the seed's worked example with r = 6, a = 0.007.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Logistic {
+    /// Growth rate r.
+    pub r: f64,
+    /// Crowding coefficient a (carrying capacity K = r/a).
+    pub a: f64,
+}
+
+impl Logistic {
+    /// The seed's coefficients.
+    pub const SEED: Logistic = Logistic { r: 6.0, a: 0.007 };
+    /// Carrying capacity K = r/a (the stable steady state).
+    pub fn capacity(&self) -> f64 {
+        self.r / self.a
+    }
+    /// Exact solution y(t) = K y₀ e^{rτ} / (K + y₀(e^{rτ} − 1)), τ = t − t₀.
+    pub fn solution(&self, t0: f64, y0: f64, t: f64) -> f64 {
+        let k = self.capacity();
+        let e = (self.r * (t - t0)).exp();
+        if e.is_infinite() {
+            return k;
+        }
+        k * y0 * e / (k + y0 * (e - 1.0))
+    }
+}
+
+impl ScalarRhs for Logistic {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        d[0] = y[0] * self.r - y[0] * y[0] * self.a;
+    }
+}
+
+impl Problem for Logistic {
+    fn dim(&self) -> usize {
+        1
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) -> bool {
+        j[0] = self.r - 2.0 * self.a * y[0];
+        true
+    }
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        out[0] = self.solution(t0, y0[0], t);
+        true
+    }
+}
+
+/// Linear decay p' = λp (the seed's λ = −10).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decay {
+    /// The rate λ.
+    pub lambda: f64,
+}
+
+impl ScalarRhs for Decay {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        d[0] = y[0] * self.lambda;
+    }
+}
+
+impl Problem for Decay {
+    fn dim(&self) -> usize {
+        1
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        j[0] = self.lambda;
+        true
+    }
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        out[0] = y0[0] * (self.lambda * (t - t0)).exp();
+        true
+    }
+}
+
+/// The seed's Riccati equation p' = t²p − 3p² + 7 (no closed form; see the zoo reference).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Riccati;
+
+impl ScalarRhs for Riccati {
+    fn rhs_generic<S: Scalar>(&self, t: S, y: &[S], d: &mut [S]) {
+        d[0] = t * t * y[0] - y[0] * y[0] * 3.0 + 7.0;
+    }
+}
+
+impl Problem for Riccati {
+    fn dim(&self) -> usize {
+        1
+    }
+    scalar_rhs!();
+    fn jacobian(&self, t: f64, y: &[f64], j: &mut [f64]) -> bool {
+        j[0] = t * t - 6.0 * y[0];
+        true
+    }
+}
+
+/// u' = sin u, with u(t) = 2·atan(e^{t−t₀} tan(u₀/2)) = 2·acot(e^{−(t−t₀)} cot(u₀/2)) for |u₀| < π.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sine;
+
+impl ScalarRhs for Sine {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        d[0] = y[0].sin();
+    }
+}
+
+impl Problem for Sine {
+    fn dim(&self) -> usize {
+        1
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) -> bool {
+        j[0] = y[0].cos();
+        true
+    }
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        if y0[0].abs() >= std::f64::consts::PI {
+            return false;
+        }
+        out[0] = 2.0 * ((t - t0).exp() * (0.5 * y0[0]).tan()).atan();
+        true
+    }
+}
+
+/// Harmonic oscillator q'' = −ω²q, state (q, v).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Harmonic {
+    /// Angular frequency ω.
+    pub omega: f64,
+}
+
+impl ScalarRhs for Harmonic {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        d[0] = y[1];
+        d[1] = -(y[0] * (self.omega * self.omega));
+    }
+}
+
+impl SecondOrder for Harmonic {
+    fn positions(&self) -> usize {
+        1
+    }
+    fn acceleration(&self, _t: f64, p: &[f64], _v: &[f64], a: &mut [f64]) {
+        a[0] = -self.omega * self.omega * p[0];
+    }
+}
+
+impl Problem for Harmonic {
+    fn dim(&self) -> usize {
+        2
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        // Column-major [[0, 1], [−ω², 0]].
+        j.copy_from_slice(&[0.0, -self.omega * self.omega, 1.0, 0.0]);
+        true
+    }
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        let w = self.omega;
+        let (s, c) = (w * (t - t0)).sin_cos();
+        out[0] = y0[0] * c + y0[1] / w * s;
+        out[1] = -y0[0] * w * s + y0[1] * c;
+        true
+    }
+    fn second_order(&self) -> Option<&dyn SecondOrder> {
+        Some(self)
+    }
+}
+
+/// Underdamped oscillator q'' = −ω²q − 2ζω q' (0 < ζ < 1), state (q, v).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Damped {
+    /// Natural frequency ω.
+    pub omega: f64,
+    /// Damping ratio ζ ∈ (0, 1).
+    pub zeta: f64,
+}
+
+impl ScalarRhs for Damped {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        d[0] = y[1];
+        d[1] = -(y[0] * (self.omega * self.omega)) - y[1] * (2.0 * self.zeta * self.omega);
+    }
+}
+
+impl SecondOrder for Damped {
+    fn positions(&self) -> usize {
+        1
+    }
+    fn acceleration(&self, _t: f64, p: &[f64], v: &[f64], a: &mut [f64]) {
+        a[0] = -self.omega * self.omega * p[0] - 2.0 * self.zeta * self.omega * v[0];
+    }
+    fn velocity_dependent(&self) -> bool {
+        true
+    }
+}
+
+impl Problem for Damped {
+    fn dim(&self) -> usize {
+        2
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        let w = self.omega;
+        j.copy_from_slice(&[0.0, -w * w, 1.0, -2.0 * self.zeta * w]);
+        true
+    }
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        if !(self.zeta > 0.0 && self.zeta < 1.0) {
+            return false;
+        }
+        let (w, z) = (self.omega, self.zeta);
+        let wd = w * (1.0 - z * z).sqrt();
+        let tau = t - t0;
+        let a = y0[0];
+        let b = (y0[1] + z * w * a) / wd;
+        let e = (-z * w * tau).exp();
+        let (s, c) = (wd * tau).sin_cos();
+        out[0] = e * (a * c + b * s);
+        out[1] = e * ((-z * w * a + wd * b) * c + (-z * w * b - wd * a) * s);
+        true
+    }
+    fn second_order(&self) -> Option<&dyn SecondOrder> {
+        Some(self)
+    }
+}
+
+/// Kepler's two-body problem q'' = −q/|q|³ (GM = 1, semi-major axis 1, period 2π), started at pericentre
+/// q = (1 − e, 0), v = (0, √((1+e)/(1−e))).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kepler {
+    /// Eccentricity e ∈ [0, 1).
+    pub e: f64,
+}
+
+impl Kepler {
+    /// The exact state at time t from pericentre at t = 0: solve E − e sin E = t by Newton's method, then
+    /// q = (cos E − e, √(1−e²) sin E), v = (−sin E, √(1−e²) cos E)/(1 − e cos E).
+    pub fn state_at(&self, t: f64) -> [f64; 4] {
+        let e = self.e;
+        let m = t.rem_euclid(2.0 * std::f64::consts::PI);
+        let mut big_e = if e < 0.8 { m } else { std::f64::consts::PI };
+        for _ in 0..100 {
+            let f = big_e - e * big_e.sin() - m;
+            let d = f / (1.0 - e * big_e.cos());
+            big_e -= d;
+            if d.abs() < 1e-16 {
+                break;
+            }
+        }
+        let (s, c) = big_e.sin_cos();
+        let r = (1.0 - e * e).sqrt();
+        let den = 1.0 - e * c;
+        [c - e, r * s, -s / den, r * c / den]
+    }
+
+    /// Energy −1/(2a) = −1/2 for every orbit of this family; the Hamiltonian |v|²/2 − 1/|q|.
+    pub fn energy(y: &[f64]) -> f64 {
+        0.5 * (y[2] * y[2] + y[3] * y[3]) - 1.0 / (y[0] * y[0] + y[1] * y[1]).sqrt()
+    }
+}
+
+impl ScalarRhs for Kepler {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        let r2 = y[0] * y[0] + y[1] * y[1];
+        let r3 = r2 * r2.sqrt();
+        d[0] = y[2];
+        d[1] = y[3];
+        d[2] = -(y[0] / r3);
+        d[3] = -(y[1] / r3);
+    }
+}
+
+impl SecondOrder for Kepler {
+    fn positions(&self) -> usize {
+        2
+    }
+    fn acceleration(&self, _t: f64, p: &[f64], _v: &[f64], a: &mut [f64]) {
+        let r2 = p[0] * p[0] + p[1] * p[1];
+        let r3 = r2 * r2.sqrt();
+        a[0] = -p[0] / r3;
+        a[1] = -p[1] / r3;
+    }
+}
+
+impl Problem for Kepler {
+    fn dim(&self) -> usize {
+        4
+    }
+    scalar_rhs!();
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        // Known in closed form only along this orbit: check that (t0, y0) lies on it.
+        let s0 = self.state_at(t0);
+        if s0.iter().zip(y0).any(|(a, b)| (a - b).abs() > 1e-12) {
+            return false;
+        }
+        out.copy_from_slice(&self.state_at(t));
+        true
+    }
+    fn second_order(&self) -> Option<&dyn SecondOrder> {
+        Some(self)
+    }
+}
+
+/// Arenstorf orbit of the restricted three-body problem (Hairer, Nørsett & Wanner, Solving ODEs I, eq.
+/// (0.1)), state (y₁, y₂, y₁′, y₂′) in the rotating frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arenstorf {
+    /// Mass ratio μ.
+    pub mu: f64,
+}
+
+impl Arenstorf {
+    /// Hairer's μ = 0.012277471.
+    pub const HAIRER: Arenstorf = Arenstorf { mu: 0.012_277_471 };
+    /// Initial state of the periodic orbit.
+    pub const Y0: [f64; 4] = [0.994, 0.0, 0.0, -2.001_585_106_379_082_5];
+    /// Period T = 17.0652165601579625588917206249.
+    pub const PERIOD: f64 = 17.065_216_560_157_963;
+}
+
+impl ScalarRhs for Arenstorf {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        let mu = self.mu;
+        let mup = 1.0 - mu;
+        let a = y[0] + mu;
+        let b = y[0] - mup;
+        let r1 = a * a + y[1] * y[1];
+        let r2 = b * b + y[1] * y[1];
+        let d1 = r1 * r1.sqrt();
+        let d2 = r2 * r2.sqrt();
+        d[0] = y[2];
+        d[1] = y[3];
+        d[2] = y[0] + y[3] * 2.0 - a * mup / d1 - b * mu / d2;
+        d[3] = y[1] - y[2] * 2.0 - y[1] * mup / d1 - y[1] * mu / d2;
+    }
+}
+
+impl SecondOrder for Arenstorf {
+    fn positions(&self) -> usize {
+        2
+    }
+    fn acceleration(&self, t: f64, p: &[f64], v: &[f64], acc: &mut [f64]) {
+        let y = [p[0], p[1], v[0], v[1]];
+        let mut d = [0.0; 4];
+        self.rhs_generic(t, &y, &mut d);
+        acc.copy_from_slice(&d[2..]);
+    }
+    fn velocity_dependent(&self) -> bool {
+        true
+    }
+}
+
+impl Problem for Arenstorf {
+    fn dim(&self) -> usize {
+        4
+    }
+    scalar_rhs!();
+    fn second_order(&self) -> Option<&dyn SecondOrder> {
+        Some(self)
+    }
+}
+
+/// The Lorenz system x' = σ(y − x), y' = x(ρ − z) − y, z' = xy − βz.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lorenz {
+    /// σ.
+    pub sigma: f64,
+    /// ρ.
+    pub rho: f64,
+    /// β.
+    pub beta: f64,
+}
+
+impl Lorenz {
+    /// σ = 10, ρ = 28, β = 8/3.
+    pub const CLASSIC: Lorenz = Lorenz {
+        sigma: 10.0,
+        rho: 28.0,
+        beta: 8.0 / 3.0,
+    };
+}
+
+impl ScalarRhs for Lorenz {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        d[0] = (y[1] - y[0]) * self.sigma;
+        d[1] = y[0] * (-y[2] + self.rho) - y[1];
+        d[2] = y[0] * y[1] - y[2] * self.beta;
+    }
+}
+
+impl Problem for Lorenz {
+    fn dim(&self) -> usize {
+        3
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) -> bool {
+        let (s, r, b) = (self.sigma, self.rho, self.beta);
+        // Column-major: column 0 = ∂f/∂x, 1 = ∂f/∂y, 2 = ∂f/∂z.
+        j.copy_from_slice(&[-s, r - y[2], y[1], s, -1.0, y[0], 0.0, -y[0], -b]);
+        true
+    }
+}
+
+/// Lorenz-96 x'ᵢ = (xᵢ₊₁ − xᵢ₋₂) xᵢ₋₁ − xᵢ + F on a ring of n ≥ 4 (the benchmark's large system; no
+/// reference solution, so not in [`NAMES`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lorenz96 {
+    /// Ring size.
+    pub n: usize,
+    /// Forcing F (8 is chaotic).
+    pub forcing: f64,
+}
+
+impl ScalarRhs for Lorenz96 {
+    fn rhs_generic<S: Scalar>(&self, _t: S, x: &[S], d: &mut [S]) {
+        let n = self.n;
+        for i in 0..n {
+            let ip1 = if i + 1 == n { 0 } else { i + 1 };
+            let im1 = if i == 0 { n - 1 } else { i - 1 };
+            let im2 = if i >= 2 { i - 2 } else { i + n - 2 };
+            d[i] = (x[ip1] - x[im2]) * x[im1] - x[i] + self.forcing;
+        }
+    }
+}
+
+impl Problem for Lorenz96 {
+    fn dim(&self) -> usize {
+        self.n
+    }
+    scalar_rhs!();
+}
+
+/// y' = A y with A = Q B Q, B = [[α, β, 0], [−β, α, 0], [0, 0, γ]] and Q = I − 2vvᵀ a Householder
+/// reflection (so A is full but exp(At) = Q exp(Bt) Q is known in closed form).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linear {
+    alpha: f64,
+    beta: f64,
+    gamma: f64,
+    q: [[f64; 3]; 3],
+    a: [[f64; 3]; 3],
+}
+
+impl Linear {
+    /// The zoo's standard system: α = −0.5, β = 2, γ = −1, v = (1, 2, 2)/3.
+    pub fn standard() -> Self {
+        Self::new(-0.5, 2.0, -1.0, [1.0, 2.0, 2.0]).expect("valid")
+    }
+
+    /// A system with eigenvalues α ± iβ and γ, rotated by the reflection through the plane normal to `v`.
+    pub fn new(alpha: f64, beta: f64, gamma: f64, v: [f64; 3]) -> Result<Self> {
+        let nv = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if !(nv.is_finite() && nv > 0.0 && [alpha, beta, gamma].iter().all(|x| x.is_finite())) {
+            return Err(Error::invalid(
+                "Linear::new needs finite coefficients and a non-zero vector v",
+            ));
+        }
+        let u = [v[0] / nv, v[1] / nv, v[2] / nv];
+        let mut q = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                q[i][j] = if i == j { 1.0 } else { 0.0 } - 2.0 * u[i] * u[j];
+            }
+        }
+        let b = [[alpha, beta, 0.0], [-beta, alpha, 0.0], [0.0, 0.0, gamma]];
+        let a = mat_mul(&mat_mul(&q, &b), &q);
+        Ok(Self {
+            alpha,
+            beta,
+            gamma,
+            q,
+            a,
+        })
+    }
+
+    /// The matrix A.
+    pub fn matrix(&self) -> [[f64; 3]; 3] {
+        self.a
+    }
+
+    /// exp(A t) in closed form.
+    pub fn exp(&self, t: f64) -> [[f64; 3]; 3] {
+        let e = (self.alpha * t).exp();
+        let (s, c) = (self.beta * t).sin_cos();
+        let eb = [
+            [e * c, e * s, 0.0],
+            [-e * s, e * c, 0.0],
+            [0.0, 0.0, (self.gamma * t).exp()],
+        ];
+        mat_mul(&mat_mul(&self.q, &eb), &self.q)
+    }
+}
+
+fn mat_mul(x: &[[f64; 3]; 3], y: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut r = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = (0..3).map(|k| x[i][k] * y[k][j]).sum();
+        }
+    }
+    r
+}
+
+impl ScalarRhs for Linear {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        for i in 0..3 {
+            d[i] = y[0] * self.a[i][0] + y[1] * self.a[i][1] + y[2] * self.a[i][2];
+        }
+    }
+}
+
+impl Problem for Linear {
+    fn dim(&self) -> usize {
+        3
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        for c in 0..3 {
+            for r in 0..3 {
+                j[r + 3 * c] = self.a[r][c];
+            }
+        }
+        true
+    }
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        let m = self.exp(t - t0);
+        for i in 0..3 {
+            out[i] = (0..3).map(|k| m[i][k] * y0[k]).sum();
+        }
+        true
+    }
+}

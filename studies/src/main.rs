@@ -1,0 +1,4 @@
+//! The `stepwise` command line.
+fn main() {
+    println!("stepwise");
+}
