@@ -150,11 +150,50 @@ fn pendulum_reference_is_exact() {
     );
 }
 
-/// Every built-in scheme has at least one row on a nonlinear problem, so adding a scheme to the registry
-/// without pinning its order fails here.
+/// The fixed-step explicit core: every registered scheme run by the generic explicit RK loop over a plain
+/// tableau or by the Verlet-family loops. (Implicit schemes and the embedded pairs have their own order
+/// tests beside their solvers' tests.)
+fn core_schemes() -> Vec<&'static str> {
+    NAMES
+        .iter()
+        .copied()
+        .filter(|n| {
+            matches!(
+                Scheme::by_name(n).unwrap(),
+                Scheme::ExplicitRk(_)
+                    | Scheme::Verlet
+                    | Scheme::VelocityVerlet
+                    | Scheme::Splitting(_)
+            )
+        })
+        .collect()
+}
+
+/// Every core scheme has at least one row on a nonlinear problem, so adding an explicit tableau or a
+/// splitting to the registry without pinning its order fails here.
 #[test]
 fn every_scheme_is_covered() {
-    for name in NAMES {
+    let core = core_schemes();
+    for name in [
+        "euler",
+        "midpoint",
+        "heun",
+        "ralston",
+        "rk3",
+        "rk4",
+        "rk38",
+        "verlet",
+        "velocity-verlet",
+        "leapfrog",
+        "symplectic-euler",
+        "yoshida4",
+    ] {
+        assert!(
+            core.contains(&name),
+            "{name} is missing from the registry's explicit core"
+        );
+    }
+    for name in &core {
         let covered =
             ZOO_ROWS.iter().any(|r| r.1 == *name) || PENDULUM_ROWS.iter().any(|r| r.0 == *name);
         assert!(covered, "scheme {name} has no convergence-order row");
@@ -167,13 +206,13 @@ fn every_scheme_is_covered() {
 fn broken_coefficients_are_detected() {
     let e = zoo::get("sine").unwrap();
     let case = Case::from(&e);
-    for name in NAMES {
+    for name in core_schemes() {
         let Scheme::ExplicitRk(t) = Scheme::by_name(name).unwrap() else {
             continue;
         };
         let (h_max, levels) = ZOO_ROWS
             .iter()
-            .find(|r| r.0 == "sine" && r.1 == *name)
+            .find(|r| r.0 == "sine" && r.1 == name)
             .map(|r| (r.2, r.3))
             .unwrap();
         let s = t.stages;
@@ -242,13 +281,15 @@ fn local_errors_have_order_p_plus_one() {
     let sine = zoo::Sine;
     let kepler_entry = zoo::get("kepler").unwrap();
     let kepler = kepler_entry.problem.as_ref();
-    for name in NAMES {
+    for name in core_schemes() {
         let scheme = Scheme::by_name(name).unwrap();
         let p = scheme.order() as f64;
         // Start-points away from special points of the error functions; steps in the asymptotic range.
-        let (problem, t0, y0): (&dyn Problem, f64, Vec<f64>) = match scheme.family() {
-            Family::ExplicitRungeKutta => (&sine, 0.0, vec![1.0]),
-            Family::Verlet => (kepler, 1.0, kepler_entry_state(1.0)),
+        let (problem, t0, y0): (&dyn Problem, f64, Vec<f64>) = if scheme.family() == Family::Verlet
+        {
+            (kepler, 1.0, kepler_entry_state(1.0))
+        } else {
+            (&sine, 0.0, vec![1.0])
         };
         // Fourth-order one-step errors reach rounding (1e-16) near h = 0.005: start them higher.
         let (h0, count) = if p >= 4.0 { (0.1, 4) } else { (0.02, 5) };
