@@ -1,0 +1,164 @@
+//! `step()` never allocates: a counting global allocator (counting per thread, so the test harness's other
+//! threads do not interfere) around every built-in scheme's solver, after construction.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use stepwise_ode::schemes::{Family, NAMES};
+use stepwise_ode::{FixedOptions, Problem, Scheme, integrate_fixed, zoo};
+
+thread_local! {
+    // A const-initialised Cell without destructor: reading it never allocates and never recurses.
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+struct Counting;
+
+fn count() {
+    // `try_with` so an allocation during thread teardown does not panic inside the allocator.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: forwards every call unchanged to the system allocator; the only addition is a thread-local
+// counter increment, which neither allocates nor unwinds.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while running `f`.
+fn allocations_in(f: impl FnOnce()) -> u64 {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+/// The counter works: a Vec allocates, arithmetic does not.
+#[test]
+fn the_counter_sees_allocations() {
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1.0f64; 16]))) >= 1);
+    assert_eq!(
+        allocations_in(|| {
+            std::hint::black_box(1.0f64 + 2.0);
+        }),
+        0
+    );
+}
+
+fn problems_for(scheme: &Scheme) -> Vec<(&'static str, Box<dyn Problem>, Vec<f64>, f64)> {
+    let mut v: Vec<(&'static str, Box<dyn Problem>, Vec<f64>, f64)> = vec![(
+        "kepler",
+        Box::new(zoo::Kepler { e: 0.5 }),
+        zoo::Kepler { e: 0.5 }.state_at(0.0).to_vec(),
+        0.01,
+    )];
+    if scheme.family() != Family::Verlet {
+        v.push((
+            "lorenz",
+            Box::new(zoo::Lorenz::CLASSIC),
+            vec![1.0, 1.0, 1.0],
+            0.001,
+        ));
+        let l96 = zoo::Lorenz96 {
+            n: 40,
+            forcing: 8.0,
+        };
+        let y0 = (0..40)
+            .map(|i| 8.0 + if i == 0 { 0.01 } else { 0.0 })
+            .collect();
+        v.push(("lorenz96", Box::new(l96), y0, 0.001));
+    }
+    v
+}
+
+#[test]
+fn step_of_every_scheme_allocates_nothing() {
+    let mut report = Vec::new();
+    for name in NAMES {
+        let scheme = Scheme::by_name(name).unwrap();
+        for (pname, problem, y0, h) in problems_for(&scheme) {
+            let mut solver = scheme.solver(problem.as_ref(), 0.0, &y0).unwrap();
+            // The very first step too: start-up steps (Störmer's Taylor step) must not allocate either.
+            let n = allocations_in(|| {
+                for _ in 0..200 {
+                    solver.step(problem.as_ref(), h).unwrap();
+                }
+            });
+            assert!(
+                solver.y().iter().all(|x| x.is_finite()),
+                "{name} on {pname}"
+            );
+            assert_eq!(solver.stats().steps, 200, "{name} on {pname}");
+            if n != 0 {
+                report.push(format!("{name} on {pname}: {n} allocations in 200 steps"));
+            }
+            // After a reset (same dimension) stepping stays allocation-free.
+            let n = allocations_in(|| {
+                solver.reset(problem.as_ref(), 0.0, &y0).unwrap();
+                solver.step(problem.as_ref(), h).unwrap();
+            });
+            if n != 0 {
+                report.push(format!(
+                    "{name} on {pname}: {n} allocations in reset + step"
+                ));
+            }
+        }
+    }
+    assert!(
+        report.is_empty(),
+        "step() allocated:\n{}",
+        report.join("\n")
+    );
+}
+
+#[test]
+fn integrate_fixed_with_a_non_allocating_observer_allocates_nothing() {
+    let mut report = Vec::new();
+    for name in NAMES {
+        let scheme = Scheme::by_name(name).unwrap();
+        for (pname, problem, y0, h) in problems_for(&scheme) {
+            let mut solver = scheme.solver(problem.as_ref(), 0.0, &y0).unwrap();
+            let opts = FixedOptions::new(h, 150.5 * h).unwrap();
+            let mut seen = 0u64;
+            let mut sum = 0.0;
+            let n = allocations_in(|| {
+                let stats = integrate_fixed(problem.as_ref(), solver.as_mut(), &opts, |_t, y| {
+                    seen += 1;
+                    sum += y[0];
+                })
+                .unwrap();
+                assert_eq!(stats.steps, 151);
+            });
+            assert_eq!(seen, 152, "{name} on {pname}: the start and 151 steps");
+            assert!(sum.is_finite());
+            if n != 0 {
+                report.push(format!("{name} on {pname}: {n} allocations"));
+            }
+        }
+    }
+    assert!(
+        report.is_empty(),
+        "integrate_fixed allocated:\n{}",
+        report.join("\n")
+    );
+}
