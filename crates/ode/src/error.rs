@@ -30,6 +30,26 @@ pub enum Error {
         /// The step size that was too small.
         h: f64,
     },
+    /// The iteration matrix I − γhJ of an implicit step is singular to working precision (h is close to
+    /// 1/(γλ) for an eigenvalue λ of the Jacobian with positive real part, or J has huge entries).
+    #[error("singular iteration matrix I - gamma*h*J in the step from t = {t} with h = {h}")]
+    SingularIterationMatrix {
+        /// Start time of the step.
+        t: f64,
+        /// Step size (of the last attempt, after any halving).
+        h: f64,
+    },
+    /// The Newton iteration of an implicit step failed to converge even with a fresh Jacobian (and after
+    /// the halvings the solver was allowed).
+    #[error("Newton iteration did not converge in {iterations} iterations in the step from t = {t} with h = {h}")]
+    NewtonDidNotConverge {
+        /// Start time of the step.
+        t: f64,
+        /// Step size of the last attempt (after any halving).
+        h: f64,
+        /// Iterations of the last attempt.
+        iterations: u32,
+    },
     /// The step budget was exhausted before reaching the end time.
     #[error("maximum number of steps ({max_steps}) reached at t = {t}")]
     MaxStepsReached {

@@ -29,6 +29,8 @@ pub mod convergence;
 pub mod driver;
 pub mod dual;
 pub mod error;
+pub mod jacobian;
+pub mod linalg;
 pub mod problem;
 pub mod schemes;
 pub mod solver;

@@ -17,4 +17,15 @@ pub struct Stats {
     pub newton_iterations: u64,
     /// Linear solves with a factorized matrix.
     pub linear_solves: u64,
+    /// Right-hand-side evaluations spent building Jacobians (n + 1 per finite-difference Jacobian, n
+    /// dual-number evaluations per forward-mode one); not included in `rhs_evals`.
+    pub jac_rhs_evals: u64,
+    /// Newton solves that failed to converge (each is retried with a fresh Jacobian or a halved step).
+    pub newton_failures: u64,
+    /// Steps whose Newton iteration used a Jacobian evaluated in an earlier step.
+    pub jac_reuses: u64,
+    /// Implicit stage solves that used an LU factorization made for an earlier step or stage.
+    pub lu_reuses: u64,
+    /// Step halvings an implicit solver made because Newton failed at the full step.
+    pub step_halvings: u64,
 }

@@ -88,6 +88,9 @@ pub const NAMES: &[&str] = &[
     "arenstorf",
     "lorenz",
     "linear",
+    "robertson",
+    "van-der-pol",
+    "stiff-linear",
 ];
 
 /// A zoo entry by name; `InvalidInput` listing the names otherwise.
@@ -221,6 +224,45 @@ pub fn get(name: &str) -> Result<ZooEntry> {
             reference: Reference::Exact,
             components: vec!["y1", "y2", "y3"],
             h_max: 0.1,
+        },
+        "robertson" => ZooEntry {
+            name: "robertson",
+            summary: "Robertson's stiff chemical kinetics (k = 0.04, 3e7, 1e4) from (1, 0, 0) to t = 40 (high-accuracy reference)",
+            problem: Box::new(Robertson::STANDARD),
+            t0: 0.0,
+            y0: vec![1.0, 0.0, 0.0],
+            t_end: 40.0,
+            reference: Reference::Values {
+                y: vec![0.715_827_068_719_406_9, 9.185_534_764_557_768e-6, 0.284_163_745_745_831],
+                source: ROBERTSON_SOURCE,
+            },
+            components: vec!["y1", "y2", "y3"],
+            h_max: 0.1,
+        },
+        "van-der-pol" => ZooEntry {
+            name: "van-der-pol",
+            summary: "van der Pol oscillator, unscaled mu = 1000, from (2, 0) to t = 500 along the slow manifold (stiff; high-accuracy reference)",
+            problem: Box::new(VanDerPol::STIFF),
+            t0: 0.0,
+            y0: vec![2.0, 0.0],
+            t_end: 500.0,
+            reference: Reference::Values {
+                y: vec![1.596_768_951_052_660_4, -1.030_391_187_839_358_7e-3],
+                source: VAN_DER_POL_SOURCE,
+            },
+            components: vec!["y1", "y2"],
+            h_max: 10.0,
+        },
+        "stiff-linear" => ZooEntry {
+            name: "stiff-linear",
+            summary: "y' = A y, A = Q diag(-1, -10, ..., -1e6) Q with a Householder Q (7x7, full, exact via exp(At))",
+            problem: Box::new(StiffLinear::standard()),
+            t0: 0.0,
+            y0: vec![1.0; StiffLinear::STANDARD_DIM],
+            t_end: 1.0,
+            reference: Reference::Exact,
+            components: vec!["y1", "y2", "y3", "y4", "y5", "y6", "y7"],
+            h_max: 1e-6,
         },
         _ => {
             return Err(Error::invalid(format!(
@@ -767,6 +809,249 @@ impl Problem for Linear {
         let m = self.exp(t - t0);
         for i in 0..3 {
             out[i] = (0..3).map(|k| m[i][k] * y0[k]).sum();
+        }
+        true
+    }
+}
+
+/// Source of the `robertson` reference values.
+pub const ROBERTSON_SOURCE: &str = "SciPy 1.17.1 solve_ivp, Radau IIA (order 5), rtol = 1e-13, atol = 1e-22, \
+    analytic Jacobian; BDF at the same tolerances agrees to 7e-13. The same computation to t = 1e11 gives \
+    (2.08334014970049e-8, 8.33336077033149e-14, 0.999999979166526), the Test Set for IVP Solvers' reference \
+    (Mazzia & Magherini, problem ROBER: 0.2083340149701255e-7, 0.8333360770334713e-13, 0.9999999791665050) \
+    to 12 digits";
+
+/// Source of the `van-der-pol` reference values.
+pub const VAN_DER_POL_SOURCE: &str = "SciPy 1.17.1 solve_ivp, Radau IIA (order 5), rtol = 1e-13 and 1e-12 \
+    (agreeing to 2e-15), atol = 1e-16, analytic Jacobian. The Test Set's VDPOL is the scaled form \
+    (epsilon = 1e-6, t in [0, 2]), so its values do not apply to the unscaled mu = 1000 used here";
+
+/// Robertson's chemical kinetics (H. H. Robertson, 1966), the classic stiff test (Hairer & Wanner, Solving
+/// ODEs II, §IV.1, eq. (1.4); Test Set for IVP Solvers, problem ROBER):
+///
+/// y₁′ = −k₁y₁ + k₃y₂y₃, y₂′ = k₁y₁ − k₃y₂y₃ − k₂y₂², y₃′ = k₂y₂².
+///
+/// The sum y₁ + y₂ + y₃ is conserved (every linear one-step method conserves it too). The fast reaction
+/// k₂ = 3e7 makes the Jacobian's eigenvalues reach about −1e4 while the solution varies on scales of 1 to 1e11.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Robertson {
+    /// Rate k₁ of y₁ → y₂.
+    pub k1: f64,
+    /// Rate k₂ of 2y₂ → y₂ + y₃.
+    pub k2: f64,
+    /// Rate k₃ of y₂ + y₃ → y₁ + y₃.
+    pub k3: f64,
+}
+
+impl Robertson {
+    /// k₁ = 0.04, k₂ = 3e7, k₃ = 1e4.
+    pub const STANDARD: Robertson = Robertson {
+        k1: 0.04,
+        k2: 3e7,
+        k3: 1e4,
+    };
+}
+
+impl ScalarRhs for Robertson {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        let fast = y[1] * y[1] * self.k2;
+        let back = y[1] * y[2] * self.k3;
+        d[0] = back - y[0] * self.k1;
+        d[1] = y[0] * self.k1 - back - fast;
+        d[2] = fast;
+    }
+}
+
+impl Problem for Robertson {
+    fn dim(&self) -> usize {
+        3
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) -> bool {
+        let (k1, k2, k3) = (self.k1, self.k2, self.k3);
+        // Column-major: column 0 = ∂f/∂y₁, 1 = ∂f/∂y₂, 2 = ∂f/∂y₃.
+        j.copy_from_slice(&[
+            -k1,
+            k1,
+            0.0,
+            k3 * y[2],
+            -k3 * y[2] - 2.0 * k2 * y[1],
+            2.0 * k2 * y[1],
+            k3 * y[1],
+            -k3 * y[1],
+            0.0,
+        ]);
+        true
+    }
+}
+
+/// The van der Pol oscillator in its unscaled form q″ = μ(1 − q²)q′ − q, state (q, q′). For large μ it is a
+/// relaxation oscillation: slow drifts along q′ ≈ q/(μ(1 − q²)) with Jacobian eigenvalue ≈ −μ(q² − 1),
+/// separated by jumps lasting O(1/μ); from (2, 0) the first jump comes at t ≈ μ(3/2 − ln 2) ≈ 807 for μ = 1000.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VanDerPol {
+    /// The damping parameter μ (> 0 stiff for large values).
+    pub mu: f64,
+}
+
+impl VanDerPol {
+    /// μ = 1000.
+    pub const STIFF: VanDerPol = VanDerPol { mu: 1e3 };
+}
+
+impl ScalarRhs for VanDerPol {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        d[0] = y[1];
+        d[1] = (-(y[0] * y[0]) + 1.0) * y[1] * self.mu - y[0];
+    }
+}
+
+impl SecondOrder for VanDerPol {
+    fn positions(&self) -> usize {
+        1
+    }
+    fn acceleration(&self, _t: f64, p: &[f64], v: &[f64], a: &mut [f64]) {
+        a[0] = self.mu * (1.0 - p[0] * p[0]) * v[0] - p[0];
+    }
+    fn velocity_dependent(&self) -> bool {
+        true
+    }
+}
+
+impl Problem for VanDerPol {
+    fn dim(&self) -> usize {
+        2
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) -> bool {
+        let mu = self.mu;
+        j.copy_from_slice(&[
+            0.0,
+            -2.0 * mu * y[0] * y[1] - 1.0,
+            1.0,
+            mu * (1.0 - y[0] * y[0]),
+        ]);
+        true
+    }
+    fn second_order(&self) -> Option<&dyn SecondOrder> {
+        Some(self)
+    }
+}
+
+/// A stiff linear system y′ = A y with A = Q D Q, D = diag(λ₁, …, λₙ) and Q = I − 2vvᵀ a Householder
+/// reflection (symmetric and orthogonal, so A is full and symmetric and exp(At) = Q exp(Dt) Q exactly).
+/// The standard system has n = 7 and λₖ = −10^k, k = 0, …, 6: a stiffness ratio of 1e6.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StiffLinear {
+    lambda: Vec<f64>,
+    q: Vec<f64>,
+    a: Vec<f64>,
+}
+
+impl StiffLinear {
+    /// Dimension of [`StiffLinear::standard`].
+    pub const STANDARD_DIM: usize = 7;
+
+    /// Eigenvalues −1, −10, …, −1e6 and v ∝ (1, 2, …, 7).
+    pub fn standard() -> Self {
+        let lambda = (0..Self::STANDARD_DIM)
+            .map(|k| -(10f64.powi(k as i32)))
+            .collect();
+        let v = (1..=Self::STANDARD_DIM).map(|k| k as f64).collect();
+        Self::new(lambda, v).expect("valid")
+    }
+
+    /// A system with eigenvalues `lambda` and the reflection through the plane normal to `v` (same length,
+    /// finite, v ≠ 0; the eigenvalues may be any finite reals).
+    pub fn new(lambda: Vec<f64>, v: Vec<f64>) -> Result<Self> {
+        let n = lambda.len();
+        let nv = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if n == 0 || v.len() != n || !(nv.is_finite() && nv > 0.0) || lambda.iter().any(|l| !l.is_finite())
+        {
+            return Err(Error::invalid(format!(
+                "StiffLinear::new needs n >= 1 finite eigenvalues and a non-zero finite vector v of the same \
+                 length (got {} eigenvalues, {} entries of v)",
+                n,
+                v.len()
+            )));
+        }
+        let u: Vec<f64> = v.iter().map(|x| x / nv).collect();
+        // Row-major n×n.
+        let mut q = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                q[i * n + j] = if i == j { 1.0 } else { 0.0 } - 2.0 * u[i] * u[j];
+            }
+        }
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = (0..n).map(|k| q[i * n + k] * lambda[k] * q[k * n + j]).sum();
+            }
+        }
+        Ok(Self { lambda, q, a })
+    }
+
+    /// The eigenvalues λₖ.
+    pub fn eigenvalues(&self) -> &[f64] {
+        &self.lambda
+    }
+
+    /// Coordinates of y in the eigenbasis, Q y (Q is its own inverse); each evolves as e^{λₖt}.
+    pub fn modal_into(&self, y: &[f64], out: &mut [f64]) {
+        let n = self.lambda.len();
+        for i in 0..n {
+            out[i] = (0..n).map(|k| self.q[i * n + k] * y[k]).sum();
+        }
+    }
+
+    /// Entry (i, j) of A.
+    pub fn a(&self, i: usize, j: usize) -> f64 {
+        self.a[i * self.lambda.len() + j]
+    }
+}
+
+impl ScalarRhs for StiffLinear {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        let n = self.lambda.len();
+        for i in 0..n {
+            let row = &self.a[i * n..(i + 1) * n];
+            let mut acc = y[0] * row[0];
+            for j in 1..n {
+                acc += y[j] * row[j];
+            }
+            d[i] = acc;
+        }
+    }
+}
+
+impl Problem for StiffLinear {
+    fn dim(&self) -> usize {
+        self.lambda.len()
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        let n = self.lambda.len();
+        for c in 0..n {
+            for r in 0..n {
+                j[r + n * c] = self.a[r * n + c];
+            }
+        }
+        true
+    }
+    fn exact(&self, t0: f64, y0: &[f64], t: f64, out: &mut [f64]) -> bool {
+        let n = self.lambda.len();
+        let tau = t - t0;
+        // out = Q exp(D τ) Q y0, summed in the eigenbasis so that the fast modes underflow cleanly to 0.
+        for i in 0..n {
+            out[i] = 0.0;
+        }
+        for k in 0..n {
+            let mk: f64 = (0..n).map(|j| self.q[k * n + j] * y0[j]).sum();
+            let c = mk * (self.lambda[k] * tau).exp();
+            for i in 0..n {
+                out[i] += self.q[i * n + k] * c;
+            }
         }
         true
     }

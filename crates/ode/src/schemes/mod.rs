@@ -6,10 +6,15 @@
 //! | `verlet`, `velocity-verlet`, `leapfrog` | Verlet (second-order problems) | 2 | yes |
 //! | `symplectic-euler` | Verlet | 1 | yes |
 //! | `yoshida4` | Verlet (composition) | 4 | yes |
+//! | `implicit-euler`, `implicit-midpoint`, `trapezoid` | diagonally implicit Runge–Kutta | 1, 2, 2 | midpoint only |
+//! | `linear-implicit-euler` | Rosenbrock (linearly implicit) | 1 | no |
 
 pub mod euler;
 pub mod heun;
+pub mod implicit_euler;
+pub mod implicit_midpoint;
 pub mod leapfrog;
+pub mod linear_implicit_euler;
 pub mod midpoint;
 pub mod ralston;
 pub mod rk3;
@@ -17,12 +22,14 @@ pub mod rk38;
 pub mod rk4;
 pub mod splitting;
 pub mod symplectic_euler;
+pub mod trapezoid;
 pub mod velocity_verlet;
 pub mod verlet;
 pub mod yoshida4;
 
 use crate::solver::{ExplicitRk, SplittingSolver, Stepper, StormerVerlet, VelocityVerlet};
 use crate::{ButcherTableau, Error, Problem, Result};
+use crate::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler};
 use splitting::Splitting;
 
 /// Which family a scheme belongs to (which generic loop runs it).
@@ -32,6 +39,10 @@ pub enum Family {
     ExplicitRungeKutta,
     /// Verlet family: second-order problems p'' = a(t, p) only.
     Verlet,
+    /// Diagonally implicit Runge–Kutta (simplified Newton on each implicit stage), any first-order problem.
+    ImplicitRungeKutta,
+    /// Linearly implicit (Rosenbrock) methods: linear solves with the Jacobian, no Newton iteration.
+    Rosenbrock,
 }
 
 /// A scheme chosen at run time (by name on the command line, or as a value in tests).
@@ -45,6 +56,10 @@ pub enum Scheme {
     VelocityVerlet,
     /// A kick–drift splitting (leapfrog, symplectic Euler, Yoshida 4, or user coefficients).
     Splitting(Splitting),
+    /// A diagonally implicit Runge–Kutta tableau (implicit Euler, implicit midpoint, trapezoid).
+    Implicit(ButcherTableau),
+    /// The linearly implicit (Rosenbrock–) Euler method, the seed's implicit Euler.
+    LinearImplicitEuler,
 }
 
 /// Every built-in fixed-step scheme's name, in the order `stepwise list` shows them.
@@ -61,6 +76,10 @@ pub const NAMES: &[&str] = &[
     "leapfrog",
     "symplectic-euler",
     "yoshida4",
+    "implicit-euler",
+    "linear-implicit-euler",
+    "implicit-midpoint",
+    "trapezoid",
 ];
 
 impl Scheme {
@@ -79,6 +98,10 @@ impl Scheme {
             "leapfrog" => Scheme::Splitting(leapfrog::LEAPFROG),
             "symplectic-euler" => Scheme::Splitting(symplectic_euler::SYMPLECTIC_EULER),
             "yoshida4" => Scheme::Splitting(yoshida4::YOSHIDA4),
+            "implicit-euler" => Scheme::Implicit(implicit_euler::TABLEAU),
+            "linear-implicit-euler" => Scheme::LinearImplicitEuler,
+            "implicit-midpoint" => Scheme::Implicit(implicit_midpoint::TABLEAU),
+            "trapezoid" => Scheme::Implicit(trapezoid::TABLEAU),
             _ => {
                 return Err(Error::invalid(format!(
                     "unknown scheme '{name}'; known schemes: {}",
@@ -103,6 +126,8 @@ impl Scheme {
             Scheme::Verlet => verlet::NAME,
             Scheme::VelocityVerlet => velocity_verlet::NAME,
             Scheme::Splitting(s) => s.name,
+            Scheme::Implicit(t) => &t.name,
+            Scheme::LinearImplicitEuler => linear_implicit_euler::NAME,
         }
     }
 
@@ -113,6 +138,8 @@ impl Scheme {
             Scheme::Verlet => verlet::ORDER,
             Scheme::VelocityVerlet => velocity_verlet::ORDER,
             Scheme::Splitting(s) => s.order,
+            Scheme::Implicit(t) => t.order,
+            Scheme::LinearImplicitEuler => linear_implicit_euler::ORDER,
         }
     }
 
@@ -120,18 +147,36 @@ impl Scheme {
     pub fn family(&self) -> Family {
         match self {
             Scheme::ExplicitRk(_) => Family::ExplicitRungeKutta,
+            Scheme::Implicit(_) => Family::ImplicitRungeKutta,
+            Scheme::LinearImplicitEuler => Family::Rosenbrock,
             _ => Family::Verlet,
         }
     }
 
-    /// `true` for implicit schemes (none of the fixed-step explicit core).
+    /// `true` for implicit schemes (they solve linear systems with the Jacobian every step).
     pub fn is_implicit(&self) -> bool {
-        false
+        matches!(
+            self.family(),
+            Family::ImplicitRungeKutta | Family::Rosenbrock
+        )
     }
 
     /// `true` when the scheme's step is a symplectic map (the Verlet family).
     pub fn is_symplectic(&self) -> bool {
-        self.family() == Family::Verlet
+        match self {
+            // An RK method is symplectic iff bᵢaᵢⱼ + bⱼaⱼᵢ = bᵢbⱼ (Hairer, Lubich & Wanner, GNI, Thm VI.4.3):
+            // true for the implicit midpoint rule, false for implicit Euler and the trapezoid.
+            Scheme::Implicit(t) => {
+                let s = t.stages;
+                (0..s).all(|i| {
+                    (0..s).all(|j| {
+                        let r = t.b[i] * t.a(i, j) + t.b[j] * t.a(j, i) - t.b[i] * t.b[j];
+                        r.abs() < 1e-14
+                    })
+                })
+            }
+            _ => self.family() == Family::Verlet,
+        }
     }
 
     /// RHS (or acceleration) evaluations per step, for cost accounting; Verlet-family schemes reuse the
@@ -141,6 +186,9 @@ impl Scheme {
             Scheme::ExplicitRk(t) => t.stages,
             Scheme::Verlet | Scheme::VelocityVerlet => 1,
             Scheme::Splitting(s) => s.drifts.len(),
+            // One Newton iteration per implicit stage: a lower bound, the actual count is in `Stats`.
+            Scheme::Implicit(t) => t.stages,
+            Scheme::LinearImplicitEuler => 1,
         }
     }
 
@@ -157,6 +205,29 @@ impl Scheme {
             Scheme::Verlet => Box::new(StormerVerlet::new(n / 2)),
             Scheme::VelocityVerlet => Box::new(VelocityVerlet::new(n / 2)),
             Scheme::Splitting(m) => Box::new(SplittingSolver::new(*m, n / 2)?),
+            Scheme::Implicit(t) => Box::new(ImplicitRk::new(t.clone(), n)?),
+            Scheme::LinearImplicitEuler => Box::new(LinearImplicitEuler::new(n)?),
+        };
+        s.reset(problem, t0, y0)?;
+        Ok(s)
+    }
+
+    /// Like [`solver`](Scheme::solver), with the options of the implicit schemes (Jacobian method, Newton
+    /// tolerances, reuse thresholds, halvings); explicit schemes ignore them.
+    pub fn solver_with_options<P: Problem + ?Sized>(
+        &self,
+        problem: &P,
+        t0: f64,
+        y0: &[f64],
+        options: &ImplicitOptions,
+    ) -> Result<Box<dyn Stepper<P>>> {
+        let n = problem.dim();
+        let mut s: Box<dyn Stepper<P>> = match self {
+            Scheme::Implicit(t) => Box::new(ImplicitRk::with_options(t.clone(), n, *options)?),
+            Scheme::LinearImplicitEuler => {
+                Box::new(LinearImplicitEuler::with_options(n, *options)?)
+            }
+            _ => return self.solver(problem, t0, y0),
         };
         s.reset(problem, t0, y0)?;
         Ok(s)

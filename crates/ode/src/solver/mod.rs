@@ -1,9 +1,13 @@
 //! Solvers own the state, the stage buffers and the statistics. `new` allocates; `step` never does.
 
 mod explicit_rk;
+mod implicit;
+mod linear_implicit;
 mod second_order;
 
 pub use explicit_rk::ExplicitRk;
+pub use implicit::{ImplicitOptions, ImplicitRk};
+pub use linear_implicit::LinearImplicitEuler;
 pub use second_order::{SplittingSolver, StormerVerlet, VelocityVerlet};
 
 use crate::{Error, Problem, Result, Stats};
