@@ -51,8 +51,12 @@ pub struct StormerVerlet {
     t: f64,
     /// `[p; v]` at t.
     y: Vec<f64>,
-    /// p(t − h′) once a step has been taken.
-    p_prev: Vec<f64>,
+    /// The last increment p(t) − p(t − h′) once a step has been taken. Keeping the increment instead of
+    /// p(t − h′) is the summed form of the recurrence (Hairer, Lubich & Wanner, GNI, §VIII.5): the same
+    /// arithmetic in exact terms, but p + (p − p₋) recomputes the small increment from two large numbers
+    /// every step, so its rounding errors pile up (10⁴ Kepler steps there and back missed the start by
+    /// 6e-11 relative, against 1e-13 for velocity Verlet and for this form).
+    dp: Vec<f64>,
     /// a(t, p(t)), reused by the next step.
     acc: Vec<f64>,
     /// The previous step h′; `None` before the first step (Taylor start-up).
@@ -67,7 +71,7 @@ impl StormerVerlet {
             n: positions,
             t: 0.0,
             y: vec![0.0; 2 * positions],
-            p_prev: vec![0.0; positions],
+            dp: vec![0.0; positions],
             acc: vec![0.0; positions],
             h_prev: None,
             stats: Stats::default(),
@@ -104,19 +108,19 @@ impl<P: Problem + ?Sized> Stepper<P> for StormerVerlet {
         let (p, v) = self.y.split_at_mut(n);
         match self.h_prev {
             None => {
-                // Taylor start-up p₁ = p₀ + h v₀ + h²/2 a₀; p_prev ← p₀.
-                self.p_prev.copy_from_slice(p);
+                // Taylor start-up p₁ = p₀ + h v₀ + h²/2 a₀.
                 for i in 0..n {
-                    p[i] += h * v[i] + 0.5 * h * h * self.acc[i];
+                    self.dp[i] = h * v[i] + 0.5 * h * h * self.acc[i];
+                    p[i] += self.dp[i];
                 }
             }
             Some(hp) => {
                 let r = h / hp;
                 let c = 0.5 * h * (h + hp);
+                // p₊ − p = (h/h′)(p − p₋) + h(h + h′)/2 · a.
                 for i in 0..n {
-                    let pn = p[i];
-                    p[i] = pn + r * (pn - self.p_prev[i]) + c * self.acc[i];
-                    self.p_prev[i] = pn;
+                    self.dp[i] = r * self.dp[i] + c * self.acc[i];
+                    p[i] += self.dp[i];
                 }
             }
         }
@@ -124,7 +128,7 @@ impl<P: Problem + ?Sized> Stepper<P> for StormerVerlet {
         so.acceleration(self.t, p, v, &mut self.acc);
         // Central-difference velocity, evaluated without look-ahead (see the scheme's docs).
         for i in 0..n {
-            v[i] = (p[i] - self.p_prev[i]) / h + 0.5 * h * self.acc[i];
+            v[i] = self.dp[i] / h + 0.5 * h * self.acc[i];
         }
         self.h_prev = Some(h);
         self.stats.steps += 1;
