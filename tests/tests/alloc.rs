@@ -65,8 +65,11 @@ fn the_counter_sees_allocations() {
     );
 }
 
-fn problems_for(scheme: &Scheme) -> Vec<(&'static str, Box<dyn Problem>, Vec<f64>, f64)> {
-    let mut v: Vec<(&'static str, Box<dyn Problem>, Vec<f64>, f64)> = vec![(
+/// (name, problem, initial state, step).
+type Case = (&'static str, Box<dyn Problem>, Vec<f64>, f64);
+
+fn problems_for(scheme: &Scheme) -> Vec<Case> {
+    let mut v: Vec<Case> = vec![(
         "kepler",
         Box::new(zoo::Kepler { e: 0.5 }),
         zoo::Kepler { e: 0.5 }.state_at(0.0).to_vec(),
