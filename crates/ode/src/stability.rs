@@ -194,8 +194,11 @@ pub fn oscillator_interval(scheme: &Scheme) -> Interval {
 pub fn scheme_stability_function(
     scheme: &Scheme,
 ) -> Option<impl Fn(Complex64) -> Option<Complex64> + '_> {
-    match scheme {
-        Scheme::ExplicitRk(t) => Some(move |z| rk_stability_function(t, z)),
-        _ => None,
-    }
+    let t: &ButcherTableau = match scheme {
+        Scheme::ExplicitRk(t) | Scheme::Implicit(t) => t,
+        // On y' = λy the single linear solve is exact: the step is backward Euler's.
+        Scheme::LinearImplicitEuler => &crate::schemes::linear_implicit_euler::STABILITY_TABLEAU,
+        _ => return None,
+    };
+    Some(move |z| rk_stability_function(t, z))
 }

@@ -19,5 +19,5 @@ pub const ORDER: u32 = 1;
 ///
 /// Source: Hairer & Wanner, Solving ODEs II (1996), §IV.7, eq. (7.4) with s = 1, γ = 1 (the linearly
 /// implicit Euler method).
-pub const STABILITY_TABLEAU: ButcherTableau =
+pub static STABILITY_TABLEAU: ButcherTableau =
     ButcherTableau::from_static("linear-implicit-euler", 1, 1, &[1.0], &[1.0], &[1.0]);
