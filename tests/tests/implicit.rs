@@ -516,3 +516,76 @@ fn robertson_conserves_mass_and_matches_the_reference() {
         assert!(err < tol, "{name}: {last:?} vs {reference:?}");
     }
 }
+
+#[test]
+fn implicit_euler_over_damps_the_oscillator_where_verlet_and_midpoint_do_not() {
+    // q'' = −q, hω = 0.1, 1000 steps (t = 100). Energy E = (q² + v²)/2, exactly 1/2 for all t.
+    let e = zoo::get("harmonic").unwrap();
+    let energy = |y: &[f64]| 0.5 * (y[0] * y[0] + y[1] * y[1]);
+    let h = 0.1;
+    let mut finals = Vec::new();
+    for name in ["implicit-euler", "trapezoid", "implicit-midpoint", "verlet"] {
+        let states = run(e.problem.as_ref(), name, &e.y0, h, 100.0).unwrap();
+        let (lo, hi) = states
+            .iter()
+            .map(|y| energy(y))
+            .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+        let last = energy(states.last().unwrap());
+        eprintln!("{name}: final energy {last:.6e}, range [{lo:.6e}, {hi:.6e}]");
+        finals.push((name, last, lo, hi));
+    }
+    // Implicit Euler: |R(ih)|² = 1/(1 + h²) per step, so E(t) = E₀ (1 + h²)^(−N).
+    let want = 0.5 * (1.0 + h * h).powi(-1000);
+    assert!(
+        (finals[0].1 - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        finals[0].1
+    );
+    // Trapezoid and implicit midpoint: |R(ih)| = 1 and the energy is a quadratic invariant they keep
+    // (up to the Newton tolerance; the problem is linear so one iteration is exact to rounding).
+    for &(name, last, lo, hi) in &finals[1..3] {
+        assert!(
+            (last - 0.5).abs() < 1e-12 && hi - lo < 1e-12,
+            "{name}: {lo} .. {hi}"
+        );
+    }
+    // Verlet: the energy oscillates within O(h²) but does not drift.
+    let (_, last, lo, hi) = finals[3];
+    assert!(
+        hi - lo < h * h && (last - 0.5).abs() < h * h,
+        "verlet: {lo} .. {hi}"
+    );
+}
+
+#[test]
+fn robertson_reference_is_confirmed_by_richardson_extrapolation() {
+    // Independent of SciPy: trapezoid at h and h/2, extrapolated (4 y_{h/2} − y_h)/3 to order ≥ 3.
+    let e = zoo::get("robertson").unwrap();
+    let reference = e.solution_at_end();
+    // y₂ is about 1e-5: the Newton tolerance must be absolute-tight for it to carry ten digits.
+    let o = ImplicitOptions {
+        newton_atol: 1e-20,
+        ..Default::default()
+    };
+    let sch = Scheme::by_name("trapezoid").unwrap();
+    let at = |h: f64| {
+        let mut s = sch
+            .solver_with_options(e.problem.as_ref(), 0.0, &e.y0, &o)
+            .unwrap();
+        let opts = FixedOptions::new(h, e.t_end).unwrap();
+        integrate_fixed(e.problem.as_ref(), s.as_mut(), &opts, |_, _| {}).unwrap();
+        s.y().to_vec()
+    };
+    let (a, b) = (at(0.0025), at(0.00125));
+    let mut worst = 0.0f64;
+    for k in 0..3 {
+        let x = (4.0 * b[k] - a[k]) / 3.0;
+        let d = (x - reference[k]).abs() / reference[k].abs();
+        eprintln!("component {k}: {d:.3e}");
+        worst = worst.max(d);
+    }
+    eprintln!(
+        "robertson: Richardson-extrapolated trapezoid vs reference, max relative difference {worst:.3e}"
+    );
+    assert!(worst < 1e-9, "{worst:e}");
+}
