@@ -25,8 +25,14 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod controller;
 pub mod convergence;
+pub mod dense;
 pub mod driver;
+pub mod driver_adaptive;
+pub mod events;
+pub mod order_conditions;
+pub mod tableau_embedded;
 pub mod dual;
 pub mod error;
 pub mod jacobian;
@@ -41,6 +47,15 @@ pub mod zoo;
 
 pub use convergence::{ConvergencePoint, ConvergenceStudy, convergence_study};
 pub use driver::{FixedOptions, Trajectory, integrate_fixed, solve_fixed};
+pub use driver_adaptive::{
+    AdaptiveOptions, Outcome, Sample, Solution, Status, integrate_adaptive,
+    integrate_adaptive_with_events, solve_adaptive, solve_adaptive_with_events,
+};
+pub use events::{
+    Direction, Event, EventAction, EventRecord, integrate_fixed_with_events,
+    solve_fixed_with_events,
+};
+pub use tableau_embedded::EmbeddedTableau;
 pub use dual::Dual;
 pub use error::{Error, Result};
 pub use problem::{FnProblem, Problem, Scalar, ScalarRhs, SecondOrder};

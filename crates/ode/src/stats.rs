@@ -28,4 +28,6 @@ pub struct Stats {
     pub lu_reuses: u64,
     /// Step halvings an implicit solver made because Newton failed at the full step.
     pub step_halvings: u64,
+    /// Evaluations of event functions g(t, y) (sampling and root finding).
+    pub event_evals: u64,
 }

@@ -8,7 +8,11 @@
 //! | `yoshida4` | Verlet (composition) | 4 | yes |
 //! | `implicit-euler`, `implicit-midpoint`, `trapezoid` | diagonally implicit Runge–Kutta | 1, 2, 2 | midpoint only |
 //! | `linear-implicit-euler` | Rosenbrock (linearly implicit) | 1 | no |
+//! | `bs3`, `dopri5`, `tsit5`, `dop853` | embedded explicit Runge–Kutta pairs (adaptive) | 3(2), 5(4), 5(4), 8(5,3) | no |
 
+pub mod bs3;
+pub mod dop853;
+pub mod dopri5;
 pub mod euler;
 pub mod heun;
 pub mod implicit_euler;
@@ -23,6 +27,7 @@ pub mod rk4;
 pub mod splitting;
 pub mod symplectic_euler;
 pub mod trapezoid;
+pub mod tsit5;
 pub mod velocity_verlet;
 pub mod verlet;
 pub mod yoshida4;
@@ -60,7 +65,13 @@ pub enum Scheme {
     Implicit(ButcherTableau),
     /// The linearly implicit (Rosenbrock–) Euler method, the seed's implicit Euler.
     LinearImplicitEuler,
+    /// An embedded explicit Runge–Kutta pair: adaptive with [`crate::solve_adaptive`], or its main method
+    /// at fixed steps (FSAL reused).
+    Embedded(crate::tableau_embedded::EmbeddedTableau),
 }
+
+/// The names of the built-in embedded pairs (the schemes with an error estimate, usable adaptively).
+pub const ADAPTIVE_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853"];
 
 /// Every built-in fixed-step scheme's name, in the order `stepwise list` shows them.
 pub const NAMES: &[&str] = &[
@@ -80,6 +91,10 @@ pub const NAMES: &[&str] = &[
     "linear-implicit-euler",
     "implicit-midpoint",
     "trapezoid",
+    "bs3",
+    "dopri5",
+    "tsit5",
+    "dop853",
 ];
 
 impl Scheme {
@@ -102,6 +117,10 @@ impl Scheme {
             "linear-implicit-euler" => Scheme::LinearImplicitEuler,
             "implicit-midpoint" => Scheme::Implicit(implicit_midpoint::TABLEAU),
             "trapezoid" => Scheme::Implicit(trapezoid::TABLEAU),
+            "bs3" => Scheme::Embedded(bs3::TABLEAU),
+            "dopri5" => Scheme::Embedded(dopri5::TABLEAU),
+            "tsit5" => Scheme::Embedded(tsit5::TABLEAU),
+            "dop853" => Scheme::Embedded(dop853::TABLEAU),
             _ => {
                 return Err(Error::invalid(format!(
                     "unknown scheme '{name}'; known schemes: {}",
@@ -128,6 +147,7 @@ impl Scheme {
             Scheme::Splitting(s) => s.name,
             Scheme::Implicit(t) => &t.name,
             Scheme::LinearImplicitEuler => linear_implicit_euler::NAME,
+            Scheme::Embedded(t) => t.name(),
         }
     }
 
@@ -140,13 +160,14 @@ impl Scheme {
             Scheme::Splitting(s) => s.order,
             Scheme::Implicit(t) => t.order,
             Scheme::LinearImplicitEuler => linear_implicit_euler::ORDER,
+            Scheme::Embedded(t) => t.method.order,
         }
     }
 
     /// The family (and so which problems it accepts).
     pub fn family(&self) -> Family {
         match self {
-            Scheme::ExplicitRk(_) => Family::ExplicitRungeKutta,
+            Scheme::ExplicitRk(_) | Scheme::Embedded(_) => Family::ExplicitRungeKutta,
             Scheme::Implicit(_) => Family::ImplicitRungeKutta,
             Scheme::LinearImplicitEuler => Family::Rosenbrock,
             _ => Family::Verlet,
@@ -189,6 +210,8 @@ impl Scheme {
             // One Newton iteration per implicit stage: a lower bound, the actual count is in `Stats`.
             Scheme::Implicit(t) => t.stages,
             Scheme::LinearImplicitEuler => 1,
+            // FSAL pairs reuse their last stage.
+            Scheme::Embedded(t) => t.stages() - usize::from(t.fsal),
         }
     }
 
@@ -207,9 +230,23 @@ impl Scheme {
             Scheme::Splitting(m) => Box::new(SplittingSolver::new(*m, n / 2)?),
             Scheme::Implicit(t) => Box::new(ImplicitRk::new(t.clone(), n)?),
             Scheme::LinearImplicitEuler => Box::new(LinearImplicitEuler::new(n)?),
+            Scheme::Embedded(t) => Box::new(crate::solver::AdaptiveRk::new(t.clone(), n)?),
         };
         s.reset(problem, t0, y0)?;
         Ok(s)
+    }
+
+    /// The embedded pair, for schemes with an error estimate (`None` otherwise).
+    pub fn embedded(&self) -> Option<&crate::tableau_embedded::EmbeddedTableau> {
+        match self {
+            Scheme::Embedded(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// `true` when the scheme can adapt its step (it has an error estimate).
+    pub fn is_adaptive(&self) -> bool {
+        self.embedded().is_some()
     }
 
     /// Like [`solver`](Scheme::solver), with the options of the implicit schemes (Jacobian method, Newton

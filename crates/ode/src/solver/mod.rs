@@ -1,10 +1,12 @@
 //! Solvers own the state, the stage buffers and the statistics. `new` allocates; `step` never does.
 
+mod adaptive;
 mod explicit_rk;
 mod implicit;
 mod linear_implicit;
 mod second_order;
 
+pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;

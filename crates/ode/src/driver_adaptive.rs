@@ -1,0 +1,474 @@
+//! The adaptive driver: Hairer's step loop (last step stretched by up to 1 %, step budget, smallest step),
+//! dense output at requested times without shortening steps, and events.
+
+use crate::controller::{ControllerParams, Tolerance, Tolerances};
+use crate::events::{self, Event, EventRecord, StepEnd, Watcher};
+use crate::schemes::Scheme;
+use crate::solver::{AdaptiveRk, AdaptiveStepper, Attempt};
+use crate::{Error, Problem, Result, Stats, Trajectory};
+
+/// Hairer's default step budget (NMAX).
+pub const DEFAULT_MAX_STEPS: u64 = 100_000;
+
+/// Hairer's unit roundoff constant (UROUND = 2.3e-16): a step with 0.1·|h| ≤ |t|·UROUND cannot be taken.
+pub const UROUND: f64 = 2.3e-16;
+
+/// Options of an adaptive run. Plain data with public fields; [`AdaptiveOptions::new`] validates, and the
+/// drivers validate again against the problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptiveOptions {
+    /// Relative tolerance (scalar or per component).
+    pub rtol: Tolerance,
+    /// Absolute tolerance (scalar or per component).
+    pub atol: Tolerance,
+    /// Initial step; `None` for Hairer's automatic choice (one extra RHS evaluation).
+    pub h0: Option<f64>,
+    /// Largest step; `None` for the whole span t_end − t0 (Hairer's default).
+    pub h_max: Option<f64>,
+    /// Budget of step attempts, accepted and rejected (Hairer's NMAX).
+    pub max_steps: u64,
+    /// Controller constants; `None` for the scheme's own (DOPRI5's, DOP853's, …).
+    pub controller: Option<ControllerParams>,
+    /// Times at which to report the interpolated solution (non-decreasing, within [t0, t_end]); empty for
+    /// none. Steps are never shortened to hit them.
+    pub t_eval: Vec<f64>,
+}
+
+impl Default for AdaptiveOptions {
+    /// rtol = 1e-6, atol = 1e-9, automatic initial step, Hairer's budget and the scheme's controller.
+    fn default() -> Self {
+        Self {
+            rtol: Tolerance::Scalar(1e-6),
+            atol: Tolerance::Scalar(1e-9),
+            h0: None,
+            h_max: None,
+            max_steps: DEFAULT_MAX_STEPS,
+            controller: None,
+            t_eval: Vec::new(),
+        }
+    }
+}
+
+impl AdaptiveOptions {
+    /// Scalar tolerances, everything else default; `InvalidInput` if a tolerance is negative, not finite, or
+    /// both are zero.
+    pub fn new(rtol: f64, atol: f64) -> Result<Self> {
+        let o = Self {
+            rtol: Tolerance::Scalar(rtol),
+            atol: Tolerance::Scalar(atol),
+            ..Self::default()
+        };
+        o.tolerances().validate(1)?;
+        Ok(o)
+    }
+
+    /// Hairer's setup for comparing step counts with dopri5.f / dop853.f: rtol = atol = `tol` (ITOL = 0),
+    /// initial step `h0` (`None`: HINIT), h_max the whole span, NMAX = 100 000, the scheme's controller.
+    pub fn hairer(tol: f64, h0: Option<f64>) -> Result<Self> {
+        let mut o = Self::new(tol, tol)?;
+        o.h0 = h0;
+        Ok(o)
+    }
+
+    /// Requests output at `t_eval` (builder style).
+    pub fn with_t_eval(mut self, t_eval: Vec<f64>) -> Self {
+        self.t_eval = t_eval;
+        self
+    }
+
+    /// The tolerances as one value.
+    pub fn tolerances(&self) -> Tolerances {
+        Tolerances {
+            rtol: self.rtol.clone(),
+            atol: self.atol.clone(),
+        }
+    }
+
+    /// Checks the options against a problem of dimension `dim` integrated from `t0` to `t_end`.
+    pub fn validate(&self, dim: usize, t0: f64, t_end: f64) -> Result<()> {
+        self.tolerances().validate(dim)?;
+        if !t_end.is_finite() {
+            return Err(Error::invalid(format!(
+                "the end time must be finite, got t_end = {t_end}"
+            )));
+        }
+        if t_end < t0 {
+            return Err(Error::invalid(format!(
+                "the end time t_end = {t_end} is before the start time t0 = {t0}; integrate backward by \
+                 negating the velocities and running forward"
+            )));
+        }
+        if let Some(h0) = self.h0 {
+            if !(h0.is_finite() && h0 > 0.0) {
+                return Err(Error::invalid(format!(
+                    "the initial step h0 must be a positive finite number, got {h0}"
+                )));
+            }
+        }
+        if let Some(hm) = self.h_max {
+            if !(hm.is_finite() && hm > 0.0) {
+                return Err(Error::invalid(format!(
+                    "the largest step h_max must be a positive finite number, got {hm}"
+                )));
+            }
+        }
+        if self.max_steps == 0 {
+            return Err(Error::invalid("max_steps must be at least 1"));
+        }
+        if let Some(c) = &self.controller {
+            c.validate()?;
+        }
+        if let Some(i) = self.t_eval.iter().position(|t| !t.is_finite()) {
+            return Err(Error::invalid(format!(
+                "t_eval[{i}] = {} is not a finite time",
+                self.t_eval[i]
+            )));
+        }
+        if let Some(i) = self.t_eval.windows(2).position(|w| w[1] < w[0]) {
+            return Err(Error::invalid(format!(
+                "t_eval must be non-decreasing, but t_eval[{}] = {} < t_eval[{i}] = {}",
+                i + 1,
+                self.t_eval[i + 1],
+                self.t_eval[i]
+            )));
+        }
+        if let (Some(&first), Some(&last)) = (self.t_eval.first(), self.t_eval.last()) {
+            if first < t0 || last > t_end {
+                return Err(Error::invalid(format!(
+                    "t_eval must lie within [t0, t_end] = [{t0}, {t_end}], got [{first}, {last}]"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the observer of a run sees, in time order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Sample<'a> {
+    /// The initial state.
+    Start {
+        /// Start time.
+        t: f64,
+        /// Initial state.
+        y: &'a [f64],
+    },
+    /// The end of an accepted step (or of a fixed step).
+    Step {
+        /// Time reached.
+        t: f64,
+        /// State.
+        y: &'a [f64],
+    },
+    /// The interpolated solution at a requested time (`t_eval`).
+    Dense {
+        /// The requested time.
+        t: f64,
+        /// Interpolated state.
+        y: &'a [f64],
+    },
+    /// An event: g crossed zero at t (located to near machine precision); the state before any handler.
+    Event {
+        /// Index of the event function in the slice passed to the driver.
+        index: usize,
+        /// Event time.
+        t: f64,
+        /// State at the event.
+        y: &'a [f64],
+    },
+    /// The integration continues from a state an event handler changed.
+    Restart {
+        /// Restart time (the event time).
+        t: f64,
+        /// The new state.
+        y: &'a [f64],
+    },
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Status {
+    /// t_end was reached.
+    Completed,
+    /// A terminal event (or an event handler) stopped the run.
+    Stopped {
+        /// Index of the event.
+        event: usize,
+        /// Its time.
+        t: f64,
+    },
+}
+
+/// Result of a driver call: the status, the final time (the solver holds the final state) and the work.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// How the run ended.
+    pub status: Status,
+    /// Final time.
+    pub t: f64,
+    /// Work counters of the whole run (solver, interpolation and event functions).
+    pub stats: Stats,
+}
+
+/// Integrates with an adaptive solver from its current state to `t_end`, calling `observer` with the start,
+/// every accepted step and the `t_eval` outputs. See [`integrate_adaptive_with_events`].
+pub fn integrate_adaptive<P, S>(
+    problem: &P,
+    solver: &mut S,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    observer: impl FnMut(Sample<'_>),
+) -> Result<Outcome>
+where
+    P: Problem + ?Sized,
+    S: AdaptiveStepper<P> + ?Sized,
+{
+    integrate_adaptive_with_events(problem, solver, t_end, opts, &mut [], observer)
+}
+
+/// Integrates with an adaptive solver from its current state to `t_end` (or a terminal event).
+///
+/// The loop is Hairer's: the step is stretched to land on t_end when t + 1.01h passes it; the run fails with
+/// [`Error::MaxStepsReached`] after `max_steps` attempts and with [`Error::StepSizeTooSmall`] when
+/// 0.1|h| ≤ |t|·2.3e-16. Dense output is built only for steps that contain a `t_eval` time or when events are
+/// watched. After an event whose handler changed the state, the solver restarts there (FSAL stage and dense
+/// output discarded, f re-evaluated) with the size of the last accepted step. Setup allocates a few buffers;
+/// the steps, the interpolation and the event location do not.
+pub fn integrate_adaptive_with_events<P, S>(
+    problem: &P,
+    solver: &mut S,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    events: &mut [Event<'_>],
+    mut observer: impl FnMut(Sample<'_>),
+) -> Result<Outcome>
+where
+    P: Problem + ?Sized,
+    S: AdaptiveStepper<P> + ?Sized,
+{
+    let t0 = solver.t();
+    let n = solver.y().len();
+    opts.validate(n, t0, t_end)?;
+    let tol = opts.tolerances();
+    let h_max = opts.h_max.unwrap_or(t_end - t0);
+    let mut watcher = Watcher::new(n, events, t0, solver.y());
+    let mut extra = Stats::default();
+    observer(Sample::Start { t: t0, y: solver.y() });
+    let mut te_idx = opts.t_eval.iter().take_while(|&&t| t <= t0).count();
+    for &t in &opts.t_eval[..te_idx] {
+        observer(Sample::Dense { t, y: solver.y() });
+    }
+    let done = |extra: &Stats, solver: &S, status| Outcome {
+        status,
+        t: solver.t(),
+        stats: events::add_stats(solver.stats(), extra),
+    };
+    if t_end == t0 {
+        return Ok(done(&extra, solver, Status::Completed));
+    }
+    let mut h = match opts.h0 {
+        Some(h0) => h0,
+        None => solver.initial_step(problem, &tol, h_max.max(f64::MIN_POSITIVE)),
+    };
+    let mut attempts: u64 = 0;
+    let watch_dense = !events.is_empty();
+    loop {
+        let t = solver.t();
+        if attempts >= opts.max_steps {
+            return Err(Error::MaxStepsReached {
+                t,
+                max_steps: opts.max_steps,
+            });
+        }
+        if 0.1 * h.abs() <= t.abs() * UROUND || !h.is_finite() {
+            return Err(Error::StepSizeTooSmall { t, h });
+        }
+        let mut last = false;
+        if t + 1.01 * h - t_end > 0.0 {
+            h = t_end - t;
+            last = true;
+        }
+        attempts += 1;
+        match solver.attempt(problem, h, &tol, h_max)? {
+            Attempt::Rejected { h_next, .. } => {
+                h = h_next;
+            }
+            Attempt::Accepted { h_next, .. } => {
+                let t_new = solver.t();
+                let wants_dense =
+                    watch_dense || opts.t_eval.get(te_idx).is_some_and(|&te| te <= t_new);
+                let mut end = StepEnd::Continue;
+                if wants_dense {
+                    solver.prepare_dense(problem)?;
+                    end = watcher.process_step(
+                        events,
+                        solver.dense(),
+                        solver.y(),
+                        &opts.t_eval,
+                        &mut te_idx,
+                        &mut observer,
+                        &mut extra,
+                    );
+                }
+                match end {
+                    StepEnd::Continue => {
+                        observer(Sample::Step {
+                            t: t_new,
+                            y: solver.y(),
+                        });
+                        if last {
+                            return Ok(done(&extra, solver, Status::Completed));
+                        }
+                        h = h_next;
+                    }
+                    StepEnd::Restart { t: te } => {
+                        let h_last = solver.last_step().unwrap_or(h);
+                        solver.restart(problem, te, watcher.state())?;
+                        observer(Sample::Restart {
+                            t: te,
+                            y: solver.y(),
+                        });
+                        watcher.after_restart(events, te, solver.y(), &mut extra);
+                        if te >= t_end {
+                            return Ok(done(&extra, solver, Status::Completed));
+                        }
+                        h = h_last.min(h_max);
+                    }
+                    StepEnd::Stopped { index, t: te } => {
+                        solver.restart(problem, te, watcher.state())?;
+                        return Ok(done(
+                            &extra,
+                            solver,
+                            Status::Stopped {
+                                event: index,
+                                t: te,
+                            },
+                        ));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A stored solution: the trajectory (every step, or only the `t_eval` times when given; event points and
+/// restarts included), the events and the status.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Times, states and statistics.
+    pub trajectory: Trajectory,
+    /// Every event, in time order.
+    pub events: Vec<EventRecord>,
+    /// How the run ended.
+    pub status: Status,
+}
+
+impl Solution {
+    /// The final stored state.
+    pub fn last(&self) -> &[f64] {
+        self.trajectory.last()
+    }
+}
+
+/// Collects samples into a [`Solution`]: steps (or `t_eval` outputs), event points and restarts.
+pub(crate) struct Collector {
+    pub(crate) tr: Trajectory,
+    pub(crate) events: Vec<EventRecord>,
+    dense_only: bool,
+}
+
+impl Collector {
+    pub(crate) fn new(dim: usize, dense_only: bool) -> Self {
+        Self {
+            tr: Trajectory {
+                t: Vec::new(),
+                y: Vec::new(),
+                dim,
+                stats: Stats::default(),
+            },
+            events: Vec::new(),
+            dense_only,
+        }
+    }
+
+    pub(crate) fn push(&mut self, s: Sample<'_>) {
+        let (t, y) = match s {
+            Sample::Start { t, y } | Sample::Step { t, y } if !self.dense_only => (t, y),
+            Sample::Dense { t, y } if self.dense_only => (t, y),
+            Sample::Event { index, t, y } => {
+                self.events.push(EventRecord {
+                    index,
+                    t,
+                    y: y.to_vec(),
+                });
+                if self.dense_only {
+                    return;
+                }
+                (t, y)
+            }
+            Sample::Restart { t, y } if !self.dense_only => (t, y),
+            _ => return,
+        };
+        self.tr.t.push(t);
+        self.tr.y.extend_from_slice(y);
+    }
+}
+
+/// Convenience wrapper (allocates): builds the named scheme's adaptive solver at (t0, y0) and stores the
+/// solution (every step, or the `t_eval` times).
+pub fn solve_adaptive<P: Problem + ?Sized>(
+    problem: &P,
+    scheme: &Scheme,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &AdaptiveOptions,
+) -> Result<Solution> {
+    solve_adaptive_with_events(problem, scheme, t0, y0, t_end, opts, &mut [])
+}
+
+/// [`solve_adaptive`] with events.
+pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
+    problem: &P,
+    scheme: &Scheme,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    events: &mut [Event<'_>],
+) -> Result<Solution> {
+    let mut solver = adaptive_solver(scheme, problem, t0, y0, opts.controller)?;
+    let mut c = Collector::new(y0.len(), !opts.t_eval.is_empty());
+    let out =
+        integrate_adaptive_with_events(problem, &mut solver, t_end, opts, events, |s| c.push(s))?;
+    c.tr.stats = out.stats;
+    Ok(Solution {
+        trajectory: c.tr,
+        events: c.events,
+        status: out.status,
+    })
+}
+
+/// The adaptive solver of an embedded pair, started at (t0, y0), with its own controller or `controller`
+/// (allocates); `InvalidInput` for schemes without an error estimate.
+pub fn adaptive_solver<P: Problem + ?Sized>(
+    scheme: &Scheme,
+    problem: &P,
+    t0: f64,
+    y0: &[f64],
+    controller: Option<ControllerParams>,
+) -> Result<AdaptiveRk> {
+    let Some(tableau) = scheme.embedded() else {
+        return Err(Error::invalid(format!(
+            "scheme {} has no error estimator, so it cannot adapt its step; use fixed steps or an \
+             adaptive scheme ({})",
+            scheme.name(),
+            crate::schemes::ADAPTIVE_NAMES.join(", ")
+        )));
+    };
+    let params = controller.unwrap_or(tableau.controller);
+    let mut s = AdaptiveRk::with_controller(tableau.clone(), problem.dim(), params)?;
+    AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
+    Ok(s)
+}

@@ -1,0 +1,567 @@
+//! Events g(t, y) = 0 for every scheme: sampled at interior points of each step, located by the Illinois
+//! method on the step's dense output, optionally terminal or with a handler that changes the state.
+//!
+//! Conventions. A *falling* crossing is g going from > 0 to ≤ 0 between two samples, a *rising* one from
+//! < 0 to ≥ 0; so a start exactly on g = 0 is not an event, and g touching zero counts once. The reported
+//! time is the end of the final bracket on the crossed side (g has its new sign there), within a few ulps of
+//! the root. After an event of function i at t_e, crossings of i within 100·ε·(|t_e| + |h|) of t_e are
+//! ignored, so that a handler which reverses a velocity on g = 0 (a bounce) does not fire twice.
+//!
+//! Fixed-step and Verlet-family schemes get dense output by cubic Hermite interpolation between steps
+//! ([`integrate_fixed_with_events`]), costing one extra evaluation of f per step.
+
+use crate::dense::DenseOutput;
+use crate::driver::FixedOptions;
+use crate::driver_adaptive::{Collector, Outcome, Sample, Solution, Status};
+use crate::schemes::Scheme;
+use crate::solver::Stepper;
+use crate::{Error, Problem, Result, Stats};
+
+/// Which sign changes of g count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// g goes from negative to non-negative.
+    Rising,
+    /// g goes from positive to non-positive.
+    Falling,
+    /// Either.
+    Either,
+}
+
+/// What an event handler asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventAction {
+    /// Go on (from the state as the handler left it).
+    Continue,
+    /// Stop the integration at the event.
+    Stop,
+}
+
+type GFn<'a> = Box<dyn FnMut(f64, &[f64]) -> f64 + 'a>;
+type HandlerFn<'a> = Box<dyn FnMut(f64, &mut [f64]) -> EventAction + 'a>;
+
+/// An event function with its direction, stopping rule, sampling density and optional handler.
+///
+/// ```
+/// use stepwise_ode::{Direction, Event};
+/// // Height y[0] reaches 0 while falling: stop there.
+/// let ev = Event::new(|_t, y: &[f64]| y[0]).direction(Direction::Falling).terminal();
+/// assert_eq!(ev.count(), 0);
+/// ```
+pub struct Event<'a> {
+    g: GFn<'a>,
+    handler: Option<HandlerFn<'a>>,
+    direction: Direction,
+    stop_after: Option<u64>,
+    samples: usize,
+    count: u64,
+    g_left: f64,
+    g_end: f64,
+    guard: f64,
+}
+
+/// Default number of interior sample points of g per step.
+pub const DEFAULT_SAMPLES: usize = 4;
+
+impl<'a> Event<'a> {
+    /// An event on g(t, y) = 0, either direction, never stopping, sampled at 4 interior points per step.
+    pub fn new(g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Self {
+        Self {
+            g: Box::new(g),
+            handler: None,
+            direction: Direction::Either,
+            stop_after: None,
+            samples: DEFAULT_SAMPLES,
+            count: 0,
+            g_left: 0.0,
+            g_end: 0.0,
+            guard: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Which crossings count.
+    pub fn direction(mut self, d: Direction) -> Self {
+        self.direction = d;
+        self
+    }
+
+    /// Stop at the first occurrence.
+    pub fn terminal(self) -> Self {
+        self.stop_after(1)
+    }
+
+    /// Stop at the `n`-th occurrence (n ≥ 1; 0 is read as 1).
+    pub fn stop_after(mut self, n: u64) -> Self {
+        self.stop_after = Some(n.max(1));
+        self
+    }
+
+    /// Interior sample points per step (at least 4 are used: fewer would miss two crossings in a step).
+    pub fn samples(mut self, n: usize) -> Self {
+        self.samples = n.max(DEFAULT_SAMPLES);
+        self
+    }
+
+    /// A handler called at each occurrence with the event time and a mutable state: changing the state
+    /// restarts the integration from it; returning [`EventAction::Stop`] ends the run.
+    pub fn on_event(mut self, h: impl FnMut(f64, &mut [f64]) -> EventAction + 'a) -> Self {
+        self.handler = Some(Box::new(h));
+        self
+    }
+
+    /// Occurrences so far.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    fn crossed(&self, ga: f64, gb: f64) -> bool {
+        let rising = ga < 0.0 && gb >= 0.0;
+        let falling = ga > 0.0 && gb <= 0.0;
+        match self.direction {
+            Direction::Rising => rising,
+            Direction::Falling => falling,
+            Direction::Either => rising || falling,
+        }
+    }
+}
+
+/// One located event, as stored by the `solve_*` wrappers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventRecord {
+    /// Index of the event function.
+    pub index: usize,
+    /// Event time.
+    pub t: f64,
+    /// State at the event (before any handler).
+    pub y: Vec<f64>,
+}
+
+/// How the processing of one step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum StepEnd {
+    /// No state change: the step stands.
+    Continue,
+    /// A handler changed the state at t: restart from [`Watcher::state`].
+    Restart { t: f64 },
+    /// Stop at t with the state [`Watcher::state`].
+    Stopped { index: usize, t: f64 },
+}
+
+/// Buffers of the event machinery (allocated once per run).
+pub(crate) struct Watcher {
+    buf: Vec<f64>,
+    y_event: Vec<f64>,
+    y_mod: Vec<f64>,
+}
+
+/// Field-wise sum (a stepper's counters restart at every reset; a run reports the total).
+pub(crate) fn add_stats(a: &Stats, b: &Stats) -> Stats {
+    let mut s = *a;
+    s.steps += b.steps;
+    s.rejected += b.rejected;
+    s.rhs_evals += b.rhs_evals;
+    s.jac_evals += b.jac_evals;
+    s.lu_factorizations += b.lu_factorizations;
+    s.newton_iterations += b.newton_iterations;
+    s.linear_solves += b.linear_solves;
+    s.jac_rhs_evals += b.jac_rhs_evals;
+    s.newton_failures += b.newton_failures;
+    s.jac_reuses += b.jac_reuses;
+    s.lu_reuses += b.lu_reuses;
+    s.step_halvings += b.step_halvings;
+    s.event_evals += b.event_evals;
+    s
+}
+
+/// The state at t within the step: the exact end state at its end, the interpolant elsewhere.
+fn state_at(dense: &DenseOutput, y_end: &[f64], t: f64, out: &mut [f64]) {
+    if t == dense.t_end() {
+        out.copy_from_slice(y_end);
+    } else {
+        dense.eval_into(t, out);
+    }
+}
+
+impl Watcher {
+    pub(crate) fn new(n: usize, events: &mut [Event<'_>], t0: f64, y0: &[f64]) -> Self {
+        let w = Self {
+            buf: vec![0.0; n],
+            y_event: vec![0.0; n],
+            y_mod: vec![0.0; n],
+        };
+        for ev in events.iter_mut() {
+            ev.g_left = (ev.g)(t0, y0);
+            ev.guard = f64::NEG_INFINITY;
+        }
+        w
+    }
+
+    /// The state left by the last event (after its handler).
+    pub(crate) fn state(&self) -> &[f64] {
+        &self.y_mod
+    }
+
+    /// Left values after a restart from (t, y).
+    pub(crate) fn after_restart(
+        &mut self,
+        events: &mut [Event<'_>],
+        t: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) {
+        for ev in events.iter_mut() {
+            ev.g_left = (ev.g)(t, y);
+            stats.event_evals += 1;
+        }
+    }
+
+    /// The earliest crossing in (cursor, t_end] of the step: (event, time, g there).
+    fn earliest(
+        &mut self,
+        events: &mut [Event<'_>],
+        dense: &DenseOutput,
+        y_end: &[f64],
+        cursor: f64,
+        stats: &mut Stats,
+    ) -> Option<(usize, f64, f64)> {
+        let (t0, h, tb) = (dense.t_start(), dense.h(), dense.t_end());
+        let mut best: Option<(usize, f64, f64)> = None;
+        for (i, ev) in events.iter_mut().enumerate() {
+            let start = cursor.max(ev.guard);
+            if start >= tb {
+                continue;
+            }
+            let mut ta = start;
+            let mut ga = if start == cursor {
+                ev.g_left
+            } else {
+                dense.eval_into(start, &mut self.buf);
+                stats.event_evals += 1;
+                (ev.g)(start, &self.buf)
+            };
+            let m = ev.samples;
+            for j in 1..=m + 1 {
+                let tj = if j == m + 1 {
+                    tb
+                } else {
+                    t0 + h * (j as f64 / (m + 1) as f64)
+                };
+                if tj <= ta {
+                    continue;
+                }
+                if let Some((_, tbest, _)) = best {
+                    if ta >= tbest {
+                        break;
+                    }
+                }
+                let gb = if j == m + 1 {
+                    ev.g_end
+                } else {
+                    dense.eval_into(tj, &mut self.buf);
+                    stats.event_evals += 1;
+                    (ev.g)(tj, &self.buf)
+                };
+                if ev.crossed(ga, gb) {
+                    let (tr, gr) = illinois(ev, dense, y_end, ta, tj, ga, gb, &mut self.buf, stats);
+                    if best.is_none_or(|(_, tbest, _)| tr < tbest) {
+                        best = Some((i, tr, gr));
+                    }
+                    break;
+                }
+                ta = tj;
+                ga = gb;
+            }
+        }
+        best
+    }
+
+    /// Reports the `t_eval` outputs and the events of one accepted step [t_start, t_end] of `dense`, in time
+    /// order, and calls the handlers.
+    pub(crate) fn process_step(
+        &mut self,
+        events: &mut [Event<'_>],
+        dense: &DenseOutput,
+        y_end: &[f64],
+        t_eval: &[f64],
+        te_idx: &mut usize,
+        observer: &mut impl FnMut(Sample<'_>),
+        stats: &mut Stats,
+    ) -> StepEnd {
+        let tb = dense.t_end();
+        for ev in events.iter_mut() {
+            ev.g_end = (ev.g)(tb, y_end);
+            stats.event_evals += 1;
+        }
+        let mut cursor = dense.t_start();
+        loop {
+            let found = self.earliest(events, dense, y_end, cursor, stats);
+            let t_stop = found.map_or(tb, |(_, t, _)| t);
+            while let Some(&te) = t_eval.get(*te_idx) {
+                if te > t_stop {
+                    break;
+                }
+                state_at(dense, y_end, te, &mut self.buf);
+                observer(Sample::Dense {
+                    t: te,
+                    y: &self.buf,
+                });
+                *te_idx += 1;
+            }
+            let Some((i, te, g_at)) = found else {
+                for ev in events.iter_mut() {
+                    ev.g_left = ev.g_end;
+                }
+                return StepEnd::Continue;
+            };
+            state_at(dense, y_end, te, &mut self.y_event);
+            observer(Sample::Event {
+                index: i,
+                t: te,
+                y: &self.y_event,
+            });
+            let ev = &mut events[i];
+            ev.count += 1;
+            ev.guard = te + 100.0 * f64::EPSILON * (te.abs() + dense.h().abs());
+            self.y_mod.copy_from_slice(&self.y_event);
+            let action = match ev.handler.as_mut() {
+                Some(hd) => hd(te, &mut self.y_mod),
+                None => EventAction::Continue,
+            };
+            let stop = action == EventAction::Stop || ev.stop_after.is_some_and(|n| ev.count >= n);
+            if stop {
+                return StepEnd::Stopped { index: i, t: te };
+            }
+            let changed = self
+                .y_mod
+                .iter()
+                .zip(&self.y_event)
+                .any(|(a, b)| a.to_bits() != b.to_bits());
+            if changed {
+                return StepEnd::Restart { t: te };
+            }
+            for (j, ev) in events.iter_mut().enumerate() {
+                ev.g_left = if j == i {
+                    g_at
+                } else {
+                    stats.event_evals += 1;
+                    (ev.g)(te, &self.y_event)
+                };
+            }
+            cursor = te;
+        }
+    }
+}
+
+/// Illinois (modified regula falsi) on g(t, y(t)) over [a, b] with a sign change; returns the end of the
+/// final bracket on b's side and g there.
+fn illinois(
+    ev: &mut Event<'_>,
+    dense: &DenseOutput,
+    y_end: &[f64],
+    mut a: f64,
+    mut b: f64,
+    mut ga: f64,
+    mut gb: f64,
+    buf: &mut [f64],
+    stats: &mut Stats,
+) -> (f64, f64) {
+    let sign_b = gb >= 0.0;
+    let same_as_b = |g: f64| if sign_b { g >= 0.0 } else { g <= 0.0 };
+    let mut g_b_true = gb;
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if gb == 0.0 || b - a <= 2.0 * f64::EPSILON * a.abs().max(b.abs()) {
+            break;
+        }
+        let mut c = b - gb * (b - a) / (gb - ga);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+            if !(c > a && c < b) {
+                break;
+            }
+        }
+        state_at(dense, y_end, c, buf);
+        let gc = (ev.g)(c, buf);
+        stats.event_evals += 1;
+        if same_as_b(gc) {
+            b = c;
+            gb = gc;
+            g_b_true = gc;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = c;
+            ga = gc;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    (b, g_b_true)
+}
+
+/// Fixed steps with dense output and events: [`integrate_fixed`](crate::integrate_fixed) plus `t_eval`
+/// outputs and events located on the cubic Hermite interpolant of each step (f is evaluated once more per
+/// step; counted in `rhs_evals`). After an event whose handler changed the state, the stepper restarts there
+/// and the grid restarts from the event time with the same h.
+pub fn integrate_fixed_with_events<P, S>(
+    problem: &P,
+    stepper: &mut S,
+    opts: &FixedOptions,
+    t_eval: &[f64],
+    events: &mut [Event<'_>],
+    mut observer: impl FnMut(Sample<'_>),
+) -> Result<Outcome>
+where
+    P: Problem + ?Sized,
+    S: Stepper<P> + ?Sized,
+{
+    let t0 = stepper.t();
+    opts.validate(t0)?;
+    let n = stepper.y().len();
+    if let Some(i) = t_eval.windows(2).position(|w| w[1] < w[0]) {
+        return Err(Error::invalid(format!(
+            "t_eval must be non-decreasing, but t_eval[{}] < t_eval[{i}]",
+            i + 1
+        )));
+    }
+    if let (Some(&first), Some(&last)) = (t_eval.first(), t_eval.last()) {
+        if !(first >= t0 && last <= opts.t_end) {
+            return Err(Error::invalid(format!(
+                "t_eval must lie within [t0, t_end] = [{t0}, {}], got [{first}, {last}]",
+                opts.t_end
+            )));
+        }
+    }
+    let mut watcher = Watcher::new(n, events, t0, stepper.y());
+    let mut dense = DenseOutput::new(n, 3);
+    let (mut y_prev, mut f_prev, mut f_new) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut base = Stats::default();
+    let mut extra = Stats::default();
+    observer(Sample::Start {
+        t: t0,
+        y: stepper.y(),
+    });
+    let mut te_idx = t_eval.iter().take_while(|&&t| t <= t0).count();
+    for &t in &t_eval[..te_idx] {
+        observer(Sample::Dense { t, y: stepper.y() });
+    }
+    let watch = !events.is_empty();
+    let mut f_prev_valid = false;
+    let mut grid_start = t0;
+    let mut total_steps: u64 = 0;
+    'outer: loop {
+        let span = FixedOptions {
+            h: opts.h,
+            t_end: opts.t_end,
+            max_steps: opts.max_steps,
+        };
+        let count = span.steps_from(grid_start);
+        for i in 1..=count {
+            let t_next = if i == count {
+                opts.t_end
+            } else {
+                grid_start + i as f64 * opts.h
+            };
+            let t_a = stepper.t();
+            let need = watch || t_eval.get(te_idx).is_some_and(|&te| te <= t_next);
+            if need && !f_prev_valid {
+                problem.rhs(t_a, stepper.y(), &mut f_prev);
+                extra.rhs_evals += 1;
+            }
+            y_prev.copy_from_slice(stepper.y());
+            stepper.step(problem, t_next - t_a)?;
+            total_steps += 1;
+            let y = stepper.y();
+            if let Some(component) = y.iter().position(|x| !x.is_finite()) {
+                return Err(Error::NonFinite {
+                    step: total_steps,
+                    t: stepper.t(),
+                    component,
+                });
+            }
+            f_prev_valid = false;
+            let mut end = StepEnd::Continue;
+            if need {
+                problem.rhs(stepper.t(), y, &mut f_new);
+                extra.rhs_evals += 1;
+                dense.set_hermite(t_a, stepper.t() - t_a, &y_prev, y, &f_prev, &f_new);
+                end = watcher.process_step(
+                    events,
+                    &dense,
+                    y,
+                    t_eval,
+                    &mut te_idx,
+                    &mut observer,
+                    &mut extra,
+                );
+                std::mem::swap(&mut f_prev, &mut f_new);
+                f_prev_valid = true;
+            }
+            match end {
+                StepEnd::Continue => observer(Sample::Step {
+                    t: stepper.t(),
+                    y: stepper.y(),
+                }),
+                StepEnd::Restart { t: te } => {
+                    base = add_stats(&base, stepper.stats());
+                    stepper.reset(problem, te, watcher.state())?;
+                    observer(Sample::Restart {
+                        t: te,
+                        y: stepper.y(),
+                    });
+                    watcher.after_restart(events, te, stepper.y(), &mut extra);
+                    f_prev_valid = false;
+                    grid_start = te;
+                    continue 'outer;
+                }
+                StepEnd::Stopped { index, t: te } => {
+                    base = add_stats(&base, stepper.stats());
+                    stepper.reset(problem, te, watcher.state())?;
+                    let all = add_stats(&add_stats(&base, stepper.stats()), &extra);
+                    return Ok(Outcome {
+                        status: Status::Stopped {
+                            event: index,
+                            t: te,
+                        },
+                        t: te,
+                        stats: all,
+                    });
+                }
+            }
+        }
+        break;
+    }
+    Ok(Outcome {
+        status: Status::Completed,
+        t: stepper.t(),
+        stats: add_stats(&add_stats(&base, stepper.stats()), &extra),
+    })
+}
+
+/// Convenience wrapper (allocates): a fixed-step solve with a named scheme, `t_eval` outputs (stored instead
+/// of the steps when non-empty) and events.
+pub fn solve_fixed_with_events<P: Problem + ?Sized>(
+    problem: &P,
+    scheme: &Scheme,
+    t0: f64,
+    y0: &[f64],
+    opts: &FixedOptions,
+    t_eval: &[f64],
+    events: &mut [Event<'_>],
+) -> Result<Solution> {
+    let mut stepper = scheme.solver(problem, t0, y0)?;
+    let mut c = Collector::new(y0.len(), !t_eval.is_empty());
+    let out = integrate_fixed_with_events(problem, stepper.as_mut(), opts, t_eval, events, |s| {
+        c.push(s)
+    })?;
+    c.tr.stats = out.stats;
+    Ok(Solution {
+        trajectory: c.tr,
+        events: c.events,
+        status: out.status,
+    })
+}

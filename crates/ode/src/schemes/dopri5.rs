@@ -1,0 +1,112 @@
+//! Dormand–Prince 5(4), "DOPRI5": Hairer's default non-stiff code, FSAL, with a free 4th-order dense output.
+
+use crate::controller::ControllerParams;
+use crate::tableau::ButcherTableau;
+use crate::tableau_embedded::{ContinuousExtension, DenseForm, EmbeddedTableau, ErrorEstimate};
+use std::borrow::Cow;
+
+/// Dormand–Prince 5(4): 7 stages, FSAL (6 new evaluations per step), 5th-order solution, 4th-order embedded
+/// solution for the error estimate, 4th-order continuous extension without extra stages.
+///
+/// Source: J. R. Dormand & P. J. Prince, "A family of embedded Runge–Kutta formulae", J. Comput. Appl. Math.
+/// 6 (1980) 19–26; coefficients, dense output (d₁…d₇) and controller constants as in Hairer's dopri5.f
+/// (Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., Table II.5.2 and §II.6).
+pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
+    method: ButcherTableau::from_static(
+        "dopri5",
+        5,
+        7,
+        &[
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0, //
+            1.0 / 5.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0, //
+            3.0 / 40.0,
+            9.0 / 40.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0, //
+            44.0 / 45.0,
+            -56.0 / 15.0,
+            32.0 / 9.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0, //
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+            0.0, //
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+            0.0, //
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+            0.0,
+        ],
+        &[
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+            0.0,
+        ],
+        &[0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0],
+    ),
+    b_hat: Cow::Borrowed(&[
+        5179.0 / 57600.0,
+        0.0,
+        7571.0 / 16695.0,
+        393.0 / 640.0,
+        -92097.0 / 339200.0,
+        187.0 / 2100.0,
+        1.0 / 40.0,
+    ]),
+    embedded_order: 4,
+    fsal: true,
+    error: ErrorEstimate::Difference,
+    controller: ControllerParams::DOPRI5,
+    dense: ContinuousExtension {
+        order: 4,
+        extra_c: &[],
+        extra_a: &[],
+        form: DenseForm::Hairer { d: &D },
+        source: "Hairer's dopri5.f, coefficients D1..D7 (Shampine's 4th-order extension)",
+    },
+};
+
+/// Hairer's dense-output row d (dopri5.f: D1, D3, D4, D5, D6, D7; D2 = 0).
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];

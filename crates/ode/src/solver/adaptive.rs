@@ -1,0 +1,560 @@
+//! The one generic adaptive loop for embedded explicit Runge–Kutta pairs ([`EmbeddedTableau`]), with
+//! Hairer's error norm, controller and initial step, FSAL reuse and lazy dense output.
+
+use super::{Stepper, check_finite_state, check_step};
+use crate::controller::{Controller, ControllerParams, Tolerances};
+use crate::dense::DenseOutput;
+use crate::problem::check_dim;
+use crate::tableau_embedded::{EmbeddedTableau, ErrorEstimate};
+use crate::{Error, Problem, Result, Stats};
+
+/// The outcome of one step attempt: data, not an error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Attempt {
+    /// The step was accepted; the solver's state is now at t + h.
+    Accepted {
+        /// The step just taken.
+        h: f64,
+        /// Its error norm (≤ 1).
+        err: f64,
+        /// The controller's proposal for the next step.
+        h_next: f64,
+    },
+    /// The step was rejected; the state is unchanged.
+    Rejected {
+        /// The step that failed.
+        h: f64,
+        /// Its error norm (> 1, or not finite).
+        err: f64,
+        /// The smaller step to try next.
+        h_next: f64,
+    },
+}
+
+/// A solver with error control: the adaptive driver ([`crate::integrate_adaptive`]) calls it in a loop.
+///
+/// Owns its state, stages, controller, dense-output buffers and [`Stats`]; after construction no method
+/// allocates.
+pub trait AdaptiveStepper<P: Problem + ?Sized> {
+    /// Kebab-case name.
+    fn name(&self) -> &str;
+    /// Order of the propagated solution.
+    fn order(&self) -> u32;
+    /// Starts a new integration at `(t0, y0)`: evaluates f(t0, y0), clears the statistics and the
+    /// controller's memory.
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()>;
+    /// Continues from a state changed from outside (an event handler): discards the FSAL stage and the
+    /// dense output, re-evaluates f(t, y); keeps the statistics and the controller's error memory.
+    fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()>;
+    /// Hairer's initial step guess (one extra evaluation of f), at most `h_max`, forward in time.
+    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64;
+    /// Tries a step of size `h > 0`; on acceptance the state advances, and the next proposal is at most
+    /// `h_max`.
+    fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt>;
+    /// Makes [`dense`](AdaptiveStepper::dense) valid over the last accepted step (may evaluate extra
+    /// stages: DOP853 needs three). Fails if no step has been accepted since the last (re)start.
+    fn prepare_dense(&mut self, problem: &P) -> Result<()>;
+    /// The interpolant of the last accepted step (after [`prepare_dense`](AdaptiveStepper::prepare_dense)).
+    fn dense(&self) -> &DenseOutput;
+    /// Current time.
+    fn t(&self) -> f64;
+    /// Current state.
+    fn y(&self) -> &[f64];
+    /// Size of the last accepted step, if any since the last reset.
+    fn last_step(&self) -> Option<f64>;
+    /// Work done since the last reset.
+    fn stats(&self) -> &Stats;
+}
+
+/// Where f(t, y) at the current point is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum K0 {
+    /// In stage slot 0.
+    Valid,
+    /// In the end-stage slot (FSAL, or evaluated after acceptance): copy before the next step.
+    AtEnd,
+    /// Not evaluated yet (fixed-step use of a non-FSAL pair).
+    Missing,
+}
+
+/// The generic embedded Runge–Kutta solver: one loop for BS3, DOPRI5, Tsit5, DOP853 and any user pair.
+///
+/// Each attempt evaluates the stages 2…s (stage 1 is reused: FSAL, or f(t + h, y₁) evaluated after the
+/// previous acceptance as dop853.f does), forms y₁ and the error estimate in one pass, and asks the
+/// [`Controller`]. Dense output is built only when [`prepare_dense`](AdaptiveStepper::prepare_dense) is
+/// called. Also a fixed-step [`Stepper`] (no error control), which keeps FSAL reuse.
+#[derive(Debug, Clone)]
+pub struct AdaptiveRk {
+    tableau: EmbeddedTableau,
+    /// Non-zero (j, aᵢⱼ) of every extended stage (step stages, end stage, dense stages).
+    rows: Vec<Vec<(usize, f64)>>,
+    c: Vec<f64>,
+    weights: Vec<(usize, f64)>,
+    err_terms: Vec<(usize, f64)>,
+    /// Non-zero b̃ᵢ of DOP853's 3rd-order solution.
+    tilde_terms: Vec<(usize, f64)>,
+    dense_terms: Vec<Vec<(usize, f64)>>,
+    end: usize,
+    n: usize,
+    t: f64,
+    y: Vec<f64>,
+    y_new: Vec<f64>,
+    ytmp: Vec<f64>,
+    k: Vec<f64>,
+    k0: K0,
+    t_old: f64,
+    h_old: f64,
+    y_old: Vec<f64>,
+    has_step: bool,
+    dense: DenseOutput,
+    controller: Controller,
+    last_step: Option<f64>,
+    stats: Stats,
+}
+
+fn nonzero(v: impl IntoIterator<Item = f64>) -> Vec<(usize, f64)> {
+    v.into_iter()
+        .enumerate()
+        .filter(|&(_, x)| x != 0.0)
+        .collect()
+}
+
+/// out = y + h Σ aⱼkⱼ, the sum taken left to right before the multiplication by h (as in Hairer's codes).
+#[inline]
+fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
+    let kk = |j: usize| &k[j * n..(j + 1) * n];
+    match *terms {
+        [] => out.copy_from_slice(y),
+        [(j0, a0)] => {
+            let (k0, ha) = (kk(j0), h * a0);
+            for l in 0..n {
+                out[l] = y[l] + ha * k0[l];
+            }
+        }
+        [(j0, a0), (j1, a1)] => {
+            let (k0, k1) = (kk(j0), kk(j1));
+            for l in 0..n {
+                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l]);
+            }
+        }
+        [(j0, a0), (j1, a1), (j2, a2)] => {
+            let (k0, k1, k2) = (kk(j0), kk(j1), kk(j2));
+            for l in 0..n {
+                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l]);
+            }
+        }
+        [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
+            let (k0, k1, k2, k3) = (kk(j0), kk(j1), kk(j2), kk(j3));
+            for l in 0..n {
+                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l]);
+            }
+        }
+        [(j0, a0), (j1, a1), (j2, a2), (j3, a3), (j4, a4)] => {
+            let (k0, k1, k2, k3, k4) = (kk(j0), kk(j1), kk(j2), kk(j3), kk(j4));
+            for l in 0..n {
+                out[l] = y[l]
+                    + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l] + a4 * k4[l]);
+            }
+        }
+        _ => {
+            for l in 0..n {
+                let mut s = 0.0;
+                for &(j, a) in terms {
+                    s += a * k[j * n + l];
+                }
+                out[l] = y[l] + h * s;
+            }
+        }
+    }
+}
+
+/// Σ aⱼ kⱼ[l] for one component, left to right.
+#[inline]
+fn dot_at(terms: &[(usize, f64)], k: &[f64], n: usize, l: usize) -> f64 {
+    let mut s = 0.0;
+    for &(j, a) in terms {
+        s += a * k[j * n + l];
+    }
+    s
+}
+
+impl AdaptiveRk {
+    /// A solver for `tableau` on a problem of dimension `n` with the pair's own controller constants
+    /// (allocates every buffer); fails if the tableau is inconsistent.
+    pub fn new(tableau: EmbeddedTableau, n: usize) -> Result<Self> {
+        let params = tableau.controller;
+        Self::with_controller(tableau, n, params)
+    }
+
+    /// Like [`new`](Self::new) with other controller constants.
+    pub fn with_controller(
+        tableau: EmbeddedTableau,
+        n: usize,
+        params: ControllerParams,
+    ) -> Result<Self> {
+        tableau.check()?;
+        params.validate()?;
+        let s = tableau.stages();
+        let m = tableau.total_stages();
+        let a = tableau.extended_a();
+        let rows = (0..m)
+            .map(|i| nonzero((0..i).map(|j| a[i * m + j])).into_iter().collect())
+            .collect();
+        let b = &tableau.method.b;
+        let weights = nonzero(b.iter().copied());
+        let err_terms = nonzero((0..s).map(|i| b[i] - tableau.b_hat[i]));
+        let tilde_terms = match tableau.error {
+            ErrorEstimate::Blended { b_tilde, .. } => nonzero(b_tilde.iter().copied()),
+            ErrorEstimate::Difference => Vec::new(),
+        };
+        let (degree, r) = tableau.dense_weights();
+        let dense_terms = (0..degree)
+            .map(|p| nonzero((0..m).map(|i| r[i * degree + p])))
+            .collect();
+        Ok(Self {
+            rows,
+            c: tableau.extended_c(),
+            weights,
+            err_terms,
+            tilde_terms,
+            dense_terms,
+            end: tableau.end_stage(),
+            n,
+            t: 0.0,
+            y: vec![0.0; n],
+            y_new: vec![0.0; n],
+            ytmp: vec![0.0; n],
+            k: vec![0.0; m * n],
+            k0: K0::Missing,
+            t_old: 0.0,
+            h_old: 0.0,
+            y_old: vec![0.0; n],
+            has_step: false,
+            dense: DenseOutput::new(n, degree),
+            controller: Controller::new(params),
+            last_step: None,
+            stats: Stats::default(),
+            tableau,
+        })
+    }
+
+    /// The pair.
+    pub fn tableau(&self) -> &EmbeddedTableau {
+        &self.tableau
+    }
+
+    /// The controller (constants and memory).
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    fn start<P: Problem + ?Sized>(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        check_dim(problem, y0, "the initial state")?;
+        check_finite_state(y0)?;
+        if !t0.is_finite() {
+            return Err(Error::invalid(format!(
+                "the start time must be finite, got t0 = {t0}"
+            )));
+        }
+        if self.n != y0.len() {
+            let params = *self.controller.params();
+            *self = AdaptiveRk::with_controller(self.tableau.clone(), y0.len(), params)?;
+        }
+        self.t = t0;
+        self.y.copy_from_slice(y0);
+        let n = self.n;
+        problem.rhs(t0, &self.y, &mut self.k[..n]);
+        self.stats.rhs_evals += 1;
+        if let Some(i) = self.k[..n].iter().position(|x| !x.is_finite()) {
+            return Err(Error::invalid(format!(
+                "the right-hand side is {} in component {i} at the initial point t = {t0}",
+                self.k[i]
+            )));
+        }
+        self.k0 = K0::Valid;
+        self.has_step = false;
+        self.dense.invalidate();
+        Ok(())
+    }
+
+    /// Puts f(t, y) into slot 0.
+    fn ensure_k0<P: Problem + ?Sized>(&mut self, problem: &P) {
+        let n = self.n;
+        match self.k0 {
+            K0::Valid => {}
+            K0::AtEnd => {
+                let (first, rest) = self.k.split_at_mut(self.end * n);
+                first[..n].copy_from_slice(&rest[..n]);
+            }
+            K0::Missing => {
+                problem.rhs(self.t, &self.y, &mut self.k[..n]);
+                self.stats.rhs_evals += 1;
+            }
+        }
+        self.k0 = K0::Valid;
+    }
+
+    /// Stages 2…s and y₁ (into `y_new`); for non-FSAL pairs `ytmp` is left holding Σ bᵢkᵢ.
+    fn stages<P: Problem + ?Sized>(&mut self, problem: &P, h: f64) {
+        let n = self.n;
+        let s = self.tableau.stages();
+        let fsal = self.tableau.fsal;
+        for i in 1..s {
+            let (done, rest) = self.k.split_at_mut(i * n);
+            let ki = &mut rest[..n];
+            let ti = self.t + self.c[i] * h;
+            if fsal && i == s - 1 {
+                combine(&mut self.y_new, &self.y, h, &self.rows[i], done, n);
+                problem.rhs(ti, &self.y_new, ki);
+            } else {
+                combine(&mut self.ytmp, &self.y, h, &self.rows[i], done, n);
+                problem.rhs(ti, &self.ytmp, ki);
+            }
+        }
+        self.stats.rhs_evals += (s - 1) as u64;
+        if !fsal {
+            // As dop853.f: the weighted slope sum first, then y₁ = y + h·sum.
+            for l in 0..n {
+                let bk = dot_at(&self.weights, &self.k, n, l);
+                self.ytmp[l] = bk;
+                self.y_new[l] = self.y[l] + h * bk;
+            }
+        }
+    }
+
+    /// The weighted RMS norm of the error estimate of the stages just computed.
+    fn error_norm(&self, h: f64, tol: &Tolerances) -> f64 {
+        let n = self.n;
+        let k = &self.k;
+        match self.tableau.error {
+            ErrorEstimate::Difference => {
+                let mut acc = 0.0;
+                for l in 0..n {
+                    let e = dot_at(&self.err_terms, k, n, l) * h;
+                    let sk = tol.scale(l, self.y[l], self.y_new[l]);
+                    acc += (e / sk) * (e / sk);
+                }
+                (acc / n as f64).sqrt()
+            }
+            ErrorEstimate::Blended { .. } => {
+                let (mut err5, mut err3) = (0.0, 0.0);
+                for l in 0..n {
+                    let sk = tol.scale(l, self.y[l], self.y_new[l]);
+                    let mut e3 = self.ytmp[l];
+                    for &(j, a) in &self.tilde_terms {
+                        e3 -= a * k[j * n + l];
+                    }
+                    err3 += (e3 / sk) * (e3 / sk);
+                    let e5 = dot_at(&self.err_terms, k, n, l);
+                    err5 += (e5 / sk) * (e5 / sk);
+                }
+                let mut deno = err5 + 0.01 * err3;
+                if deno <= 0.0 {
+                    deno = 1.0;
+                }
+                h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+            }
+        }
+    }
+
+    /// Moves the state to the end of the step just computed.
+    fn accept<P: Problem + ?Sized>(&mut self, problem: &P, h: f64, eager_end: bool) {
+        let n = self.n;
+        if !self.tableau.fsal {
+            if eager_end {
+                let e = self.end * n;
+                problem.rhs(self.t + h, &self.y_new, &mut self.k[e..e + n]);
+                self.stats.rhs_evals += 1;
+                self.k0 = K0::AtEnd;
+            } else {
+                self.k0 = K0::Missing;
+            }
+        } else {
+            self.k0 = K0::AtEnd;
+        }
+        std::mem::swap(&mut self.y_old, &mut self.y);
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        self.t_old = self.t;
+        self.h_old = h;
+        self.t += h;
+        self.has_step = true;
+        self.last_step = Some(h);
+        self.stats.steps += 1;
+    }
+
+    fn check_state(&self) -> Result<()> {
+        if let Some(component) = self.y.iter().position(|x| !x.is_finite()) {
+            return Err(Error::NonFinite {
+                step: self.stats.steps,
+                t: self.t,
+                component,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
+    fn name(&self) -> &str {
+        self.tableau.name()
+    }
+
+    fn order(&self) -> u32 {
+        self.tableau.method.order
+    }
+
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        self.stats = Stats::default();
+        self.controller.reset();
+        self.last_step = None;
+        self.start(problem, t0, y0)
+    }
+
+    fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
+        self.controller.clear_rejection();
+        self.start(problem, t, y)
+    }
+
+    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
+        // Hairer's HINIT (dopri5.f / dop853.f), forward in time; sums of squares, not RMS, as there.
+        let n = self.n;
+        self.ensure_k0(problem);
+        let iord = self.tableau.method.order as f64;
+        let (f0, rest) = self.k.split_at_mut(n);
+        let f1 = &mut rest[..n];
+        let (mut dnf, mut dny) = (0.0, 0.0);
+        for i in 0..n {
+            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
+            dnf += (f0[i] / sk) * (f0[i] / sk);
+            dny += (self.y[i] / sk) * (self.y[i] / sk);
+        }
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h = h.min(h_max);
+        for i in 0..n {
+            self.ytmp[i] = self.y[i] + h * f0[i];
+        }
+        problem.rhs(self.t + h, &self.ytmp, f1);
+        self.stats.rhs_evals += 1;
+        let mut der2 = 0.0;
+        for i in 0..n {
+            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
+            der2 += ((f1[i] - f0[i]) / sk) * ((f1[i] - f0[i]) / sk);
+        }
+        let der2 = der2.sqrt() / h;
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if der12 <= 1e-15 {
+            (h.abs() * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(1.0 / iord)
+        };
+        let h = (100.0 * h.abs()).min(h1).min(h_max);
+        if h.is_finite() && h > 0.0 { h } else { 1e-6 }
+    }
+
+    fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
+        check_step(self.tableau.name(), h)?;
+        self.ensure_k0(problem);
+        self.has_step = false;
+        self.dense.invalidate();
+        self.stages(problem, h);
+        let err = self.error_norm(h, tol);
+        let (ok, h_next) = self.controller.decide(h, err, h_max);
+        if ok {
+            self.accept(problem, h, true);
+            self.check_state()?;
+            Ok(Attempt::Accepted { h, err, h_next })
+        } else {
+            self.stats.rejected += 1;
+            Ok(Attempt::Rejected { h, err, h_next })
+        }
+    }
+
+    fn prepare_dense(&mut self, problem: &P) -> Result<()> {
+        if self.dense.is_valid() {
+            return Ok(());
+        }
+        if !self.has_step {
+            return Err(Error::invalid(
+                "dense output asked for before any step was accepted since the last (re)start",
+            ));
+        }
+        let n = self.n;
+        if self.k0 == K0::Missing {
+            // The end slope is f at the current point.
+            let e = self.end * n;
+            problem.rhs(self.t, &self.y, &mut self.k[e..e + n]);
+            self.stats.rhs_evals += 1;
+            self.k0 = K0::AtEnd;
+        }
+        let (t0, h) = (self.t_old, self.h_old);
+        for x in self.end + 1..self.rows.len() {
+            let (done, rest) = self.k.split_at_mut(x * n);
+            combine(&mut self.ytmp, &self.y_old, h, &self.rows[x], done, n);
+            problem.rhs(t0 + self.c[x] * h, &self.ytmp, &mut rest[..n]);
+            self.stats.rhs_evals += 1;
+        }
+        self.dense
+            .set_from_stages(t0, h, &self.y_old, &self.k, &self.dense_terms);
+        Ok(())
+    }
+
+    fn dense(&self) -> &DenseOutput {
+        &self.dense
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn last_step(&self) -> Option<f64> {
+        self.last_step
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+/// Fixed steps without error control (for order studies and fixed-step runs of a pair); FSAL is reused.
+impl<P: Problem + ?Sized> Stepper<P> for AdaptiveRk {
+    fn name(&self) -> &str {
+        self.tableau.name()
+    }
+
+    fn order(&self) -> u32 {
+        self.tableau.method.order
+    }
+
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        AdaptiveStepper::reset(self, problem, t0, y0)
+    }
+
+    fn step(&mut self, problem: &P, h: f64) -> Result<()> {
+        check_step(self.tableau.name(), h)?;
+        self.ensure_k0(problem);
+        self.dense.invalidate();
+        self.stages(problem, h);
+        self.accept(problem, h, false);
+        Ok(())
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
