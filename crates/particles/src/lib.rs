@@ -1,18 +1,50 @@
 //! # stepwise-particles
 //!
-//! Particle dynamics built on `stepwise-ode`. This crate is at its start: it holds the seed's particle
-//! state convention so that later issues (forces, obstacles, collisions, emitters) grow from one place.
+//! Particle dynamics on `stepwise-ode`: the second half of the lecture. A particle's equation of
+//! unconstrained motion is d(p, v)/dt = (v, F/m); a whole system is one second-order ODE, so every scheme of
+//! the ODE crate applies, and collisions with obstacles are located in time inside each step.
 //!
-//! A particle's equation of unconstrained motion is the first-order system d(p, v)/dt = (v, F/m): the
-//! state of one particle is `[p; v]`, which is exactly the layout `stepwise_ode::SecondOrder` expects.
+//! - [`Pool`]: structure-of-arrays storage with lifetimes and slot reuse; ids are never reused.
+//! - [`Force`]: gravity, linear drag with wind, user drag, vortex drag, distance magnets.
+//! - [`Shape`]: plane, sphere (or spherical container), capsule, box, each with the seed's contact information
+//!   (signed distance, negative when penetrating; normal out of the obstacle).
+//! - [`impulse`]: Newton's impact law with restitution and Coulomb friction.
+//! - [`World`]: the simulation; [`Scene`]: JSON scenes.
 //!
 //! ```
-//! use stepwise_particles::momentum;
-//! assert_eq!(momentum(2.0, [1.0, 0.0, -3.0]), [2.0, 0.0, -6.0]);
+//! use stepwise_particles::Scene;
+//! let scene = Scene::from_json(r#"{"format_version":1,"seed":7,"duration":1.0,
+//!   "integrator":{"scheme":"velocity-verlet","dt":0.0166667},
+//!   "particles":[{"position":[0,1,0],"velocity":[0,0,0],"mass":1.0}],
+//!   "forces":[{"type":"gravity","g":[0,-9.81,0]}],
+//!   "colliders":[{"type":"plane","origin":[0,0,0],"normal":[0,1,0],"restitution":0.5}]}"#, "doc")?;
+//! let run = scene.run(|_| {})?;
+//! // Dropped from 1 m, the ball lands at t = √(2/9.81) s.
+//! assert!((run.collisions[0].t - (2.0f64 / 9.81).sqrt()).abs() < 1e-12);
+//! # Ok::<(), stepwise_particles::Error>(())
 //! ```
 #![deny(missing_docs)]
 
+pub mod collider;
+pub mod error;
+pub mod force;
+pub mod impulse;
+pub mod pool;
+pub mod scene;
+pub mod world;
+
+pub use collider::{Contact, Shape};
+pub use error::Error;
+pub use force::{Falloff, Force, MagnetSource};
+pub use impulse::Material;
+pub use pool::{ParticleId, ParticleInit, Pool};
+pub use scene::{Scene, SceneResult};
+pub use world::{Collider, CollisionRecord, World, WorldOptions};
+
+/// The 3-vector of positions, velocities and forces.
+pub type Vec3 = nalgebra::Vector3<f64>;
+
 /// Momentum L = m v (the seed's "L = mv").
-pub fn momentum(mass: f64, v: [f64; 3]) -> [f64; 3] {
-    [mass * v[0], mass * v[1], mass * v[2]]
+pub fn momentum(mass: f64, v: Vec3) -> Vec3 {
+    mass * v
 }

@@ -1,0 +1,160 @@
+//! Structure-of-arrays particle storage with a fixed capacity: the seed's "array bag". A particle whose
+//! lifetime runs out is dead; its slot is reused by the next particle born, which gets a fresh id.
+
+use crate::Vec3;
+
+/// A particle's unique id: never reused, even when its slot is.
+pub type ParticleId = u64;
+
+/// The initial values of a particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParticleInit {
+    /// Position p [m].
+    pub position: Vec3,
+    /// Velocity v [m/s].
+    pub velocity: Vec3,
+    /// Mass m > 0 [kg].
+    pub mass: f64,
+    /// Radius [m] (0: a point).
+    pub radius: f64,
+    /// Lifetime [s] (infinite by default).
+    pub lifetime: f64,
+}
+
+impl Default for ParticleInit {
+    fn default() -> Self {
+        Self {
+            position: Vec3::zeros(),
+            velocity: Vec3::zeros(),
+            mass: 1.0,
+            radius: 0.0,
+            lifetime: f64::INFINITY,
+        }
+    }
+}
+
+/// Particle storage, one array per property. Slots `0..capacity`; `alive[i]` says whether slot i is used.
+#[derive(Debug, Clone, Default)]
+pub struct Pool {
+    /// Positions.
+    pub position: Vec<Vec3>,
+    /// Velocities.
+    pub velocity: Vec<Vec3>,
+    /// Masses.
+    pub mass: Vec<f64>,
+    /// Radii.
+    pub radius: Vec<f64>,
+    /// Ages [s].
+    pub age: Vec<f64>,
+    /// Lifetimes [s].
+    pub lifetime: Vec<f64>,
+    /// Unique ids.
+    pub id: Vec<ParticleId>,
+    /// Whether a slot holds a living particle.
+    pub alive: Vec<bool>,
+    free: Vec<usize>,
+    next_id: ParticleId,
+    capacity: usize,
+}
+
+impl Pool {
+    /// An empty pool with room for `capacity` particles (allocates all arrays once).
+    pub fn with_capacity(capacity: usize) -> Self {
+        Self {
+            position: vec![Vec3::zeros(); capacity],
+            velocity: vec![Vec3::zeros(); capacity],
+            mass: vec![1.0; capacity],
+            radius: vec![0.0; capacity],
+            age: vec![0.0; capacity],
+            lifetime: vec![f64::INFINITY; capacity],
+            id: vec![0; capacity],
+            alive: vec![false; capacity],
+            // Reuse the lowest free slot first so that slot order is deterministic.
+            free: (0..capacity).rev().collect(),
+            next_id: 0,
+            capacity,
+        }
+    }
+
+    /// Capacity (number of slots).
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Living particles.
+    pub fn len(&self) -> usize {
+        self.capacity - self.free.len()
+    }
+
+    /// `true` when no particle is alive.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Adds a particle in a free slot and returns (slot, id); `None` when the pool is full.
+    pub fn spawn(&mut self, init: &ParticleInit) -> Option<(usize, ParticleId)> {
+        let slot = self.free.pop()?;
+        let id = self.next_id;
+        self.next_id += 1;
+        self.position[slot] = init.position;
+        self.velocity[slot] = init.velocity;
+        self.mass[slot] = init.mass;
+        self.radius[slot] = init.radius;
+        self.age[slot] = 0.0;
+        self.lifetime[slot] = init.lifetime;
+        self.id[slot] = id;
+        self.alive[slot] = true;
+        Some((slot, id))
+    }
+
+    /// Frees slot `slot` (no-op if it is already free).
+    pub fn kill(&mut self, slot: usize) {
+        if self.alive[slot] {
+            self.alive[slot] = false;
+            self.free.push(slot);
+        }
+    }
+
+    /// Ages every living particle by `dt` and kills those whose age exceeds their lifetime; returns how many
+    /// died.
+    pub fn age_by(&mut self, dt: f64) -> usize {
+        let mut died = 0;
+        for i in 0..self.capacity {
+            if self.alive[i] {
+                self.age[i] += dt;
+                if self.age[i] > self.lifetime[i] {
+                    self.kill(i);
+                    died += 1;
+                }
+            }
+        }
+        died
+    }
+
+    /// Slots of the living particles, in slot order.
+    pub fn alive_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.capacity).filter(|&i| self.alive[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dead_slots_are_reused_ids_are_not() {
+        let mut p = Pool::with_capacity(2);
+        let short = ParticleInit {
+            lifetime: 0.5,
+            ..Default::default()
+        };
+        let (s0, i0) = p.spawn(&short).unwrap();
+        let (s1, i1) = p.spawn(&ParticleInit::default()).unwrap();
+        assert_eq!((s0, s1, i0, i1), (0, 1, 0, 1));
+        assert!(p.spawn(&ParticleInit::default()).is_none());
+        assert_eq!(p.age_by(0.6), 1);
+        let (s2, i2) = p.spawn(&ParticleInit::default()).unwrap();
+        assert_eq!((s2, i2), (0, 2));
+        assert_eq!(p.len(), 2);
+    }
+}

@@ -1,0 +1,517 @@
+//! JSON scenes (SI units): particles, forces, colliders and the integrator, parsed with errors that name the
+//! JSON path, the line and the column. See `docs/scenes.md` for the schema with every default.
+
+use crate::collider::Shape;
+use crate::force::{Falloff, Force, MagnetSource};
+use crate::impulse::Material;
+use crate::pool::{ParticleId, ParticleInit};
+use crate::world::{Collider, CollisionRecord, World, WorldOptions};
+use crate::{Error, Vec3};
+use serde::Deserialize;
+use stepwise_ode::Scheme;
+
+/// The scene format version this crate reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A scene as written in JSON.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Must be 1.
+    pub format_version: u32,
+    /// Seed of the scene's random numbers (emitters; unused by deterministic scenes).
+    #[serde(default)]
+    pub seed: u64,
+    /// Simulated time [s].
+    pub duration: f64,
+    /// Scheme and steps.
+    pub integrator: IntegratorSpec,
+    /// Initial particles.
+    #[serde(default)]
+    pub particles: Vec<ParticleSpec>,
+    /// Force fields.
+    #[serde(default)]
+    pub forces: Vec<ForceSpec>,
+    /// Obstacles.
+    #[serde(default)]
+    pub colliders: Vec<ColliderSpec>,
+    /// Resting-contact threshold [m/s] (default 1e-3).
+    #[serde(default = "default_rest_speed")]
+    pub rest_speed: f64,
+}
+
+fn default_rest_speed() -> f64 {
+    WorldOptions::default().rest_speed
+}
+
+/// `integrator`: `{scheme, dt, output_dt}`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorSpec {
+    /// Scheme name, as `stepwise list` shows it.
+    pub scheme: String,
+    /// Frame step [s].
+    pub dt: f64,
+    /// Trajectory output interval [s] (default: dt).
+    #[serde(default)]
+    pub output_dt: Option<f64>,
+}
+
+/// One entry of `particles`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// [m].
+    pub position: [f64; 3],
+    /// [m/s] (default 0).
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// [kg] (default 1).
+    #[serde(default = "one")]
+    pub mass: f64,
+    /// [m] (default 0).
+    #[serde(default)]
+    pub radius: f64,
+    /// [s] (default: infinite).
+    #[serde(default)]
+    pub lifetime: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Magnet falloff as written: `"inverse"`, `"inverse-square"` or `"linear"` (with `range`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum FalloffSpec {
+    /// 1/d.
+    Inverse,
+    /// 1/d².
+    InverseSquare,
+    /// 1 − d/range.
+    Linear,
+}
+
+/// One entry of `forces`, tagged by `type`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ForceSpec {
+    /// `{"type":"gravity","g":[0,-9.81,0]}`.
+    Gravity {
+        /// [m/s²].
+        g: [f64; 3],
+    },
+    /// `{"type":"drag","k":0.1,"wind":[1,0,0]}`.
+    Drag {
+        /// [kg/s].
+        k: f64,
+        /// [m/s] (default 0).
+        #[serde(default)]
+        wind: [f64; 3],
+    },
+    /// `{"type":"user-drag","point":[..],"stiffness":..,"damping":..}`.
+    UserDrag {
+        /// [m].
+        point: [f64; 3],
+        /// [N/m].
+        stiffness: f64,
+        /// [kg/s] (default 0).
+        #[serde(default)]
+        damping: f64,
+    },
+    /// `{"type":"vortex","center":[..],"axis":[..],"omega":..,"radius":..,"k":..}`.
+    Vortex {
+        /// [m].
+        center: [f64; 3],
+        /// Direction (normalised on load).
+        axis: [f64; 3],
+        /// [rad/s].
+        omega: f64,
+        /// Falloff radius [m].
+        radius: f64,
+        /// [kg/s].
+        k: f64,
+    },
+    /// `{"type":"magnet","center":[..]|"collider":i,"strength":..,"falloff":"inverse-square","softening":..}`.
+    Magnet {
+        /// Point source [m] (exactly one of `center` and `collider`).
+        #[serde(default)]
+        center: Option<[f64; 3]>,
+        /// Collider index.
+        #[serde(default)]
+        collider: Option<usize>,
+        /// > 0 attracts, < 0 repels.
+        strength: f64,
+        /// Falloff law (default inverse-square).
+        #[serde(default = "default_falloff")]
+        falloff: FalloffSpec,
+        /// Range of the linear falloff [m].
+        #[serde(default)]
+        range: Option<f64>,
+        /// Softening [m] (default 0.01).
+        #[serde(default = "default_softening")]
+        softening: f64,
+    },
+}
+
+fn default_falloff() -> FalloffSpec {
+    FalloffSpec::InverseSquare
+}
+
+fn default_softening() -> f64 {
+    0.01
+}
+
+/// One entry of `colliders`, tagged by `type`; every collider takes `restitution` (default 0.5) and
+/// `friction` (default 0).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ColliderSpec {
+    /// Plane through `origin` with `normal` (normalised on load).
+    Plane {
+        /// [m].
+        origin: [f64; 3],
+        /// Non-zero.
+        normal: [f64; 3],
+        /// e ∈ [0, 1].
+        #[serde(default = "half")]
+        restitution: f64,
+        /// μ ≥ 0.
+        #[serde(default)]
+        friction: f64,
+    },
+    /// Solid sphere (or a container with `"inside": true`).
+    Sphere {
+        /// [m].
+        center: [f64; 3],
+        /// [m] > 0.
+        radius: f64,
+        /// Particles inside (a container).
+        #[serde(default)]
+        inside: bool,
+        /// e ∈ [0, 1].
+        #[serde(default = "half")]
+        restitution: f64,
+        /// μ ≥ 0.
+        #[serde(default)]
+        friction: f64,
+    },
+    /// Capsule around the segment c1–c2.
+    Capsule {
+        /// [m].
+        c1: [f64; 3],
+        /// [m].
+        c2: [f64; 3],
+        /// [m] > 0.
+        radius: f64,
+        /// e ∈ [0, 1].
+        #[serde(default = "half")]
+        restitution: f64,
+        /// μ ≥ 0.
+        #[serde(default)]
+        friction: f64,
+    },
+    /// Axis-aligned box.
+    Box {
+        /// Lower corner [m].
+        min: [f64; 3],
+        /// Upper corner [m], each coordinate > min's.
+        max: [f64; 3],
+        /// e ∈ [0, 1].
+        #[serde(default = "half")]
+        restitution: f64,
+        /// μ ≥ 0.
+        #[serde(default)]
+        friction: f64,
+    },
+}
+
+fn half() -> f64 {
+    0.5
+}
+
+fn vec(a: [f64; 3]) -> Vec3 {
+    Vec3::new(a[0], a[1], a[2])
+}
+
+fn finite3(field: &str, a: [f64; 3]) -> Result<Vec3, Error> {
+    if a.iter().all(|x| x.is_finite()) {
+        Ok(vec(a))
+    } else {
+        Err(Error::invalid(field, format!("must be three finite numbers, got {a:?}")))
+    }
+}
+
+fn positive(field: &str, x: f64, unit: &str) -> Result<f64, Error> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::invalid(field, format!("must be a positive number of {unit}, got {x}")))
+    }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<f64, Error> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::invalid(field, format!("must be a finite number ≥ 0, got {x}")))
+    }
+}
+
+fn unit(field: &str, a: [f64; 3]) -> Result<Vec3, Error> {
+    let v = finite3(field, a)?;
+    let n = v.norm();
+    if n > 0.0 {
+        Ok(v / n)
+    } else {
+        Err(Error::invalid(field, "must be a non-zero vector"))
+    }
+}
+
+fn material(path: &str, restitution: f64, friction: f64) -> Result<Material, Error> {
+    if !(0.0..=1.0).contains(&restitution) {
+        return Err(Error::invalid(
+            format!("{path}.restitution"),
+            format!("must lie in [0, 1] (0 plastic, 1 elastic), got {restitution}"),
+        ));
+    }
+    Ok(Material {
+        restitution,
+        friction: non_negative(&format!("{path}.friction"), friction)?,
+    })
+}
+
+impl Scene {
+    /// Parses a scene; `file` names the source in errors.
+    pub fn from_json(text: &str, file: &str) -> Result<Scene, Error> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            Error::Parse {
+                file: file.to_string(),
+                line: inner.line(),
+                column: inner.column(),
+                path,
+                what: inner.to_string(),
+            }
+        })?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Reads and parses a scene file.
+    pub fn from_file(path: &std::path::Path) -> Result<Scene, Error> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::invalid(path.display().to_string(), format!("cannot read the scene: {e}")))?;
+        Scene::from_json(&text, &path.display().to_string())
+    }
+
+    fn validate(&self) -> Result<(), Error> {
+        if self.format_version != FORMAT_VERSION {
+            return Err(Error::invalid(
+                "format_version",
+                format!("this version reads format {FORMAT_VERSION}, got {}", self.format_version),
+            ));
+        }
+        non_negative("duration", self.duration)?;
+        self.build_parts().map(|_| ())
+    }
+
+    /// The scheme, options, particles, forces and colliders, validated.
+    #[allow(clippy::type_complexity)]
+    fn build_parts(&self) -> Result<(Scheme, WorldOptions, Vec<ParticleInit>, Vec<Force>, Vec<Collider>), Error> {
+        let scheme = Scheme::by_name(&self.integrator.scheme).map_err(|e| match e {
+            stepwise_ode::Error::InvalidInput { what } => Error::invalid("integrator.scheme", what),
+            other => Error::Ode(other),
+        })?;
+        let dt = positive("integrator.dt", self.integrator.dt, "seconds")?;
+        if let Some(o) = self.integrator.output_dt {
+            positive("integrator.output_dt", o, "seconds")?;
+        }
+        let options = WorldOptions {
+            dt,
+            rest_speed: non_negative("rest_speed", self.rest_speed)?,
+            ..WorldOptions::default()
+        };
+        let mut particles = Vec::with_capacity(self.particles.len());
+        for (i, p) in self.particles.iter().enumerate() {
+            let at = |f: &str| format!("particles[{i}].{f}");
+            particles.push(ParticleInit {
+                position: finite3(&at("position"), p.position)?,
+                velocity: finite3(&at("velocity"), p.velocity)?,
+                mass: positive(&at("mass"), p.mass, "kilograms")?,
+                radius: non_negative(&at("radius"), p.radius)?,
+                lifetime: match p.lifetime {
+                    Some(l) => positive(&at("lifetime"), l, "seconds")?,
+                    None => f64::INFINITY,
+                },
+            });
+        }
+        let mut colliders = Vec::with_capacity(self.colliders.len());
+        for (i, c) in self.colliders.iter().enumerate() {
+            let path = format!("colliders[{i}]");
+            let at = |f: &str| format!("{path}.{f}");
+            colliders.push(match *c {
+                ColliderSpec::Plane { origin, normal, restitution, friction } => Collider {
+                    shape: Shape::Plane { origin: finite3(&at("origin"), origin)?, normal: unit(&at("normal"), normal)? },
+                    material: material(&path, restitution, friction)?,
+                },
+                ColliderSpec::Sphere { center, radius, inside, restitution, friction } => {
+                    let center = finite3(&at("center"), center)?;
+                    let radius = positive(&at("radius"), radius, "metres")?;
+                    Collider {
+                        shape: if inside { Shape::SphereInside { center, radius } } else { Shape::Sphere { center, radius } },
+                        material: material(&path, restitution, friction)?,
+                    }
+                }
+                ColliderSpec::Capsule { c1, c2, radius, restitution, friction } => Collider {
+                    shape: Shape::Capsule {
+                        c1: finite3(&at("c1"), c1)?,
+                        c2: finite3(&at("c2"), c2)?,
+                        radius: positive(&at("radius"), radius, "metres")?,
+                    },
+                    material: material(&path, restitution, friction)?,
+                },
+                ColliderSpec::Box { min, max, restitution, friction } => {
+                    let (lo, hi) = (finite3(&at("min"), min)?, finite3(&at("max"), max)?);
+                    if (0..3).any(|k| hi[k] <= lo[k]) {
+                        return Err(Error::invalid(at("max"), format!("must exceed min in every coordinate, got min {min:?}, max {max:?}")));
+                    }
+                    Collider { shape: Shape::Box { min: lo, max: hi }, material: material(&path, restitution, friction)? }
+                }
+            });
+        }
+        let mut forces = Vec::with_capacity(self.forces.len());
+        for (i, f) in self.forces.iter().enumerate() {
+            let at = |x: &str| format!("forces[{i}].{x}");
+            forces.push(match *f {
+                ForceSpec::Gravity { g } => Force::Gravity { g: finite3(&at("g"), g)? },
+                ForceSpec::Drag { k, wind } => Force::LinearDrag { k: non_negative(&at("k"), k)?, wind: finite3(&at("wind"), wind)? },
+                ForceSpec::UserDrag { point, stiffness, damping } => Force::UserDrag {
+                    point: finite3(&at("point"), point)?,
+                    stiffness: non_negative(&at("stiffness"), stiffness)?,
+                    damping: non_negative(&at("damping"), damping)?,
+                },
+                ForceSpec::Vortex { center, axis, omega, radius, k } => Force::Vortex {
+                    center: finite3(&at("center"), center)?,
+                    axis: unit(&at("axis"), axis)?,
+                    omega: if omega.is_finite() { omega } else { return Err(Error::invalid(at("omega"), "must be finite")) },
+                    radius: positive(&at("radius"), radius, "metres")?,
+                    k: non_negative(&at("k"), k)?,
+                },
+                ForceSpec::Magnet { center, collider, strength, falloff, range, softening } => {
+                    let source = match (center, collider) {
+                        (Some(c), None) => MagnetSource::Point(finite3(&at("center"), c)?),
+                        (None, Some(k)) if k < colliders.len() => MagnetSource::Collider(k),
+                        (None, Some(k)) => {
+                            return Err(Error::invalid(at("collider"), format!("no collider with index {k} (the scene has {})", colliders.len())));
+                        }
+                        _ => return Err(Error::invalid(format!("forces[{i}]"), "a magnet needs exactly one of `center` and `collider`")),
+                    };
+                    let falloff = match falloff {
+                        FalloffSpec::Inverse => Falloff::Inverse,
+                        FalloffSpec::InverseSquare => Falloff::InverseSquare,
+                        FalloffSpec::Linear => Falloff::Linear {
+                            range: positive(&at("range"), range.unwrap_or(f64::NAN), "metres")?,
+                        },
+                    };
+                    if !strength.is_finite() {
+                        return Err(Error::invalid(at("strength"), "must be finite"));
+                    }
+                    Force::Magnet { source, strength, falloff, softening: non_negative(&at("softening"), softening)? }
+                }
+            });
+        }
+        if scheme.family() == stepwise_ode::schemes::Family::Verlet {
+            if let Some(i) = forces.iter().position(Force::velocity_dependent) {
+                return Err(Error::invalid(
+                    format!("forces[{i}]"),
+                    format!(
+                        "depends on velocity, which integrator.scheme {} cannot integrate (the Verlet family needs \
+                         a(t, p)); use a Runge-Kutta scheme such as rk4",
+                        scheme.name()
+                    ),
+                ));
+            }
+        }
+        Ok((scheme, options, particles, forces, colliders))
+    }
+
+    /// Builds the world at t = 0 with the scene's particles (allocates).
+    pub fn build(&self) -> Result<World, Error> {
+        let (scheme, options, particles, forces, colliders) = self.build_parts()?;
+        let mut world = World::new(scheme, options, particles.len(), forces, colliders)?;
+        for p in &particles {
+            world.spawn(p);
+        }
+        Ok(world)
+    }
+
+    /// Runs the scene to `duration` (the last step shortened to land on it), calling `sample(world)` at t = 0
+    /// and at every output instant.
+    pub fn run(&self, mut sample: impl FnMut(&World)) -> Result<SceneResult, Error> {
+        let mut world = self.build()?;
+        let dt = world.dt();
+        let out_dt = self.integrator.output_dt.unwrap_or(dt);
+        let n = stepwise_ode::FixedOptions::new(dt, self.duration)
+            .map_err(Error::Ode)?
+            .steps_from(0.0);
+        sample(&world);
+        let mut next_out = out_dt;
+        for i in 1..=n {
+            let t_next = if i == n { self.duration } else { i as f64 * dt };
+            world.step(t_next - world.t)?;
+            world.t = t_next;
+            // Output at the first frame at or after each output instant (to rounding).
+            if world.t >= next_out * (1.0 - 1e-9) || i == n {
+                sample(&world);
+                while next_out <= world.t * (1.0 + 1e-9) {
+                    next_out += out_dt;
+                }
+            }
+        }
+        Ok(SceneResult {
+            steps: world.stats.steps,
+            collisions: world.collisions.clone(),
+            particles: world
+                .pool
+                .alive_slots()
+                .map(|s| ParticleState {
+                    id: world.pool.id[s],
+                    position: world.pool.position[s],
+                    velocity: world.pool.velocity[s],
+                    age: world.pool.age[s],
+                })
+                .collect(),
+            hash: world.state_hash(),
+        })
+    }
+}
+
+/// A particle's final state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParticleState {
+    /// Unique id.
+    pub id: ParticleId,
+    /// [m].
+    pub position: Vec3,
+    /// [m/s].
+    pub velocity: Vec3,
+    /// [s].
+    pub age: f64,
+}
+
+/// What a scene run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneResult {
+    /// Frame steps.
+    pub steps: u64,
+    /// Every impact, in time order.
+    pub collisions: Vec<CollisionRecord>,
+    /// The living particles at the end.
+    pub particles: Vec<ParticleState>,
+    /// [`World::state_hash`] at the end.
+    pub hash: u64,
+}

@@ -1,0 +1,613 @@
+//! The simulation: particles, forces and colliders integrated as one ODE through `stepwise-ode`, with
+//! collisions located in time inside each step.
+//!
+//! Each frame step integrates the whole system with the scene's scheme. Every (particle, collider) pair is
+//! then searched for a first contact along the particle's path during the step — the cubic Hermite curve
+//! through the step's end positions and velocities (exact for the parabola of a constant force) — by
+//! conservative advancement: the signed distance is 1-Lipschitz, so the path cannot reach the surface
+//! before it has travelled that distance, and a rigorous bound on the path's speed turns distance into a safe
+//! advance in time. Nothing tunnels, at any speed. The earliest contact splits the step: the system is
+//! re-integrated to the contact time, the impulse is applied with the pre-impact velocity, and the rest of
+//! the step is integrated (and searched) again.
+
+use crate::collider::Shape;
+use crate::force::Force;
+use crate::impulse::{Material, obstacle_response};
+use crate::pool::{ParticleId, ParticleInit, Pool};
+use crate::{Error, Vec3};
+use stepwise_ode::problem::second_order_rhs;
+use stepwise_ode::solver::Stepper;
+use stepwise_ode::{Problem, Scheme, SecondOrder};
+
+/// An obstacle with its contact material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Collider {
+    /// Geometry.
+    pub shape: Shape,
+    /// Restitution and friction.
+    pub material: Material,
+}
+
+/// One located impact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionRecord {
+    /// Contact time [s].
+    pub t: f64,
+    /// The particle's unique id.
+    pub particle: ParticleId,
+    /// Index of the collider in the scene's list.
+    pub collider: usize,
+    /// Pre-impact approach speed along the normal [m/s], positive.
+    pub normal_speed: f64,
+    /// Post-impact normal speed away from the obstacle [m/s] (e · normal_speed, or 0 once resting).
+    pub rebound_speed: f64,
+}
+
+/// Work counters of a world.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct WorldStats {
+    /// Frame steps completed.
+    pub steps: u64,
+    /// Integrator steps, including the re-integrations that split a step at a contact.
+    pub substeps: u64,
+    /// Impacts resolved.
+    pub collisions: u64,
+    /// Acceleration evaluations of the whole system.
+    pub rhs_evals: u64,
+}
+
+/// Options of a world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldOptions {
+    /// Frame step [s].
+    pub dt: f64,
+    /// Below this outgoing normal speed [m/s] an impact turns into resting contact: the normal velocity is
+    /// zeroed and the inward normal acceleration clamped until the net force pulls away. It stops the
+    /// infinitely many ever-smaller bounces of an inelastic ball; the default is 1e-3 m/s (a bounce under
+    /// 0.05 mm high on Earth).
+    pub rest_speed: f64,
+    /// Bound on impacts within one frame step (a guard against a scene that traps a particle).
+    pub max_impacts_per_step: usize,
+}
+
+impl Default for WorldOptions {
+    fn default() -> Self {
+        Self {
+            dt: 1.0 / 60.0,
+            rest_speed: 1e-3,
+            max_impacts_per_step: 10_000,
+        }
+    }
+}
+
+/// The system seen as one second-order ODE: positions `[p₀, p₁, …]` then velocities, 3 per particle.
+pub struct SystemProblem {
+    forces: Vec<Force>,
+    shapes: Vec<Shape>,
+    mass: Vec<f64>,
+    resting: Vec<Option<usize>>,
+    velocity_dependent: bool,
+}
+
+impl SystemProblem {
+    fn particles(&self) -> usize {
+        self.mass.len()
+    }
+
+    fn free_acceleration(&self, p: &Vec3, v: &Vec3, m: f64) -> Vec3 {
+        let mut f = Vec3::zeros();
+        for force in &self.forces {
+            f += force.force(p, v, m, &self.shapes);
+        }
+        f / m
+    }
+}
+
+fn v3(s: &[f64], i: usize) -> Vec3 {
+    Vec3::new(s[3 * i], s[3 * i + 1], s[3 * i + 2])
+}
+
+fn set3(s: &mut [f64], i: usize, x: &Vec3) {
+    s[3 * i] = x.x;
+    s[3 * i + 1] = x.y;
+    s[3 * i + 2] = x.z;
+}
+
+impl SecondOrder for SystemProblem {
+    fn positions(&self) -> usize {
+        3 * self.particles()
+    }
+    fn acceleration(&self, _t: f64, p: &[f64], v: &[f64], acc: &mut [f64]) {
+        for i in 0..self.particles() {
+            let pi = v3(p, i);
+            let mut a = self.free_acceleration(&pi, &v3(v, i), self.mass[i]);
+            if let Some(k) = self.resting[i] {
+                let n = self.shapes[k].contact(&pi).normal;
+                let an = a.dot(&n);
+                if an < 0.0 {
+                    a -= an * n;
+                }
+            }
+            set3(acc, i, &a);
+        }
+    }
+    fn velocity_dependent(&self) -> bool {
+        self.velocity_dependent
+    }
+}
+
+impl Problem for SystemProblem {
+    fn dim(&self) -> usize {
+        6 * self.particles()
+    }
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        second_order_rhs(self, t, y, dydt);
+    }
+    fn second_order(&self) -> Option<&dyn SecondOrder> {
+        Some(self)
+    }
+}
+
+/// A particle world.
+pub struct World {
+    /// Current time [s].
+    pub t: f64,
+    /// The particles.
+    pub pool: Pool,
+    /// Every impact so far, in time order.
+    pub collisions: Vec<CollisionRecord>,
+    /// Work counters.
+    pub stats: WorldStats,
+    colliders: Vec<Collider>,
+    options: WorldOptions,
+    scheme: Scheme,
+    problem: SystemProblem,
+    stepper: Option<Box<dyn Stepper<SystemProblem>>>,
+    /// Pool slot of each packed particle.
+    slots: Vec<usize>,
+    y_prev: Vec<f64>,
+    y_work: Vec<f64>,
+    /// The collider each pool slot rests on, if any (kept by slot so that re-packing preserves it).
+    resting_by_slot: Vec<Option<usize>>,
+    /// The packed state no longer matches the stepper's (births, deaths, impulses).
+    dirty: bool,
+}
+
+impl World {
+    /// A world with room for `capacity` particles. Fails if the scheme cannot integrate the forces (a
+    /// velocity-dependent force with a Verlet-family scheme) or an option is out of range.
+    pub fn new(
+        scheme: Scheme,
+        options: WorldOptions,
+        capacity: usize,
+        forces: Vec<Force>,
+        colliders: Vec<Collider>,
+    ) -> Result<Self, Error> {
+        if !(options.dt.is_finite() && options.dt > 0.0) {
+            return Err(Error::invalid("integrator.dt", format!("must be a positive number of seconds, got {}", options.dt)));
+        }
+        if !(options.rest_speed.is_finite() && options.rest_speed >= 0.0) {
+            return Err(Error::invalid("rest_speed", format!("must be a non-negative speed, got {}", options.rest_speed)));
+        }
+        let velocity_dependent = forces.iter().any(Force::velocity_dependent);
+        if velocity_dependent && scheme.family() == stepwise_ode::schemes::Family::Verlet {
+            let i = forces.iter().position(Force::velocity_dependent).unwrap_or(0);
+            return Err(Error::invalid(
+                format!("forces[{i}]"),
+                format!(
+                    "depends on velocity, which scheme {} cannot integrate; use a Runge-Kutta scheme such as rk4",
+                    scheme.name()
+                ),
+            ));
+        }
+        let shapes = colliders.iter().map(|c| c.shape).collect();
+        Ok(Self {
+            t: 0.0,
+            pool: Pool::with_capacity(capacity),
+            collisions: Vec::new(),
+            stats: WorldStats::default(),
+            colliders,
+            options,
+            scheme,
+            problem: SystemProblem {
+                forces,
+                shapes,
+                mass: Vec::new(),
+                resting: Vec::new(),
+                velocity_dependent,
+            },
+            stepper: None,
+            slots: Vec::new(),
+            y_prev: Vec::new(),
+            y_work: Vec::new(),
+            resting_by_slot: vec![None; capacity],
+            dirty: true,
+        })
+    }
+
+    /// Adds a particle; `None` when the pool is full.
+    pub fn spawn(&mut self, init: &ParticleInit) -> Option<ParticleId> {
+        self.dirty = true;
+        let (slot, id) = self.pool.spawn(init)?;
+        self.resting_by_slot[slot] = None;
+        Some(id)
+    }
+
+    /// The colliders.
+    pub fn colliders(&self) -> &[Collider] {
+        &self.colliders
+    }
+
+    /// The frame step.
+    pub fn dt(&self) -> f64 {
+        self.options.dt
+    }
+
+    /// Packs the living particles into the flat state and restarts the stepper there.
+    fn pack(&mut self) -> Result<(), Error> {
+        self.slots.clear();
+        self.slots.extend(self.pool.alive_slots());
+        let n = self.slots.len();
+        self.problem.mass.clear();
+        self.problem.mass.extend(self.slots.iter().map(|&s| self.pool.mass[s]));
+        self.problem.resting.clear();
+        self.problem.resting.extend(self.slots.iter().map(|&s| self.resting_by_slot[s]));
+        self.y_work.resize(6 * n, 0.0);
+        self.y_prev.resize(6 * n, 0.0);
+        let (p, v) = self.y_work.split_at_mut(3 * n);
+        for (i, &s) in self.slots.iter().enumerate() {
+            set3(p, i, &self.pool.position[s]);
+            set3(v, i, &self.pool.velocity[s]);
+        }
+        self.restart_from_work()?;
+        self.dirty = false;
+        Ok(())
+    }
+
+    fn restart_from_work(&mut self) -> Result<(), Error> {
+        match self.stepper.as_mut() {
+            Some(s) => s.reset(&self.problem, self.t, &self.y_work)?,
+            None => self.stepper = Some(self.scheme.solver(&self.problem, self.t, &self.y_work)?),
+        }
+        Ok(())
+    }
+
+    /// Copies the stepper's state back into the pool.
+    fn unpack(&mut self) {
+        let Some(st) = self.stepper.as_ref() else { return };
+        let y = st.y();
+        let n = self.slots.len();
+        let (p, v) = y.split_at(3 * n);
+        for (i, &s) in self.slots.iter().enumerate() {
+            self.pool.position[s] = v3(p, i);
+            self.pool.velocity[s] = v3(v, i);
+        }
+    }
+
+    /// Advances by one frame step of `h` (≤ dt; the caller shortens the last one), resolving every impact
+    /// inside it in time order, then ages the particles.
+    pub fn step(&mut self, h: f64) -> Result<(), Error> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Error::invalid("step", format!("the step must be positive and finite, got {h}")));
+        }
+        if self.dirty {
+            self.pack()?;
+        }
+        let t_end = self.t + h;
+        let n = self.slots.len();
+        let mut impacts = 0;
+        while self.t < t_end && n > 0 {
+            let hh = t_end - self.t;
+            let st = self.stepper.as_mut().expect("packed");
+            self.y_prev.copy_from_slice(st.y());
+            let before = st.stats().rhs_evals;
+            st.step(&self.problem, hh)?;
+            self.stats.rhs_evals += st.stats().rhs_evals - before;
+            self.stats.substeps += 1;
+            let hit = self.earliest_contact(hh);
+            let Some((s, i, k)) = hit else {
+                self.t = t_end;
+                break;
+            };
+            impacts += 1;
+            if impacts > self.options.max_impacts_per_step {
+                return Err(Error::TooManyImpacts {
+                    t: self.t,
+                    count: impacts - 1,
+                });
+            }
+            // Re-integrate the whole system to the contact time, then apply the impulse there.
+            let hc = s * hh;
+            self.y_work.copy_from_slice(&self.y_prev);
+            self.restart_from_work()?;
+            if hc > 0.0 {
+                let st = self.stepper.as_mut().expect("packed");
+                let before = st.stats().rhs_evals;
+                st.step(&self.problem, hc)?;
+                self.stats.rhs_evals += st.stats().rhs_evals - before;
+                self.stats.substeps += 1;
+                self.y_work.copy_from_slice(st.y());
+            }
+            self.t += hc;
+            self.resolve_impact(i, k);
+            self.restart_from_work()?;
+        }
+        self.unpack();
+        self.update_resting();
+        self.stats.steps += 1;
+        if self.pool.age_by(h) > 0 {
+            self.dirty = true;
+        }
+        Ok(())
+    }
+
+    /// Applies the impulse of particle `i` (packed index) on collider `k` to `y_work`.
+    fn resolve_impact(&mut self, i: usize, k: usize) {
+        let n = self.slots.len();
+        let slot = self.slots[i];
+        let radius = self.pool.radius[slot];
+        let (p, v) = self.y_work.split_at_mut(3 * n);
+        let mut pi = v3(p, i);
+        let vi = v3(v, i);
+        let c = self.colliders[k].shape.contact(&pi);
+        let depth = c.distance - radius;
+        if depth < 0.0 {
+            // The re-integrated position may sit a rounding error inside: put it on the surface.
+            pi -= depth * c.normal;
+            set3(p, i, &pi);
+        }
+        let un = c.normal.dot(&vi);
+        let dv = obstacle_response(&vi, &c.normal, &self.colliders[k].material, 1.0 / self.pool.mass[slot]);
+        let mut after = vi + dv;
+        let mut out = c.normal.dot(&after);
+        if out < self.options.rest_speed {
+            after -= out * c.normal;
+            out = 0.0;
+            self.problem.resting[i] = Some(k);
+            self.resting_by_slot[slot] = Some(k);
+        }
+        set3(v, i, &after);
+        self.collisions.push(CollisionRecord {
+            t: self.t,
+            particle: self.pool.id[slot],
+            collider: k,
+            normal_speed: -un,
+            rebound_speed: out,
+        });
+        self.stats.collisions += 1;
+    }
+
+    /// Releases resting contacts whose net force pulls away or that have left the surface.
+    fn update_resting(&mut self) {
+        for i in 0..self.slots.len() {
+            let Some(k) = self.problem.resting[i] else { continue };
+            let s = self.slots[i];
+            let (p, v, m, r) = (self.pool.position[s], self.pool.velocity[s], self.pool.mass[s], self.pool.radius[s]);
+            let c = self.colliders[k].shape.contact(&p);
+            let a = self.problem.free_acceleration(&p, &v, m);
+            let gap = c.distance - r;
+            if a.dot(&c.normal) > 0.0 || gap > 1e-9 * (1.0 + p.norm()) || c.normal.dot(&v) > self.options.rest_speed {
+                self.problem.resting[i] = None;
+                self.resting_by_slot[s] = None;
+                self.dirty = true;
+            }
+        }
+    }
+
+    /// The earliest contact during the last step of length `hh` from `y_prev` to the stepper's state, as
+    /// (fraction of the step, packed particle, collider).
+    fn earliest_contact(&self, hh: f64) -> Option<(f64, usize, usize)> {
+        let st = self.stepper.as_ref()?;
+        let y1 = st.y();
+        let n = self.slots.len();
+        let (p0s, v0s) = self.y_prev.split_at(3 * n);
+        let (p1s, v1s) = y1.split_at(3 * n);
+        let mut best: Option<(f64, usize, usize)> = None;
+        for i in 0..n {
+            let path = HermitePath::new(v3(p0s, i), hh * v3(v0s, i), v3(p1s, i), hh * v3(v1s, i));
+            let radius = self.pool.radius[self.slots[i]];
+            for (k, col) in self.colliders.iter().enumerate() {
+                if self.problem.resting[i] == Some(k) {
+                    continue;
+                }
+                let limit = best.map_or(1.0, |b| b.0);
+                if let Some(s) = path.first_contact(&col.shape, radius, limit) {
+                    if best.is_none_or(|b| s < b.0) {
+                        best = Some((s, i, k));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// A hash of the exact bits of every living particle's id, position and velocity (for determinism tests).
+    pub fn state_hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for s in self.pool.alive_slots() {
+            eat(self.pool.id[s]);
+            for x in self.pool.position[s].iter().chain(self.pool.velocity[s].iter()) {
+                eat(x.to_bits());
+            }
+        }
+        h
+    }
+}
+
+/// The cubic Hermite path P(s), s ∈ [0, 1], through p₀, p₁ with end derivatives m₀ = h v₀, m₁ = h v₁.
+#[derive(Debug, Clone, Copy)]
+pub struct HermitePath {
+    p0: Vec3,
+    m0: Vec3,
+    p1: Vec3,
+    m1: Vec3,
+    /// Coefficients of P'(s) = a + b s + c s².
+    da: Vec3,
+    db: Vec3,
+    dc: Vec3,
+}
+
+impl HermitePath {
+    /// The path of one step.
+    pub fn new(p0: Vec3, m0: Vec3, p1: Vec3, m1: Vec3) -> Self {
+        let d = p1 - p0;
+        Self {
+            p0,
+            m0,
+            p1,
+            m1,
+            da: m0,
+            db: 6.0 * d - 4.0 * m0 - 2.0 * m1,
+            dc: -6.0 * d + 3.0 * m0 + 3.0 * m1,
+        }
+    }
+
+    /// P(s).
+    pub fn at(&self, s: f64) -> Vec3 {
+        let s2 = s * s;
+        let s3 = s2 * s;
+        (2.0 * s3 - 3.0 * s2 + 1.0) * self.p0
+            + (s3 - 2.0 * s2 + s) * self.m0
+            + (-2.0 * s3 + 3.0 * s2) * self.p1
+            + (s3 - s2) * self.m1
+    }
+
+    /// P′(s) (per unit s; divide by h for a velocity).
+    pub fn derivative(&self, s: f64) -> Vec3 {
+        self.da + s * self.db + s * s * self.dc
+    }
+
+    /// First s ∈ [0, limit] at which the path, inflated by `radius`, touches `shape` while approaching it;
+    /// `None` if it does not before `limit`. Starting in contact and separating is not a contact.
+    pub fn first_contact(&self, shape: &Shape, radius: f64, limit: f64) -> Option<f64> {
+        if let Shape::Plane { origin, normal } = *shape {
+            return self.first_plane_contact(&origin, &normal, radius, limit);
+        }
+        // |P′(s)| ≤ |a| + |b| + |c| on [0, 1]: a rigorous speed bound for conservative advancement.
+        let speed = self.da.norm() + self.db.norm() + self.dc.norm();
+        if speed == 0.0 {
+            return None;
+        }
+        let scale = 1.0 + self.p0.norm().max(self.p1.norm()) + radius;
+        let tol = 1e-13 * scale;
+        let gap = |s: f64| {
+            let c = shape.contact(&self.at(s));
+            (c.distance - radius, c.normal)
+        };
+        let mut s = 0.0;
+        let (mut g, mut n) = gap(s);
+        for _ in 0..MAX_ADVANCES {
+            if g <= tol {
+                let dg = n.dot(&self.derivative(s));
+                if dg < 0.0 {
+                    return Some(self.refine(shape, radius, s, limit));
+                }
+            }
+            // Near the surface and moving along it, a safe advance would be tiny: take at least
+            // MIN_ADVANCE of the step and bisect back if that crossed the surface.
+            let next = s + (g.max(0.0) / speed).max(MIN_ADVANCE);
+            if next > limit {
+                let (gl, _) = gap(limit);
+                return if gl < 0.0 { Some(self.bisect(&gap, s, limit)) } else { None };
+            }
+            let (gn, nn) = gap(next);
+            if gn < 0.0 && g > 0.0 {
+                return Some(self.bisect(&gap, s, next));
+            }
+            (s, g, n) = (next, gn, nn);
+        }
+        None
+    }
+
+    /// The crossing of the gap from ≥ 0 at `lo` to < 0 at `hi`, by bisection to rounding.
+    fn bisect(&self, gap: &impl Fn(f64) -> (f64, Vec3), mut lo: f64, mut hi: f64) -> f64 {
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if gap(mid).0 < 0.0 { hi = mid } else { lo = mid }
+        }
+        lo
+    }
+
+    /// For a plane, the gap along the path is the cubic g(s) = mᵀ(P(s) − o) − r: split [0, limit] at the
+    /// roots of g′ into monotone pieces and find the first downward crossing exactly.
+    fn first_plane_contact(&self, origin: &Vec3, normal: &Vec3, radius: f64, limit: f64) -> Option<f64> {
+        let g = |s: f64| normal.dot(&(self.at(s) - origin)) - radius;
+        // g′(s) = α + β s + γ s².
+        let (alpha, beta, gamma) = (normal.dot(&self.da), normal.dot(&self.db), normal.dot(&self.dc));
+        let mut cuts = [0.0, limit, limit, limit];
+        let mut k = 1;
+        let mut push = |r: f64| {
+            if r > 0.0 && r < limit {
+                cuts[k] = r;
+                k += 1;
+            }
+        };
+        if gamma != 0.0 {
+            let disc = beta * beta - 4.0 * gamma * alpha;
+            if disc >= 0.0 {
+                let q = -0.5 * (beta + beta.signum() * disc.sqrt());
+                if q != 0.0 {
+                    push(q / gamma);
+                    push(alpha / q);
+                }
+            }
+        } else if beta != 0.0 {
+            push(-alpha / beta);
+        }
+        let pieces = &mut cuts[..=k];
+        pieces.sort_by(f64::total_cmp);
+        let scale = 1.0 + self.p0.norm().max(self.p1.norm()) + radius;
+        let tol = 1e-13 * scale;
+        for w in pieces.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let (ga, gb) = (g(a), g(b));
+            // Touching at the start of a piece while moving in counts; starting in contact and leaving does not.
+            if ga.abs() <= tol && a == 0.0 && alpha < 0.0 {
+                return Some(0.0);
+            }
+            if ga > 0.0 && gb <= 0.0 {
+                let gap = |s: f64| (g(s), *normal);
+                let s = self.bisect(&gap, a, b);
+                return Some(if gb == 0.0 && g(s) > 0.0 { b } else { s });
+            }
+        }
+        None
+    }
+
+    /// Newton steps on the signed distance from a point within `tol` of the surface (quadratic convergence
+    /// for the smooth shapes), kept inside [0, limit].
+    fn refine(&self, shape: &Shape, radius: f64, mut s: f64, limit: f64) -> f64 {
+        for _ in 0..4 {
+            let c = shape.contact(&self.at(s));
+            let dg = c.normal.dot(&self.derivative(s));
+            if dg >= 0.0 {
+                break;
+            }
+            let next = (s - (c.distance - radius) / dg).clamp(0.0, limit);
+            if next == s {
+                break;
+            }
+            s = next;
+        }
+        s
+    }
+}
+
+/// Bound on conservative-advancement iterations per pair and step (with [`MIN_ADVANCE`] it is never reached
+/// before the end of the step; it guards against a NaN stalling the loop).
+pub const MAX_ADVANCES: usize = 1_000_000;
+
+/// Smallest advance of conservative advancement, as a fraction of the step. A path within
+/// `MIN_ADVANCE · |path|` of a curved surface and moving along it is checked at this spacing (with bisection
+/// back to the exact crossing); only a feature thinner than that, grazed tangentially, could be missed.
+/// Planes are solved exactly instead.
+pub const MIN_ADVANCE: f64 = 1e-5;

@@ -1,0 +1,269 @@
+//! Physics oracles: closed-form bounces, impact times, drag, and no tunnelling at any speed.
+
+use stepwise_ode::Scheme;
+use stepwise_particles::{
+    Collider, Force, Material, ParticleInit, Scene, Shape, Vec3, World, WorldOptions,
+};
+
+const G: f64 = 9.81;
+
+fn plane_y0(restitution: f64) -> Collider {
+    Collider {
+        shape: Shape::Plane { origin: Vec3::zeros(), normal: Vec3::y() },
+        material: Material { restitution, friction: 0.0 },
+    }
+}
+
+fn drop_world(scheme: &str, dt: f64, e: f64, h0: f64) -> World {
+    let mut w = World::new(
+        Scheme::by_name(scheme).unwrap(),
+        WorldOptions { dt, ..WorldOptions::default() },
+        1,
+        vec![Force::Gravity { g: Vec3::new(0.0, -G, 0.0) }],
+        vec![plane_y0(e)],
+    )
+    .unwrap();
+    w.spawn(&ParticleInit { position: Vec3::new(0.0, h0, 0.0), ..Default::default() });
+    w
+}
+
+/// Runs frames of `dt` until `t_end` (last frame shortened), calling `f` after each.
+fn run_until(w: &mut World, t_end: f64, mut f: impl FnMut(&World)) {
+    let (dt, t0) = (w.dt(), w.t);
+    let n = ((t_end - t0) / dt * (1.0 - 1e-12)).ceil() as usize;
+    for i in 1..=n {
+        let t_next = if i == n { t_end } else { t0 + i as f64 * dt };
+        let h = t_next - w.t;
+        w.step(h).unwrap();
+        f(w);
+    }
+}
+
+#[test]
+fn dropped_ball_apex_heights_and_impact_times() {
+    let h0 = 1.0;
+    let t0 = (2.0 * h0 / G).sqrt();
+    for scheme in ["velocity-verlet", "rk4", "leapfrog", "verlet"] {
+        for dt in [1e-3, 1.0 / 60.0, 0.1] {
+            for e in [0.5, 0.8] {
+                let mut w = drop_world(scheme, dt, e, h0);
+                // Apex of the ballistic flight after bounce k, from any state in it: y + v²/2g.
+                let mut apex: Vec<Option<f64>> = vec![None; 12];
+                let t_tenth = t0 * (1.0 + 2.0 * e * (1.0 - e.powi(10)) / (1.0 - e));
+                run_until(&mut w, t_tenth, |w| {
+                    let k = w.collisions.len();
+                    let s = w.pool.alive_slots().next().unwrap();
+                    let (y, vy) = (w.pool.position[s].y, w.pool.velocity[s].y);
+                    if k < apex.len() && y > 0.0 && apex[k].is_none() {
+                        apex[k] = Some(y + vy * vy / (2.0 * G));
+                    }
+                });
+                assert!(w.collisions.len() >= 10, "{scheme} dt={dt} e={e}: {} impacts", w.collisions.len());
+                for (i, c) in w.collisions.iter().take(10).enumerate() {
+                    let k = i as i32 + 1;
+                    let expect = t0 * (1.0 + 2.0 * e * (1.0 - e.powi(k - 1)) / (1.0 - e));
+                    let rel = (c.t - expect).abs() / expect;
+                    assert!(rel < 1e-9, "{scheme} dt={dt} e={e}: impact {k} at {} expected {expect} (rel {rel:e})", c.t);
+                    assert!((c.rebound_speed - e * c.normal_speed).abs() <= 1e-12 * c.normal_speed);
+                }
+                for (k, a) in apex.iter().enumerate().take(10).skip(1) {
+                    // A flight shorter than a frame may not be sampled; the ones that are must be exact.
+                    if let Some(a) = a {
+                        let expect = e.powi(2 * k as i32) * h0;
+                        let rel = (a - expect).abs() / expect;
+                        assert!(rel < 1e-9, "{scheme} dt={dt} e={e}: apex {k} {a} expected {expect} (rel {rel:e})");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn inelastic_ball_comes_to_rest_and_stays() {
+    for dt in [1e-3, 1.0 / 60.0, 0.1] {
+        let mut w = drop_world("velocity-verlet", dt, 0.5, 1.0);
+        run_until(&mut w, 3.0, |_| {});
+        let n_at_rest = w.collisions.len();
+        let s = w.pool.alive_slots().next().unwrap();
+        assert!(w.pool.position[s].y.abs() < 1e-12, "dt={dt}: y = {}", w.pool.position[s].y);
+        assert_eq!(w.pool.velocity[s].y, 0.0, "dt={dt}");
+        run_until(&mut w, 10.0, |w| {
+            let s = w.pool.alive_slots().next().unwrap();
+            assert!(w.pool.position[s].y.abs() < 1e-12 && w.pool.velocity[s].y == 0.0);
+        });
+        assert_eq!(w.collisions.len(), n_at_rest, "dt={dt}: no impact once at rest");
+    }
+}
+
+#[test]
+fn elastic_bounces_conserve_energy() {
+    for dt in [1e-3, 1.0 / 60.0, 0.1] {
+        let mut w = drop_world("velocity-verlet", dt, 1.0, 1.0);
+        let mut energies = Vec::new();
+        let mut seen = 0;
+        run_until(&mut w, 10.0, |w| {
+            if w.collisions.len() > seen {
+                seen = w.collisions.len();
+                let s = w.pool.alive_slots().next().unwrap();
+                let (p, v) = (w.pool.position[s], w.pool.velocity[s]);
+                energies.push(G * p.y + 0.5 * v.norm_squared());
+            }
+        });
+        assert!(energies.len() >= 10, "dt={dt}: {} bounces", energies.len());
+        let e0 = G * 1.0;
+        for (k, e) in energies.iter().enumerate() {
+            let drift = (e - e0).abs() / e0;
+            assert!(drift < 1e-6 * (k + 1) as f64, "dt={dt}: bounce {k} energy drift {drift:e}");
+        }
+    }
+}
+
+fn bullet(shape: Shape, contact_x: f64) {
+    for dt in [1.0 / 60.0, 0.1] {
+        let mut w = World::new(
+            Scheme::by_name("velocity-verlet").unwrap(),
+            WorldOptions { dt, ..WorldOptions::default() },
+            1,
+            vec![],
+            vec![Collider { shape, material: Material { restitution: 1.0, friction: 0.0 } }],
+        )
+        .unwrap();
+        w.spawn(&ParticleInit { position: Vec3::new(-10.0, 0.0, 0.0), velocity: Vec3::new(1000.0, 0.0, 0.0), ..Default::default() });
+        run_until(&mut w, 1.0, |_| {});
+        assert_eq!(w.collisions.len(), 1, "{shape:?} dt={dt}: {:?}", w.collisions);
+        let expect = (contact_x + 10.0) / 1000.0;
+        assert!((w.collisions[0].t - expect).abs() < 1e-12, "{shape:?}: t = {} expected {expect}", w.collisions[0].t);
+        let s = w.pool.alive_slots().next().unwrap();
+        assert!(w.pool.velocity[s].x < 0.0 && w.pool.position[s].x < contact_x);
+    }
+}
+
+#[test]
+fn fast_particles_do_not_tunnel() {
+    bullet(Shape::Plane { origin: Vec3::zeros(), normal: Vec3::new(-1.0, 0.0, 0.0) }, 0.0);
+    bullet(Shape::Box { min: Vec3::new(0.0, -1.0, -1.0), max: Vec3::new(1e-3, 1.0, 1.0) }, 0.0);
+    bullet(Shape::Capsule { c1: Vec3::new(0.0, -1.0, 0.0), c2: Vec3::new(0.0, 1.0, 0.0), radius: 0.01 }, -0.01);
+    bullet(Shape::Sphere { center: Vec3::new(0.5, 0.0, 0.0), radius: 0.5 }, 0.0);
+}
+
+#[test]
+fn capsule_regions_by_drop() {
+    // A horizontal capsule along x from -1 to 1, radius 0.25, axis at y = 0; drops from y = 2.
+    let cap = Shape::Capsule { c1: Vec3::new(-1.0, 0.0, 0.0), c2: Vec3::new(1.0, 0.0, 0.0), radius: 0.25 };
+    for (x, top) in [(0.3, 0.25), (-1.1, (0.25f64 * 0.25 - 0.01).sqrt()), (1.2, (0.25f64 * 0.25 - 0.04).sqrt())] {
+        let mut w = World::new(
+            Scheme::by_name("rk4").unwrap(),
+            WorldOptions { dt: 1.0 / 60.0, ..WorldOptions::default() },
+            1,
+            vec![Force::Gravity { g: Vec3::new(0.0, -G, 0.0) }],
+            vec![Collider { shape: cap, material: Material { restitution: 0.5, friction: 0.0 } }],
+        )
+        .unwrap();
+        w.spawn(&ParticleInit { position: Vec3::new(x, 2.0, 0.0), ..Default::default() });
+        run_until(&mut w, 1.0, |_| {});
+        let expect = (2.0 * (2.0 - top) / G).sqrt();
+        let c = w.collisions.first().expect("hits the capsule");
+        assert!((c.t - expect).abs() < 1e-10, "x={x}: {} vs {expect}", c.t);
+    }
+}
+
+#[test]
+fn linear_drag_with_wind_matches_closed_form() {
+    let (k, m) = (0.5, 2.0);
+    let wind = Vec3::new(3.0, 0.0, -1.0);
+    let g = Vec3::new(0.0, -G, 0.0);
+    let (p0, v0) = (Vec3::new(0.0, 100.0, 0.0), Vec3::new(1.0, 5.0, 2.0));
+    let mut w = World::new(
+        Scheme::by_name("rk4").unwrap(),
+        WorldOptions { dt: 1.0 / 60.0, ..WorldOptions::default() },
+        1,
+        vec![Force::Gravity { g }, Force::LinearDrag { k, wind }],
+        vec![],
+    )
+    .unwrap();
+    w.spawn(&ParticleInit { position: p0, velocity: v0, mass: m, ..Default::default() });
+    let t = 3.0;
+    run_until(&mut w, t, |_| {});
+    // v' = g − (k/m)(v − w): v∞ = w + g m/k.
+    let vinf = wind + g * (m / k);
+    let decay = (-k / m * t).exp();
+    let v = vinf + (v0 - vinf) * decay;
+    let p = p0 + vinf * t + (v0 - vinf) * (m / k) * (1.0 - decay);
+    let s = w.pool.alive_slots().next().unwrap();
+    assert!((w.pool.position[s] - p).norm() / p.norm() < 1e-8, "{} vs {p}", w.pool.position[s]);
+    assert!((w.pool.velocity[s] - v).norm() / v.norm() < 1e-8);
+}
+
+#[test]
+fn vortex_drag_matches_a_fine_reference() {
+    use stepwise_ode::{FixedOptions, FnProblem, solve_fixed};
+    let (center, axis, omega, radius, k, m) = (Vec3::zeros(), Vec3::z(), 3.0, 1.5, 0.8, 1.0);
+    let vortex = Force::Vortex { center, axis, omega, radius, k };
+    let p0 = Vec3::new(2.0, 0.0, 0.5);
+    let mut w = World::new(
+        Scheme::by_name("rk4").unwrap(),
+        WorldOptions { dt: 1.0 / 60.0, ..WorldOptions::default() },
+        1,
+        vec![vortex],
+        vec![],
+    )
+    .unwrap();
+    w.spawn(&ParticleInit { position: p0, mass: m, ..Default::default() });
+    run_until(&mut w, 2.0, |_| {});
+    // The same ODE written out by hand, at a 64× finer step.
+    let ode = FnProblem::new(6, |_t, y: &[f64], d: &mut [f64]| {
+        let (p, v) = (Vec3::new(y[0], y[1], y[2]), Vec3::new(y[3], y[4], y[5]));
+        let r2 = p.x * p.x + p.y * p.y;
+        let u = omega * Vec3::new(-p.y, p.x, 0.0) / (1.0 + r2 / (radius * radius));
+        let a = -k * (v - u) / m;
+        d[..3].copy_from_slice(v.as_slice());
+        d[3..].copy_from_slice(a.as_slice());
+    });
+    let reference = solve_fixed(&ode, &Scheme::by_name("rk4").unwrap(), 0.0, &[2.0, 0.0, 0.5, 0.0, 0.0, 0.0], &FixedOptions::new(1.0 / 3840.0, 2.0).unwrap()).unwrap();
+    let r = reference.last();
+    let s = w.pool.alive_slots().next().unwrap();
+    let err = (w.pool.position[s] - Vec3::new(r[0], r[1], r[2])).norm();
+    assert!(err < 1e-8, "vortex position error {err:e}");
+}
+
+#[test]
+fn minimal_scene_from_the_issue_runs_as_written() {
+    let text = r#"{"format_version":1,"seed":7,"duration":3.0,"integrator":{"scheme":"velocity-verlet",
+   "dt":0.0166667},"particles":[{"position":[0,1,0],"velocity":[0,0,0],"mass":1.0}],
+   "forces":[{"type":"gravity","g":[0,-9.81,0]}],
+   "colliders":[{"type":"plane","origin":[0,0,0],"normal":[0,1,0],"restitution":0.5}]}"#;
+    let scene = Scene::from_json(text, "minimal.json").unwrap();
+    let mut frames = 0;
+    let run = scene.run(|_| frames += 1).unwrap();
+    assert_eq!(run.steps, 180);
+    assert_eq!(frames, 181);
+    let t0 = (2.0f64 / 9.81).sqrt();
+    assert!((run.collisions[0].t - t0).abs() < 1e-12);
+    assert!((run.collisions[1].t - 2.0 * t0).abs() < 1e-9, "second impact at t0(1 + 2e) = 2 t0");
+    assert!(run.particles[0].position.y.abs() < 1e-12, "at rest on the floor by t = 3");
+}
+
+#[test]
+fn bad_scenes_name_the_field() {
+    let base = r#"{"format_version":1,"duration":1.0,"integrator":{"scheme":"rk4","dt":0.01},
+      "particles":[{"position":[0,1,0],"mass":MASS}],"forces":[FORCE],
+      "colliders":[{"type":"plane","origin":[0,0,0],"normal":NORMAL}]}"#;
+    let scene = |mass: &str, force: &str, normal: &str| {
+        base.replace("MASS", mass).replace("FORCE", force).replace("NORMAL", normal)
+    };
+    let grav = r#"{"type":"gravity","g":[0,-9.81,0]}"#;
+    let err = |t: &str| Scene::from_json(t, "s.json").unwrap_err().to_string();
+    assert!(err(&scene("-1", grav, "[0,1,0]")).contains("particles[0].mass"));
+    assert!(err(&scene("1", grav, "[0,0,0]")).contains("colliders[0].normal"));
+    let e = err(&scene("1", r#"{"type":"gravity","g":[0,-9.81,0],"gee":1}"#, "[0,1,0]"));
+    assert!(e.contains("forces[0]") && e.contains("line"), "{e}");
+    let e = err(&scene("\"heavy\"", grav, "[0,1,0]"));
+    assert!(e.contains("particles[0].mass") && e.contains("line 2"), "{e}");
+    assert!(err(&scene("1", grav, "[0,1,0]").replace("rk4", "rk5")).contains("integrator.scheme"));
+    assert!(err(&scene("1", grav, "[0,1,0]").replace("0.01", "0")).contains("integrator.dt"));
+    let e = err(&scene("1", r#"{"type":"drag","k":0.1}"#, "[0,1,0]").replace("rk4", "velocity-verlet"));
+    assert!(e.contains("forces[0]") && e.contains("velocity-verlet"), "{e}");
+    let truncated = &scene("1", grav, "[0,1,0]")[..60];
+    assert!(err(truncated).contains("s.json"));
+}
