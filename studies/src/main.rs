@@ -1,4 +1,454 @@
-//! The `stepwise` command line.
-fn main() {
-    println!("stepwise");
+//! The `stepwise` command line: the seed's worked example, ODEs typed on the command line, convergence and
+//! stability studies, and `reproduce`, which writes every figure with its data. See `docs/cli.md`.
+//!
+//! Exit codes: 0 success, 2 malformed command line (clap), 1 a failure during the run or in an input.
+//! stdout carries data (tables, CSV, JSON); progress bars and errors go to stderr.
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use stepwise_ode::{Scheme, schemes, zoo};
+use stepwise_studies::output::{to_json, write_atomic};
+use stepwise_studies::plot::render_svg;
+use stepwise_studies::solve::{self, SolveSpec};
+use stepwise_studies::studies::{Size, converge, logistic, stability};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "stepwise",
+    version,
+    about = "Numerics of ODEs for lectures: the seed's worked example, convergence and stability studies, as tables, JSON and SVG."
+)]
+struct Cli {
+    /// No progress bars.
+    #[arg(long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// The seed's worked examples.
+    #[command(subcommand)]
+    Example(Example),
+    /// Solve an ODE typed on the command line, or a zoo problem.
+    Solve(SolveArgs),
+    /// Observed orders of convergence over halving steps, with a log-log chart.
+    Converge(ConvergeArgs),
+    /// Stability regions and intervals, with a chart of the complex plane.
+    Stability(StabilityArgs),
+    /// Write every study's SVG and JSON and an index.html gallery.
+    Reproduce(ReproduceArgs),
+    /// The schemes and problems this build knows.
+    List(ListArgs),
+}
+
+#[derive(Subcommand, Debug)]
+enum Example {
+    /// dy/dt = 6y - 0.007y^2, y0 = 10: one Euler step and one RK4 step against the slides' numbers.
+    Logistic(LogisticArgs),
+}
+
+#[derive(Args, Debug)]
+struct LogisticArgs {
+    /// Step size Δt.
+    #[arg(long, default_value_t = 0.5)]
+    h: f64,
+    /// Initial value y0.
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
+    y0: f64,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Also write the chart (Euler, RK4 and analytic over [0, 2] at h = 0.5 and 0.1) to this SVG file.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct SolveArgs {
+    /// A zoo problem (see `stepwise list`), instead of --rhs.
+    #[arg(long, conflicts_with_all = ["rhs", "var"])]
+    problem: Option<String>,
+    /// Right-hand side of one equation, e.g. "6*y - 0.007*y^2"; repeat for systems (one per --var name).
+    #[arg(long, allow_hyphen_values = true)]
+    rhs: Vec<String>,
+    /// Comma-separated state variable names (default y, or y1, y2, ... for systems); t is the time.
+    #[arg(long)]
+    var: Option<String>,
+    /// Initial state, comma-separated (e.g. 1,0).
+    #[arg(long, allow_hyphen_values = true)]
+    y0: Option<String>,
+    /// Start time (default 0, or the zoo problem's).
+    #[arg(long, allow_hyphen_values = true)]
+    t0: Option<f64>,
+    /// End time (required with --rhs).
+    #[arg(long, allow_hyphen_values = true)]
+    t_end: Option<f64>,
+    /// Step size of fixed-step schemes (required with --rhs; default the zoo problem's h_max).
+    #[arg(long, allow_hyphen_values = true)]
+    h: Option<f64>,
+    /// Scheme name (see `stepwise list`).
+    #[arg(long, default_value = "rk4")]
+    scheme: String,
+    /// Relative tolerance of adaptive schemes (none in this build: fixed-step schemes ignore it).
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Absolute tolerance of adaptive schemes (none in this build: fixed-step schemes ignore it).
+    #[arg(long)]
+    atol: Option<f64>,
+    /// Print every stage of every step (stage time, stage state, slope), as the slides do for RK4.
+    #[arg(long)]
+    trace: bool,
+    /// Print CSV.
+    #[arg(long, conflicts_with = "json")]
+    csv: bool,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct ConvergeArgs {
+    /// Zoo problem.
+    #[arg(long, default_value = "riccati")]
+    problem: String,
+    /// Comma-separated scheme names.
+    #[arg(long, default_value = "euler,midpoint,heun,ralston,rk3,rk4,rk38")]
+    schemes: String,
+    /// Largest step (default: the problem's h_max).
+    #[arg(long, allow_hyphen_values = true)]
+    h_max: Option<f64>,
+    /// Number of halvings (default 10, 6 with --quick).
+    #[arg(long)]
+    levels: Option<usize>,
+    /// Fewer levels.
+    #[arg(long)]
+    quick: bool,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Also write the log-log chart to this SVG file.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct StabilityArgs {
+    /// Comma-separated scheme names.
+    #[arg(long, default_value = "euler,midpoint,rk3,rk4,verlet,yoshida4")]
+    schemes: String,
+    /// Coarser region scan.
+    #[arg(long)]
+    quick: bool,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Also write the chart to this SVG file.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct ReproduceArgs {
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Small sizes, for CI.
+    #[arg(long)]
+    quick: bool,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct ListArgs {
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn bar(quiet: bool, len: usize) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
+    if let Ok(s) = ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg}") {
+        b.set_style(s.progress_chars("=> "));
+    }
+    b
+}
+
+fn out(text: &str) -> Result<()> {
+    let mut o = std::io::stdout().lock();
+    match o.write_all(text.as_bytes()).and_then(|_| o.flush()) {
+        // A closed pipe (`stepwise ... | head`) is not an error of the run.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to stdout"),
+    }
+}
+
+fn write_svg(path: &std::path::Path, chart: &stepwise_studies::plot::Chart) -> Result<()> {
+    let name = path.display().to_string();
+    let svg = render_svg(chart, &name)?;
+    write_atomic(path, svg.as_bytes())?;
+    Ok(())
+}
+
+fn names(s: &str) -> Vec<String> {
+    s.split(',')
+        .map(|x| x.trim().to_string())
+        .filter(|x| !x.is_empty())
+        .collect()
+}
+
+#[derive(Serialize)]
+struct SchemeRow {
+    name: String,
+    order: u32,
+    family: String,
+    explicit: bool,
+    implicit: bool,
+    symplectic: bool,
+    evals_per_step: usize,
+}
+
+#[derive(Serialize)]
+struct ProblemRow {
+    name: String,
+    dim: usize,
+    t0: f64,
+    t_end: f64,
+    components: Vec<String>,
+    reference: String,
+    second_order: bool,
+    summary: String,
+}
+
+#[derive(Serialize)]
+struct ListOut {
+    schemes: Vec<SchemeRow>,
+    problems: Vec<ProblemRow>,
+}
+
+fn list() -> ListOut {
+    let schemes = schemes::NAMES
+        .iter()
+        .filter_map(|n| Scheme::by_name(n).ok())
+        .map(|s| SchemeRow {
+            name: s.name().to_string(),
+            order: s.order(),
+            family: match s.family() {
+                schemes::Family::ExplicitRungeKutta => "explicit-runge-kutta".into(),
+                schemes::Family::Verlet => "verlet".into(),
+                #[allow(unreachable_patterns)]
+                other => format!("{other:?}").to_lowercase(),
+            },
+            explicit: !s.is_implicit(),
+            implicit: s.is_implicit(),
+            symplectic: s.is_symplectic(),
+            evals_per_step: s.evals_per_step(),
+        })
+        .collect();
+    let problems = zoo::all()
+        .into_iter()
+        .map(|e| ProblemRow {
+            name: e.name.into(),
+            dim: e.problem.dim(),
+            t0: e.t0,
+            t_end: e.t_end,
+            components: e.components.iter().map(|c| c.to_string()).collect(),
+            reference: match &e.reference {
+                zoo::Reference::Exact => "exact".into(),
+                zoo::Reference::Values { .. } => "reference values".into(),
+                #[allow(unreachable_patterns)]
+                _ => "other".into(),
+            },
+            second_order: e.accepts_verlet(),
+            summary: e.summary.into(),
+        })
+        .collect();
+    ListOut { schemes, problems }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let quiet = cli.quiet;
+    match cli.command {
+        Command::Example(Example::Logistic(a)) => {
+            let cfg = logistic::LogisticConfig {
+                h: a.h,
+                y0: a.y0,
+                ..logistic::LogisticConfig::seed()
+            };
+            let d = logistic::run(&cfg)?;
+            if let Some(p) = &a.svg {
+                write_svg(p, &logistic::chart(&d))?;
+            }
+            if a.json {
+                out(&to_json(&d))?;
+            } else {
+                out(&logistic::table(&d))?;
+                out(&format!("\n{}\n", logistic::caption(&d)))?;
+            }
+        }
+        Command::Solve(a) => {
+            if a.rtol.is_some() || a.atol.is_some() {
+                eprintln!(
+                    "note: --rtol/--atol are ignored: scheme {} takes fixed steps of --h",
+                    a.scheme
+                );
+            }
+            let y0 =
+                a.y0.as_deref()
+                    .map(|s| solve::parse_vector("--y0", s))
+                    .transpose()?;
+            let spec = SolveSpec {
+                problem: a.problem,
+                rhs: a.rhs,
+                vars: a.var.as_deref().map(solve::parse_vars),
+                y0,
+                t0: a.t0,
+                t_end: a.t_end,
+                h: a.h,
+                scheme: a.scheme,
+                trace: a.trace,
+            };
+            let o = solve::solve(&spec)?;
+            if a.json {
+                out(&to_json(&o))?;
+            } else if a.csv {
+                out(&solve::csv(&o))?;
+            } else {
+                out(&solve::table(&o))?;
+            }
+        }
+        Command::Converge(a) => {
+            let size = if a.quick { Size::Quick } else { Size::Full };
+            let cfg = converge::ConvergeConfig {
+                problem: a.problem,
+                schemes: names(&a.schemes),
+                h_max: a.h_max,
+                levels: a.levels.unwrap_or(match size {
+                    Size::Quick => converge::QUICK_LEVELS,
+                    Size::Full => converge::FULL_LEVELS,
+                }),
+            };
+            let b = bar(quiet, cfg.schemes.len());
+            b.set_prefix("converge");
+            let d = converge::run_with(&cfg, |n| {
+                b.set_message(n.to_string());
+                b.inc(1)
+            })?;
+            b.finish_and_clear();
+            if let Some(p) = &a.svg {
+                write_svg(p, &converge::chart(&d))?;
+            }
+            out(&if a.json {
+                to_json(&d)
+            } else {
+                converge::table(&d)
+            })?;
+        }
+        Command::Stability(a) => {
+            let size = if a.quick { Size::Quick } else { Size::Full };
+            let cfg = stability::StabilityConfig::for_size(size, Some(names(&a.schemes)))?;
+            let b = bar(quiet, cfg.schemes.len());
+            b.set_prefix("stability");
+            let d = stability::run_with(&cfg, |n| {
+                b.set_message(n.to_string());
+                b.inc(1)
+            })?;
+            b.finish_and_clear();
+            if let Some(p) = &a.svg {
+                write_svg(p, &stability::chart(&d))?;
+            }
+            out(&if a.json {
+                to_json(&d)
+            } else {
+                stability::table(&d)
+            })?;
+        }
+        Command::Reproduce(a) => {
+            let size = if a.quick { Size::Quick } else { Size::Full };
+            let b = bar(quiet, stepwise_studies::studies::REGISTRY.len());
+            b.set_prefix("reproduce");
+            let r = stepwise_studies::reproduce::reproduce(&a.out, size, |i, _, name| {
+                b.set_position(i as u64);
+                b.set_message(name.to_string());
+            })?;
+            b.finish_and_clear();
+            if a.json {
+                out(&to_json(&r))?;
+            } else {
+                let mut s = String::new();
+                for (name, secs) in &r.seconds {
+                    s.push_str(&format!("{name:>16}  {secs:.3} s\n"));
+                }
+                s.push_str(&format!(
+                    "wrote {} figures, {} data files and index.html to {} in {:.3} s\n",
+                    r.figures.len(),
+                    r.data.len(),
+                    r.out,
+                    r.total_seconds
+                ));
+                out(&s)?;
+            }
+        }
+        Command::List(a) => {
+            let l = list();
+            if a.json {
+                out(&to_json(&l))?;
+            } else {
+                let h = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+                let rows: Vec<Vec<String>> = l
+                    .schemes
+                    .iter()
+                    .map(|s| {
+                        vec![
+                            s.name.clone(),
+                            s.order.to_string(),
+                            if s.implicit { "implicit" } else { "explicit" }.into(),
+                            if s.symplectic { "symplectic" } else { "-" }.into(),
+                            s.family.clone(),
+                        ]
+                    })
+                    .collect();
+                let mut text = String::from("Schemes\n");
+                text.push_str(&stepwise_studies::output::aligned_table(
+                    &h(&["name", "order", "kind", "symplectic", "family"]),
+                    &rows,
+                ));
+                text.push_str("\nProblems\n");
+                let rows: Vec<Vec<String>> = l
+                    .problems
+                    .iter()
+                    .map(|p| vec![p.name.clone(), p.dim.to_string(), p.summary.clone()])
+                    .collect();
+                // Summaries are left-aligned text: pad the name column only.
+                let w = rows.iter().map(|r| r[0].len()).max().unwrap_or(4);
+                for r in rows {
+                    text.push_str(&format!("{:<w$}  dim {:<2} {}\n", r[0], r[1], r[2]));
+                }
+                out(&text)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
 }

@@ -1,0 +1,73 @@
+//! # stepwise-studies
+//!
+//! The studies behind the `stepwise` command line, as a library: each study is **data first**.
+//!
+//! - a config with a `quick()` size and a full size ([`studies`]),
+//! - a `run` that calls the solvers of `stepwise-ode` and returns a serializable data struct,
+//! - writers for JSON and CSV ([`output`]), and
+//! - a plot layer that turns the data into a [`plot::Chart`] and then into SVG; it never calls a solver.
+//!
+//! [`reproduce`] runs every study and writes its SVG and JSON and an `index.html` gallery. [`solve`] turns
+//! right-hand sides typed on the command line into a [`stepwise_ode::Problem`] (through exmex).
+//!
+//! ```
+
+//!
+
+//! assert!((data.rk4.k3 - 262.039).abs() < 1e-3);
+
+//! ```
+#![deny(missing_docs)]
+
+pub mod fmt;
+pub mod output;
+pub mod plot;
+pub mod reproduce;
+pub mod solve;
+pub mod studies;
+
+/// Errors of the studies: a solver error, bad input from the command line, or an output failure.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A solver refused or failed.
+    #[error(transparent)]
+    Ode(#[from] stepwise_ode::Error),
+    /// A command-line argument or input value is wrong.
+    #[error("invalid argument {arg}: {what}")]
+    InvalidArgument {
+        /// The argument, as the user typed its flag (e.g. `--rhs`).
+        arg: String,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// A file or directory could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The path that failed.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A chart could not be drawn.
+    #[error("cannot draw chart {name}: {what}")]
+    Plot {
+        /// The chart's file name.
+        name: String,
+        /// The backend's message.
+        what: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidArgument`].
+    pub fn arg(arg: impl Into<String>, what: impl Into<String>) -> Self {
+        Error::InvalidArgument {
+            arg: arg.into(),
+            what: what.into(),
+        }
+    }
+}
+
+/// Result alias of the studies.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

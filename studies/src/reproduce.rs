@@ -1,0 +1,131 @@
+//! `stepwise reproduce`: runs every study of [`crate::studies::REGISTRY`], writes each figure's SVG and each
+//! study's JSON into a directory, and an `index.html` gallery showing every figure with its caption.
+
+use crate::output::{prepare_dir, to_json, write_atomic};
+use crate::plot::render_svg;
+use crate::studies::{REGISTRY, Size};
+use crate::{Error, Result};
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+/// One written figure.
+#[derive(Debug, Clone, Serialize)]
+pub struct WrittenFigure {
+    /// The study that produced it.
+    pub study: String,
+    /// SVG file name.
+    pub svg: String,
+    /// Gallery title.
+    pub title: String,
+    /// Gallery caption.
+    pub caption: String,
+}
+
+/// What a reproduce run wrote and how long it took.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Output directory.
+    pub out: String,
+    /// The figures.
+    pub figures: Vec<WrittenFigure>,
+    /// JSON data files, one per study.
+    pub data: Vec<String>,
+    /// Seconds per study (computing, drawing and writing).
+    pub seconds: Vec<(String, f64)>,
+    /// Total seconds.
+    pub total_seconds: f64,
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The gallery page.
+pub fn index_html(figures: &[WrittenFigure], data: &[String]) -> String {
+    let mut s = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>stepwise figures</title>\n\
+         <style>body{font-family:'DejaVu Sans',sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#111}\
+         figure{margin:2.5em 0}img{width:100%;border:1px solid #ddd}figcaption{margin-top:.6em;line-height:1.45}\
+         h2{margin-bottom:.3em}</style>\n</head>\n<body>\n<h1>stepwise: figures reproduced from the lecture</h1>\n\
+         <p>Every figure was computed by <code>stepwise reproduce</code>; the data behind each one is in the JSON \
+         file linked under it.</p>\n",
+    );
+    for f in figures {
+        let json = format!("{}.json", f.study);
+        s.push_str(&format!(
+            "<figure id=\"{stem}\">\n<h2>{title}</h2>\n<img src=\"{svg}\" alt=\"{title}\">\n<figcaption>{caption} \
+             <a href=\"{svg}\">SVG</a> · <a href=\"{json}\">data</a></figcaption>\n</figure>\n",
+            stem = escape(f.svg.trim_end_matches(".svg")),
+            title = escape(&f.title),
+            svg = escape(&f.svg),
+            caption = escape(&f.caption),
+            json = escape(&json),
+        ));
+    }
+    s.push_str("<p>Data files: ");
+    let links: Vec<String> = data
+        .iter()
+        .map(|d| format!("<a href=\"{0}\">{0}</a>", escape(d)))
+        .collect();
+    s.push_str(&links.join(", "));
+    s.push_str("</p>\n</body>\n</html>\n");
+    s
+}
+
+/// Runs every study at `size` and writes everything into `out`; `progress(done, total, name)` is called
+/// before each study.
+pub fn reproduce(
+    out: &Path,
+    size: Size,
+    mut progress: impl FnMut(usize, usize, &str),
+) -> Result<Report> {
+    prepare_dir(out)?;
+    let start = Instant::now();
+    let mut figures = Vec::new();
+    let mut data = Vec::new();
+    let mut seconds = Vec::new();
+    for (i, (name, runner)) in REGISTRY.iter().enumerate() {
+        progress(i, REGISTRY.len(), name);
+        let t = Instant::now();
+        let o = runner(size)?;
+        let json_name = format!("{}.json", o.name);
+        write_atomic(&out.join(&json_name), to_json(&o.json).as_bytes())?;
+        data.push(json_name);
+        for f in &o.figures {
+            let svg_name = format!("{}.svg", f.stem);
+            let svg = render_svg(&f.chart, &svg_name)?;
+            write_atomic(&out.join(&svg_name), svg.as_bytes())?;
+            figures.push(WrittenFigure {
+                study: o.name.to_string(),
+                svg: svg_name,
+                title: f.title.clone(),
+                caption: f.caption.clone(),
+            });
+        }
+        seconds.push((name.to_string(), t.elapsed().as_secs_f64()));
+    }
+    progress(REGISTRY.len(), REGISTRY.len(), "index.html");
+    write_atomic(
+        &out.join("index.html"),
+        index_html(&figures, &data).as_bytes(),
+    )?;
+    Ok(Report {
+        out: out.display().to_string(),
+        figures,
+        data,
+        seconds,
+        total_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// An error for an output directory that cannot be used.
+pub fn out_error(path: &Path, e: std::io::Error) -> Error {
+    Error::Write {
+        path: path.to_path_buf(),
+        source: e,
+    }
+}

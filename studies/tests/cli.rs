@@ -1,0 +1,558 @@
+//! Smoke tests of every subcommand at quick size, checking the data (not pixels), the worked example's
+//! numbers, exit codes and error messages, and the reproduce gallery's integrity.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn stepwise(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stepwise"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok_json(args: &[&str]) -> Value {
+    let o = stepwise(args);
+    assert!(
+        o.status.success(),
+        "stepwise {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        o.stderr.is_empty(),
+        "stderr should be silent: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("stdout is JSON")
+}
+
+fn failure(args: &[&str], code: i32) -> String {
+    let o = stepwise(args);
+    assert_eq!(
+        o.status.code(),
+        Some(code),
+        "stepwise {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.stdout.is_empty(), "nothing on stdout on failure");
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[track_caller]
+fn close(v: &Value, want: f64, tol: f64) {
+    let x = v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"));
+    assert!(
+        (x - want).abs() <= tol,
+        "{x} differs from {want} by more than {tol}"
+    );
+}
+
+fn keys(v: &Value) -> Vec<&str> {
+    v.as_object()
+        .expect("object")
+        .keys()
+        .map(String::as_str)
+        .collect()
+}
+
+#[test]
+fn example_logistic_reproduces_the_worked_example() {
+    let d = ok_json(&["example", "logistic", "--json"]);
+    for k in ["h", "y0", "exact", "euler", "rk4"] {
+        assert!(keys(&d).contains(&k), "missing key {k}");
+    }
+    for k in ["slope", "y"] {
+        assert!(keys(&d["euler"]).contains(&k));
+    }
+    for k in ["k1", "k2", "k3", "k4", "y"] {
+        assert!(keys(&d["rk4"]).contains(&k));
+    }
+    close(&d["h"], 0.5, 0.0);
+    close(&d["y0"], 10.0, 0.0);
+    close(&d["rk4"]["k1"], 59.3, 1e-12);
+    close(&d["rk4"]["k2"], 144.636, 5e-4);
+    close(&d["rk4"]["k3"], 262.039, 5e-4);
+    close(&d["rk4"]["k4"], 706.912, 5e-4);
+    close(&d["rk4"]["y"], 141.630, 5e-4);
+    close(&d["euler"]["slope"], 59.3, 1e-12);
+    close(&d["euler"]["y"], 39.65, 1e-12);
+    close(&d["exact"], 164.2768, 5e-5);
+    // Only k3 is off by more than one unit in the slides' last printed digit.
+    let flagged: Vec<&str> = d["slides"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["differs"].as_bool().unwrap())
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(flagged, vec!["k3"]);
+    assert_eq!(d["slides"].as_array().unwrap().len(), 7);
+}
+
+#[test]
+fn example_table_flags_the_slides_k3() {
+    let o = stepwise(&["example", "logistic"]);
+    assert!(o.status.success());
+    let s = String::from_utf8(o.stdout).unwrap();
+    let k3 = s
+        .lines()
+        .find(|l| l.trim_start().starts_with("k3"))
+        .expect("a k3 row");
+    assert!(
+        k3.contains("262.0") && k3.contains("263.0") && k3.contains("differs"),
+        "{k3}"
+    );
+    let k2 = s
+        .lines()
+        .find(|l| l.trim_start().starts_with("k2"))
+        .expect("a k2 row");
+    assert!(!k2.contains("differs"), "{k2}");
+    assert!(
+        s.contains("hλ = -3") && s.contains("outside"),
+        "the caption explains h = 0.5"
+    );
+}
+
+#[test]
+fn example_other_step_has_no_slide_comparison() {
+    let d = ok_json(&["example", "logistic", "--h", "0.1", "--json"]);
+    assert!(d["slides"].as_array().unwrap().is_empty());
+    close(&d["euler"]["y"], 10.0 + 0.1 * 59.3, 1e-12);
+}
+
+#[test]
+fn solve_rhs_json_and_trace() {
+    let d = ok_json(&[
+        "solve",
+        "--rhs",
+        "6*y - 0.007*y^2",
+        "--y0",
+        "10",
+        "--t-end",
+        "2",
+        "--h",
+        "0.5",
+        "--scheme",
+        "rk4",
+        "--json",
+        "--trace",
+    ]);
+    for k in ["t", "y", "stats", "trajectory"] {
+        assert!(keys(&d).contains(&k), "missing {k}");
+    }
+    for k in ["steps", "rejected", "rhs_evals"] {
+        assert!(keys(&d["stats"]).contains(&k), "missing stats.{k}");
+    }
+    assert_eq!(d["stats"]["steps"], 4);
+    assert_eq!(d["stats"]["rhs_evals"], 16);
+    close(&d["t"], 2.0, 0.0);
+    let tr = d["trajectory"].as_array().unwrap();
+    assert_eq!(tr.len(), 5);
+    close(&tr[1]["y"][0], 141.630, 5e-4);
+    assert!(keys(&tr[1]).contains(&"t"));
+    let trace = d["trace"].as_array().unwrap();
+    assert_eq!(trace.len(), 4);
+    let st = trace[0]["stages"].as_array().unwrap();
+    assert_eq!(st.len(), 4);
+    close(&st[1]["y"][0], 24.825, 1e-9);
+    close(&st[2]["slope"][0], 262.039, 5e-4);
+    close(&st[3]["t"], 0.5, 0.0);
+}
+
+#[test]
+fn solve_trace_table_shows_every_stage() {
+    let o = stepwise(&[
+        "solve",
+        "--rhs",
+        "6*y - 0.007*y^2",
+        "--y0",
+        "10",
+        "--t-end",
+        "0.5",
+        "--h",
+        "0.5",
+        "--trace",
+    ]);
+    assert!(o.status.success());
+    let s = String::from_utf8(o.stdout).unwrap();
+    for needle in [
+        "stage 1",
+        "stage 4",
+        "k3 = 262.039",
+        "state = 24.825",
+        "141.63",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+}
+
+#[test]
+fn solve_system_with_named_variables_and_csv() {
+    let o = stepwise(&[
+        "solve", "--var", "x,v", "--rhs", "v", "--rhs", "-x", "--y0", "1,0", "--t-end", "1", "--h",
+        "0.01", "--csv",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = String::from_utf8(o.stdout).unwrap();
+    let mut lines = s.lines();
+    assert_eq!(lines.next(), Some("t,x,v"));
+    let last: Vec<f64> = s
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((last[0] - 1.0).abs() < 1e-12);
+    assert!((last[1] - 1f64.cos()).abs() < 1e-9 && (last[2] + 1f64.sin()).abs() < 1e-9);
+}
+
+#[test]
+fn solve_zoo_problem() {
+    let d = ok_json(&["solve", "--problem", "lorenz", "--h", "0.001", "--json"]);
+    let y = d["y"].as_array().unwrap();
+    close(&y[0], -8.173_499_932_242_25, 1e-6);
+    assert_eq!(d["stats"]["steps"], 2000);
+    let verlet = ok_json(&[
+        "solve",
+        "--problem",
+        "kepler",
+        "--scheme",
+        "verlet",
+        "--json",
+    ]);
+    assert_eq!(verlet["scheme"], "verlet");
+}
+
+#[test]
+fn converge_quick_data() {
+    let d = ok_json(&[
+        "converge",
+        "--problem",
+        "riccati",
+        "--schemes",
+        "euler,midpoint,rk4",
+        "--quick",
+        "--json",
+    ]);
+    assert_eq!(d["problem"], "riccati");
+    let s = d["schemes"].as_array().unwrap();
+    assert_eq!(s.len(), 3);
+    for (r, p) in s.iter().zip([1.0, 2.0, 4.0]) {
+        for k in ["scheme", "expected_order", "observed_order", "points"] {
+            assert!(keys(r).contains(&k), "missing {k}");
+        }
+        assert_eq!(r["expected_order"].as_f64().unwrap(), p);
+        close(&r["observed_order"], p, 0.15);
+        let pts = r["points"].as_array().unwrap();
+        assert_eq!(pts.len(), 6);
+        assert!(keys(&pts[0]).contains(&"h") && keys(&pts[0]).contains(&"error"));
+    }
+}
+
+#[test]
+fn converge_writes_a_chart() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("c.svg");
+    let o = stepwise(&[
+        "converge",
+        "--problem",
+        "kepler",
+        "--schemes",
+        "verlet,yoshida4",
+        "--quick",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    roxmltree::Document::parse(&text).expect("valid SVG");
+    assert!(text.contains("yoshida4: order 4"));
+}
+
+#[test]
+fn stability_quick_data() {
+    let d = ok_json(&[
+        "stability",
+        "--schemes",
+        "euler,rk4,verlet,leapfrog",
+        "--quick",
+        "--json",
+    ]);
+    let s = d["schemes"].as_array().unwrap();
+    assert_eq!(s.len(), 4);
+    for r in s {
+        for k in ["scheme", "real_interval", "imaginary_interval"] {
+            assert!(keys(r).contains(&k), "missing {k}");
+        }
+    }
+    close(&s[0]["real_interval"][0], -2.0, 1e-9);
+    close(&s[0]["real_interval"][1], 0.0, 0.0);
+    close(&s[0]["imaginary_interval"][1], 0.0, 0.0);
+    close(&s[1]["real_interval"][0], -2.785, 1e-3);
+    close(&s[1]["imaginary_interval"][1], 2.828, 1e-3);
+    assert!(s[2]["real_interval"].is_null());
+    close(&s[2]["imaginary_interval"][0], -2.0, 1e-6);
+    close(&s[3]["imaginary_interval"][1], 2.0, 1e-6);
+    assert!(!s[1]["region"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn list_is_generic_over_the_registries() {
+    let d = ok_json(&["list", "--json"]);
+    let names: Vec<&str> = d["schemes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, stepwise_ode::schemes::NAMES);
+    let probs: Vec<&str> = d["problems"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(probs, stepwise_ode::zoo::NAMES);
+    let v = d["schemes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "yoshida4")
+        .unwrap();
+    assert_eq!(v["order"], 4);
+    assert_eq!(v["symplectic"], true);
+    assert_eq!(v["implicit"], false);
+    let o = stepwise(&["list"]);
+    assert!(
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .contains("velocity-verlet")
+    );
+}
+
+#[test]
+fn help_on_every_subcommand() {
+    for sub in [
+        &["example", "logistic"][..],
+        &["solve"],
+        &["converge"],
+        &["stability"],
+        &["reproduce"],
+        &["list"],
+    ] {
+        let mut a = sub.to_vec();
+        a.push("--help");
+        let o = stepwise(&a);
+        assert!(o.status.success(), "{a:?}");
+        assert!(String::from_utf8(o.stdout).unwrap().contains("Usage"));
+    }
+}
+
+#[test]
+fn malformed_command_lines_exit_2() {
+    let e = failure(&["solve", "--bogus"], 2);
+    assert!(e.contains("--bogus"), "{e}");
+    let e = failure(&["example", "logistic", "--h", "abc"], 2);
+    assert!(e.contains("--h") && e.contains("abc"), "{e}");
+    let e = failure(&["nonsense"], 2);
+    assert!(e.contains("nonsense"), "{e}");
+}
+
+#[test]
+fn run_failures_exit_1_naming_the_argument() {
+    let e = failure(
+        &[
+            "solve", "--rhs", "6*y $ 2", "--y0", "1", "--t-end", "1", "--h", "0.1",
+        ],
+        1,
+    );
+    assert!(e.contains("--rhs") && e.contains("'$'"), "{e}");
+    // The caret sits under the offending character.
+    let lines: Vec<&str> = e.lines().collect();
+    let src = lines
+        .iter()
+        .position(|l| l.trim() == "6*y $ 2")
+        .expect("expression echoed");
+    assert_eq!(lines[src + 1].find('^'), lines[src].find('$'));
+    let e = failure(
+        &[
+            "solve", "--rhs", "6*z - y", "--y0", "1", "--t-end", "1", "--h", "0.1",
+        ],
+        1,
+    );
+    assert!(e.contains("'z'") && e.contains("t, y"), "{e}");
+    let e = failure(
+        &[
+            "solve", "--rhs", "y", "--y0", "1", "--t-end", "1", "--h", "0.1", "--scheme", "rk5",
+        ],
+        1,
+    );
+    assert!(
+        e.contains("--scheme") && e.contains("rk5") && e.contains("rk4"),
+        "{e}"
+    );
+    let e = failure(
+        &[
+            "solve", "--rhs", "y", "--y0", "1", "--t-end", "1", "--h", "-0.1",
+        ],
+        1,
+    );
+    assert!(e.contains("--h") && e.contains("-0.1"), "{e}");
+    let e = failure(
+        &[
+            "solve", "--rhs", "y", "--y0", "1,2", "--t-end", "1", "--h", "0.1",
+        ],
+        1,
+    );
+    assert!(e.contains("--y0"), "{e}");
+    let e = failure(
+        &[
+            "solve", "--rhs", "y", "--y0", "x", "--t-end", "1", "--h", "0.1",
+        ],
+        1,
+    );
+    assert!(e.contains("--y0") && e.contains("'x'"), "{e}");
+    let e = failure(
+        &[
+            "solve",
+            "--problem",
+            "harmonic",
+            "--scheme",
+            "verlet",
+            "--trace",
+        ],
+        1,
+    );
+    assert!(e.contains("--trace"), "{e}");
+    let e = failure(
+        &[
+            "converge",
+            "--problem",
+            "riccati",
+            "--schemes",
+            "verlet",
+            "--quick",
+        ],
+        1,
+    );
+    assert!(e.contains("verlet") && e.contains("second-order"), "{e}");
+    let e = failure(&["converge", "--problem", "nope", "--quick"], 1);
+    assert!(e.contains("--problem") && e.contains("nope"), "{e}");
+    let e = failure(&["stability", "--schemes", "euler,foo"], 1);
+    assert!(e.contains("--schemes") && e.contains("foo"), "{e}");
+    // A diverging run is an error naming the step, not a table of NaN.
+    let e = failure(
+        &[
+            "solve", "--rhs", "y^2", "--y0", "1", "--t-end", "5", "--h", "0.1",
+        ],
+        1,
+    );
+    assert!(e.contains("non-finite"), "{e}");
+}
+
+#[test]
+fn unwritable_out_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "keep me").unwrap();
+    let bad = file.join("sub");
+    let e = failure(&["reproduce", "--quick", "--out", bad.to_str().unwrap()], 1);
+    assert!(e.contains("cannot write") && e.contains("a-file"), "{e}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
+}
+
+fn check_svg(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text)
+        .unwrap_or_else(|e| panic!("{} is not XML: {e}", path.display()));
+    let mut numbers = 0;
+    for n in doc.descendants().filter(|n| n.has_tag_name("text")) {
+        let t: String = n.text().unwrap_or("").trim().to_string();
+        if let Some(d) = stepwise_studies::fmt::significant_digits(&t) {
+            numbers += 1;
+            assert!(
+                d <= 4,
+                "{}: tick label '{t}' has {d} significant digits",
+                path.display()
+            );
+        }
+    }
+    assert!(numbers >= 4, "{} has tick labels", path.display());
+}
+
+#[test]
+fn reproduce_quick_writes_a_consistent_gallery() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let keep = dir.path().join("out").join("notes.txt");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(&keep, "mine").unwrap();
+    let o = stepwise(&["reproduce", "--quick", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.stderr.is_empty(),
+        "no progress bar when stderr is not a terminal"
+    );
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "mine");
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let mut links = Vec::new();
+    for attr in ["src=\"", "href=\""] {
+        for part in html.split(attr).skip(1) {
+            links.push(part.split('"').next().unwrap().to_string());
+        }
+    }
+    assert!(links.len() >= 20);
+    for l in &links {
+        assert!(out.join(l).is_file(), "index.html links to missing {l}");
+    }
+    for stem in [
+        "inaccuracy",
+        "instability",
+        "instability-factor",
+        "construction-euler",
+        "construction-midpoint",
+        "logistic",
+        "converge-rk",
+        "converge-verlet",
+        "stability",
+    ] {
+        assert!(
+            html.contains(&format!("src=\"{stem}.svg\"")),
+            "gallery shows {stem}"
+        );
+    }
+    for entry in std::fs::read_dir(&out).unwrap() {
+        let p = entry.unwrap().path();
+        match p.extension().and_then(|e| e.to_str()) {
+            Some("svg") => check_svg(&p),
+            Some("json") => {
+                serde_json::from_str::<Value>(&std::fs::read_to_string(&p).unwrap()).expect("JSON");
+            }
+            _ => {}
+        }
+    }
+    let inacc: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("inaccuracy.json")).unwrap())
+            .unwrap();
+    // Both Euler runs spiral out, the small step too.
+    for s in inacc["euler"].as_array().unwrap() {
+        assert!(s["final_radius"].as_f64().unwrap() > 1.0);
+        close(
+            &s["final_radius"],
+            s["predicted_radius"].as_f64().unwrap(),
+            1e-9,
+        );
+    }
+    let inst: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("instability.json")).unwrap())
+            .unwrap();
+    let beh: Vec<&str> = inst["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["behaviour"].as_str().unwrap())
+        .collect();
+    assert_eq!(beh, ["converges", "oscillates", "diverges"]);
+}
