@@ -72,7 +72,11 @@ impl Shape {
                     distance: radius - c.distance,
                     // Out of the solid shell means toward the centre. At the centre every wall is equally far;
                     // pick the normal of the bottom wall so the choice is deterministic.
-                    normal: if c.distance > 0.0 { -c.normal } else { DEGENERATE_NORMAL },
+                    normal: if c.distance > 0.0 {
+                        -c.normal
+                    } else {
+                        DEGENERATE_NORMAL
+                    },
                 }
             }
             Shape::Capsule { c1, c2, radius } => capsule_contact(p, &c1, &c2, radius),
@@ -87,7 +91,11 @@ fn point_contact(p: &Vec3, c: &Vec3, r: f64) -> Contact {
     let len = v.norm();
     Contact {
         distance: len - r,
-        normal: if len > 0.0 { v / len } else { DEGENERATE_NORMAL },
+        normal: if len > 0.0 {
+            v / len
+        } else {
+            DEGENERATE_NORMAL
+        },
     }
 }
 
@@ -139,7 +147,11 @@ fn box_contact(p: &Vec3, min: &Vec3, max: &Vec3) -> Contact {
     let outside = q.map(|x| x.max(0.0));
     let out_len = outside.norm();
     if out_len > 0.0 {
-        let n = Vec3::new(sign(d.x) * outside.x, sign(d.y) * outside.y, sign(d.z) * outside.z) / out_len;
+        let n = Vec3::new(
+            sign(d.x) * outside.x,
+            sign(d.y) * outside.y,
+            sign(d.z) * outside.z,
+        ) / out_len;
         return Contact {
             distance: out_len,
             normal: n,
@@ -170,7 +182,10 @@ mod tests {
 
     #[test]
     fn plane_uses_its_origin() {
-        let s = Shape::Plane { origin: v(0.0, 2.0, 0.0), normal: v(0.0, 1.0, 0.0) };
+        let s = Shape::Plane {
+            origin: v(0.0, 2.0, 0.0),
+            normal: v(0.0, 1.0, 0.0),
+        };
         let c = s.contact(&v(5.0, 1.5, -3.0));
         assert_eq!(c.distance, -0.5);
         assert_eq!(c.normal, v(0.0, 1.0, 0.0));
@@ -178,12 +193,18 @@ mod tests {
 
     #[test]
     fn sphere_inside_and_outside() {
-        let s = Shape::Sphere { center: v(1.0, 0.0, 0.0), radius: 1.0 };
+        let s = Shape::Sphere {
+            center: v(1.0, 0.0, 0.0),
+            radius: 1.0,
+        };
         let c = s.contact(&v(3.0, 0.0, 0.0));
         assert_eq!((c.distance, c.normal), (1.0, v(1.0, 0.0, 0.0)));
         let c = s.contact(&v(1.0, 0.0, 0.0));
         assert_eq!((c.distance, c.normal), (-1.0, DEGENERATE_NORMAL));
-        let inside = Shape::SphereInside { center: v(0.0, 0.0, 0.0), radius: 2.0 };
+        let inside = Shape::SphereInside {
+            center: v(0.0, 0.0, 0.0),
+            radius: 2.0,
+        };
         let c = inside.contact(&v(0.0, -1.5, 0.0));
         assert_eq!((c.distance, c.normal), (0.5, v(0.0, 1.0, 0.0)));
         let c = inside.contact(&v(3.0, 0.0, 0.0));
@@ -192,7 +213,11 @@ mod tests {
 
     #[test]
     fn capsule_three_regions_and_axis() {
-        let s = Shape::Capsule { c1: v(0.0, 0.0, 0.0), c2: v(2.0, 0.0, 0.0), radius: 0.5 };
+        let s = Shape::Capsule {
+            c1: v(0.0, 0.0, 0.0),
+            c2: v(2.0, 0.0, 0.0),
+            radius: 0.5,
+        };
         // Cap c1 (f < 0), at distance 1 from c1.
         let c = s.contact(&v(-1.0, 0.0, 0.0));
         assert_eq!((c.distance, c.normal), (0.5, v(-1.0, 0.0, 0.0)));
@@ -208,13 +233,18 @@ mod tests {
         // On the axis: deterministic normal perpendicular to it.
         let c = s.contact(&v(1.0, 0.0, 0.0));
         assert_eq!(c.distance, -0.5);
-        assert!(c.normal.dot(&v(1.0, 0.0, 0.0)).abs() < 1e-15 && (c.normal.norm() - 1.0).abs() < 1e-15);
+        assert!(
+            c.normal.dot(&v(1.0, 0.0, 0.0)).abs() < 1e-15 && (c.normal.norm() - 1.0).abs() < 1e-15
+        );
         assert_eq!(c.normal, s.contact(&v(1.0, 0.0, 0.0)).normal);
     }
 
     #[test]
     fn box_outside_edge_and_inside() {
-        let s = Shape::Box { min: v(0.0, 0.0, 0.0), max: v(2.0, 1.0, 1.0) };
+        let s = Shape::Box {
+            min: v(0.0, 0.0, 0.0),
+            max: v(2.0, 1.0, 1.0),
+        };
         let c = s.contact(&v(3.0, 0.5, 0.5));
         assert_eq!((c.distance, c.normal), (1.0, v(1.0, 0.0, 0.0)));
         let c = s.contact(&v(3.0, 2.0, 0.5));

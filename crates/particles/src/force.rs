@@ -151,15 +151,31 @@ mod tests {
     #[test]
     fn velocity_dependence() {
         assert!(!Force::Gravity { g: Vec3::zeros() }.velocity_dependent());
-        assert!(Force::LinearDrag { k: 1.0, wind: Vec3::zeros() }.velocity_dependent());
-        let spring = |damping| Force::UserDrag { point: Vec3::zeros(), stiffness: 1.0, damping };
+        assert!(
+            Force::LinearDrag {
+                k: 1.0,
+                wind: Vec3::zeros()
+            }
+            .velocity_dependent()
+        );
+        let spring = |damping| Force::UserDrag {
+            point: Vec3::zeros(),
+            stiffness: 1.0,
+            damping,
+        };
         assert!(spring(0.5).velocity_dependent());
         assert!(!spring(0.0).velocity_dependent());
     }
 
     #[test]
     fn vortex_swirls_about_its_axis() {
-        let f = Force::Vortex { center: Vec3::zeros(), axis: Vec3::z(), omega: 2.0, radius: 1.0, k: 1.0 };
+        let f = Force::Vortex {
+            center: Vec3::zeros(),
+            axis: Vec3::z(),
+            omega: 2.0,
+            radius: 1.0,
+            k: 1.0,
+        };
         // At r = 1 on +x, u = ω z × x / 2 = (0, 1, 0); a particle at rest is dragged along +y.
         let force = f.force(&Vec3::x(), &Vec3::zeros(), 1.0, &[]);
         assert!((force - Vec3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
@@ -174,9 +190,16 @@ mod tests {
             softening: 0.0,
         };
         let p = Vec3::new(2.0, 0.0, 0.0);
-        assert!((m(4.0).force(&p, &Vec3::zeros(), 1.0, &[]) - Vec3::new(-1.0, 0.0, 0.0)).norm() < 1e-15);
-        assert!((m(-4.0).force(&p, &Vec3::zeros(), 1.0, &[]) - Vec3::new(1.0, 0.0, 0.0)).norm() < 1e-15);
-        let plane = [Shape::Plane { origin: Vec3::zeros(), normal: Vec3::y() }];
+        assert!(
+            (m(4.0).force(&p, &Vec3::zeros(), 1.0, &[]) - Vec3::new(-1.0, 0.0, 0.0)).norm() < 1e-15
+        );
+        assert!(
+            (m(-4.0).force(&p, &Vec3::zeros(), 1.0, &[]) - Vec3::new(1.0, 0.0, 0.0)).norm() < 1e-15
+        );
+        let plane = [Shape::Plane {
+            origin: Vec3::zeros(),
+            normal: Vec3::y(),
+        }];
         let f = Force::Magnet {
             source: MagnetSource::Collider(0),
             strength: 3.0,

@@ -57,7 +57,14 @@ pub fn obstacle_response(v: &Vec3, n: &Vec3, m: &Material, inv_m: f64) -> Vec3 {
 /// Velocity changes of two particles colliding (normal n from particle 2 toward particle 1): conserves
 /// momentum exactly, applies Newton's law to the normal relative velocity, and Coulomb friction on the
 /// tangential relative velocity.
-pub fn pair_response(v1: &Vec3, v2: &Vec3, n: &Vec3, m: &Material, inv_m1: f64, inv_m2: f64) -> (Vec3, Vec3) {
+pub fn pair_response(
+    v1: &Vec3,
+    v2: &Vec3,
+    n: &Vec3,
+    m: &Material,
+    inv_m1: f64,
+    inv_m2: f64,
+) -> (Vec3, Vec3) {
     let u = v1 - v2;
     let un = n.dot(&u);
     let j = normal_impulse(un, m.restitution, inv_m1, inv_m2);
@@ -83,7 +90,10 @@ mod tests {
     fn restitution_law_on_an_obstacle() {
         let n = Vec3::y();
         let v = Vec3::new(3.0, -4.0, 0.0);
-        let mat = Material { restitution: 0.25, friction: 0.0 };
+        let mat = Material {
+            restitution: 0.25,
+            friction: 0.0,
+        };
         let dv = obstacle_response(&v, &n, &mat, 0.5);
         let after = v + dv;
         assert!((after.y - 1.0).abs() < 1e-15);
@@ -96,10 +106,16 @@ mod tests {
     fn friction_is_capped_and_never_reverses() {
         let n = Vec3::y();
         let v = Vec3::new(1.0, -4.0, 0.0);
-        let strong = Material { restitution: 0.0, friction: 10.0 };
+        let strong = Material {
+            restitution: 0.0,
+            friction: 10.0,
+        };
         let after = v + obstacle_response(&v, &n, &strong, 1.0);
         assert!(after.x.abs() < 1e-15 && after.y.abs() < 1e-15);
-        let weak = Material { restitution: 0.0, friction: 0.1 };
+        let weak = Material {
+            restitution: 0.0,
+            friction: 0.1,
+        };
         let after = v + obstacle_response(&v, &n, &weak, 1.0);
         assert!((after.x - 0.6).abs() < 1e-15);
     }
@@ -109,7 +125,10 @@ mod tests {
         let (m1, m2) = (2.0, 3.0);
         let (v1, v2) = (Vec3::new(1.0, 0.0, 0.0), Vec3::new(-1.0, 0.5, 0.0));
         let n = Vec3::new(-1.0, 0.0, 0.0);
-        let mat = Material { restitution: 0.7, friction: 0.3 };
+        let mat = Material {
+            restitution: 0.7,
+            friction: 0.3,
+        };
         let (d1, d2) = pair_response(&v1, &v2, &n, &mat, 1.0 / m1, 1.0 / m2);
         let before = m1 * v1 + m2 * v2;
         let after = m1 * (v1 + d1) + m2 * (v2 + d2);

@@ -239,7 +239,10 @@ fn finite3(field: &str, a: [f64; 3]) -> Result<Vec3, Error> {
     if a.iter().all(|x| x.is_finite()) {
         Ok(vec(a))
     } else {
-        Err(Error::invalid(field, format!("must be three finite numbers, got {a:?}")))
+        Err(Error::invalid(
+            field,
+            format!("must be three finite numbers, got {a:?}"),
+        ))
     }
 }
 
@@ -247,7 +250,10 @@ fn positive(field: &str, x: f64, unit: &str) -> Result<f64, Error> {
     if x.is_finite() && x > 0.0 {
         Ok(x)
     } else {
-        Err(Error::invalid(field, format!("must be a positive number of {unit}, got {x}")))
+        Err(Error::invalid(
+            field,
+            format!("must be a positive number of {unit}, got {x}"),
+        ))
     }
 }
 
@@ -255,7 +261,10 @@ fn non_negative(field: &str, x: f64) -> Result<f64, Error> {
     if x.is_finite() && x >= 0.0 {
         Ok(x)
     } else {
-        Err(Error::invalid(field, format!("must be a finite number ≥ 0, got {x}")))
+        Err(Error::invalid(
+            field,
+            format!("must be a finite number ≥ 0, got {x}"),
+        ))
     }
 }
 
@@ -297,14 +306,31 @@ impl Scene {
                 what: inner.to_string(),
             }
         })?;
-        scene.validate()?;
+        scene.validate().map_err(|e| match e {
+            // Point a value error at the value itself, as a parse error would be.
+            Error::InvalidInput { field, what } => {
+                let (line, column) = locate(text, &field);
+                Error::Parse {
+                    file: file.to_string(),
+                    line,
+                    column,
+                    path: field,
+                    what,
+                }
+            }
+            other => other,
+        })?;
         Ok(scene)
     }
 
     /// Reads and parses a scene file.
     pub fn from_file(path: &std::path::Path) -> Result<Scene, Error> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::invalid(path.display().to_string(), format!("cannot read the scene: {e}")))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::invalid(
+                path.display().to_string(),
+                format!("cannot read the scene: {e}"),
+            )
+        })?;
         Scene::from_json(&text, &path.display().to_string())
     }
 
@@ -312,7 +338,10 @@ impl Scene {
         if self.format_version != FORMAT_VERSION {
             return Err(Error::invalid(
                 "format_version",
-                format!("this version reads format {FORMAT_VERSION}, got {}", self.format_version),
+                format!(
+                    "this version reads format {FORMAT_VERSION}, got {}",
+                    self.format_version
+                ),
             ));
         }
         non_negative("duration", self.duration)?;
@@ -321,7 +350,18 @@ impl Scene {
 
     /// The scheme, options, particles, forces and colliders, validated.
     #[allow(clippy::type_complexity)]
-    fn build_parts(&self) -> Result<(Scheme, WorldOptions, Vec<ParticleInit>, Vec<Force>, Vec<Collider>), Error> {
+    fn build_parts(
+        &self,
+    ) -> Result<
+        (
+            Scheme,
+            WorldOptions,
+            Vec<ParticleInit>,
+            Vec<Force>,
+            Vec<Collider>,
+        ),
+        Error,
+    > {
         let scheme = Scheme::by_name(&self.integrator.scheme).map_err(|e| match e {
             stepwise_ode::Error::InvalidInput { what } => Error::invalid("integrator.scheme", what),
             other => Error::Ode(other),
@@ -354,19 +394,43 @@ impl Scene {
             let path = format!("colliders[{i}]");
             let at = |f: &str| format!("{path}.{f}");
             colliders.push(match *c {
-                ColliderSpec::Plane { origin, normal, restitution, friction } => Collider {
-                    shape: Shape::Plane { origin: finite3(&at("origin"), origin)?, normal: unit(&at("normal"), normal)? },
+                ColliderSpec::Plane {
+                    origin,
+                    normal,
+                    restitution,
+                    friction,
+                } => Collider {
+                    shape: Shape::Plane {
+                        origin: finite3(&at("origin"), origin)?,
+                        normal: unit(&at("normal"), normal)?,
+                    },
                     material: material(&path, restitution, friction)?,
                 },
-                ColliderSpec::Sphere { center, radius, inside, restitution, friction } => {
+                ColliderSpec::Sphere {
+                    center,
+                    radius,
+                    inside,
+                    restitution,
+                    friction,
+                } => {
                     let center = finite3(&at("center"), center)?;
                     let radius = positive(&at("radius"), radius, "metres")?;
                     Collider {
-                        shape: if inside { Shape::SphereInside { center, radius } } else { Shape::Sphere { center, radius } },
+                        shape: if inside {
+                            Shape::SphereInside { center, radius }
+                        } else {
+                            Shape::Sphere { center, radius }
+                        },
                         material: material(&path, restitution, friction)?,
                     }
                 }
-                ColliderSpec::Capsule { c1, c2, radius, restitution, friction } => Collider {
+                ColliderSpec::Capsule {
+                    c1,
+                    c2,
+                    radius,
+                    restitution,
+                    friction,
+                } => Collider {
                     shape: Shape::Capsule {
                         c1: finite3(&at("c1"), c1)?,
                         c2: finite3(&at("c2"), c2)?,
@@ -374,41 +438,106 @@ impl Scene {
                     },
                     material: material(&path, restitution, friction)?,
                 },
-                ColliderSpec::Box { min, max, restitution, friction } => {
+                ColliderSpec::Box {
+                    min,
+                    max,
+                    restitution,
+                    friction,
+                } => {
                     let (lo, hi) = (finite3(&at("min"), min)?, finite3(&at("max"), max)?);
                     if (0..3).any(|k| hi[k] <= lo[k]) {
-                        return Err(Error::invalid(at("max"), format!("must exceed min in every coordinate, got min {min:?}, max {max:?}")));
+                        return Err(Error::invalid(
+                            at("max"),
+                            format!(
+                                "must exceed min in every coordinate, got min {min:?}, max {max:?}"
+                            ),
+                        ));
                     }
-                    Collider { shape: Shape::Box { min: lo, max: hi }, material: material(&path, restitution, friction)? }
+                    Collider {
+                        shape: Shape::Box { min: lo, max: hi },
+                        material: material(&path, restitution, friction)?,
+                    }
                 }
             });
+        }
+        for (i, p) in particles.iter().enumerate() {
+            for (k, c) in colliders.iter().enumerate() {
+                let d = c.shape.contact(&p.position).distance - p.radius;
+                // Touching is fine (a ball set down on the floor); starting inside cannot be resolved by an
+                // impact, because no approach was ever seen.
+                if d < -1e-9 * (1.0 + p.position.norm()) {
+                    return Err(Error::invalid(
+                        format!("particles[{i}].position"),
+                        format!(
+                            "starts inside colliders[{k}] (signed distance {d:e} m, radius included)"
+                        ),
+                    ));
+                }
+            }
         }
         let mut forces = Vec::with_capacity(self.forces.len());
         for (i, f) in self.forces.iter().enumerate() {
             let at = |x: &str| format!("forces[{i}].{x}");
             forces.push(match *f {
-                ForceSpec::Gravity { g } => Force::Gravity { g: finite3(&at("g"), g)? },
-                ForceSpec::Drag { k, wind } => Force::LinearDrag { k: non_negative(&at("k"), k)?, wind: finite3(&at("wind"), wind)? },
-                ForceSpec::UserDrag { point, stiffness, damping } => Force::UserDrag {
+                ForceSpec::Gravity { g } => Force::Gravity {
+                    g: finite3(&at("g"), g)?,
+                },
+                ForceSpec::Drag { k, wind } => Force::LinearDrag {
+                    k: non_negative(&at("k"), k)?,
+                    wind: finite3(&at("wind"), wind)?,
+                },
+                ForceSpec::UserDrag {
+                    point,
+                    stiffness,
+                    damping,
+                } => Force::UserDrag {
                     point: finite3(&at("point"), point)?,
                     stiffness: non_negative(&at("stiffness"), stiffness)?,
                     damping: non_negative(&at("damping"), damping)?,
                 },
-                ForceSpec::Vortex { center, axis, omega, radius, k } => Force::Vortex {
+                ForceSpec::Vortex {
+                    center,
+                    axis,
+                    omega,
+                    radius,
+                    k,
+                } => Force::Vortex {
                     center: finite3(&at("center"), center)?,
                     axis: unit(&at("axis"), axis)?,
-                    omega: if omega.is_finite() { omega } else { return Err(Error::invalid(at("omega"), "must be finite")) },
+                    omega: if omega.is_finite() {
+                        omega
+                    } else {
+                        return Err(Error::invalid(at("omega"), "must be finite"));
+                    },
                     radius: positive(&at("radius"), radius, "metres")?,
                     k: non_negative(&at("k"), k)?,
                 },
-                ForceSpec::Magnet { center, collider, strength, falloff, range, softening } => {
+                ForceSpec::Magnet {
+                    center,
+                    collider,
+                    strength,
+                    falloff,
+                    range,
+                    softening,
+                } => {
                     let source = match (center, collider) {
                         (Some(c), None) => MagnetSource::Point(finite3(&at("center"), c)?),
                         (None, Some(k)) if k < colliders.len() => MagnetSource::Collider(k),
                         (None, Some(k)) => {
-                            return Err(Error::invalid(at("collider"), format!("no collider with index {k} (the scene has {})", colliders.len())));
+                            return Err(Error::invalid(
+                                at("collider"),
+                                format!(
+                                    "no collider with index {k} (the scene has {})",
+                                    colliders.len()
+                                ),
+                            ));
                         }
-                        _ => return Err(Error::invalid(format!("forces[{i}]"), "a magnet needs exactly one of `center` and `collider`")),
+                        _ => {
+                            return Err(Error::invalid(
+                                format!("forces[{i}]"),
+                                "a magnet needs exactly one of `center` and `collider`",
+                            ));
+                        }
                     };
                     let falloff = match falloff {
                         FalloffSpec::Inverse => Falloff::Inverse,
@@ -420,7 +549,12 @@ impl Scene {
                     if !strength.is_finite() {
                         return Err(Error::invalid(at("strength"), "must be finite"));
                     }
-                    Force::Magnet { source, strength, falloff, softening: non_negative(&at("softening"), softening)? }
+                    Force::Magnet {
+                        source,
+                        strength,
+                        falloff,
+                        softening: non_negative(&at("softening"), softening)?,
+                    }
                 }
             });
         }
@@ -473,6 +607,7 @@ impl Scene {
             }
         }
         Ok(SceneResult {
+            t: world.t,
             steps: world.stats.steps,
             collisions: world.collisions.clone(),
             particles: world
@@ -506,6 +641,8 @@ pub struct ParticleState {
 /// What a scene run produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneResult {
+    /// The final time: exactly `duration` (the last step is shortened to land on it).
+    pub t: f64,
     /// Frame steps.
     pub steps: u64,
     /// Every impact, in time order.
@@ -514,4 +651,165 @@ pub struct SceneResult {
     pub particles: Vec<ParticleState>,
     /// [`World::state_hash`] at the end.
     pub hash: u64,
+}
+
+/// The 1-based (line, column) of the value at the JSON path `path` (`a.b[2].c`) in the valid JSON `text`, or
+/// of the deepest enclosing value that exists (a missing field points at its object).
+pub fn locate(text: &str, path: &str) -> (usize, usize) {
+    let bytes = text.as_bytes();
+    let mut pos = skip_ws(bytes, 0);
+    for part in path_parts(path) {
+        match descend(bytes, pos, &part) {
+            Some(p) => pos = p,
+            None => break,
+        }
+    }
+    line_column(text, pos)
+}
+
+enum Part<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+fn path_parts(path: &str) -> Vec<Part<'_>> {
+    let mut parts = Vec::new();
+    for seg in path.split('.') {
+        let (key, rest) = seg.split_at(seg.find('[').unwrap_or(seg.len()));
+        if !key.is_empty() {
+            parts.push(Part::Key(key));
+        }
+        for idx in rest.split('[').filter(|x| !x.is_empty()) {
+            match idx.trim_end_matches(']').parse() {
+                Ok(i) => parts.push(Part::Index(i)),
+                Err(_) => return parts,
+            }
+        }
+    }
+    parts
+}
+
+fn line_column(text: &str, pos: usize) -> (usize, usize) {
+    let before = &text[..pos.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[start..].chars().count() + 1)
+}
+
+fn skip_ws(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && b[i].is_ascii_whitespace() {
+        i += 1;
+    }
+    i
+}
+
+/// The end of the string starting at the quote `b[i]`.
+fn skip_string(b: &[u8], mut i: usize) -> usize {
+    i += 1;
+    while i < b.len() {
+        match b[i] {
+            b'\\' => i += 2,
+            b'"' => return i + 1,
+            _ => i += 1,
+        }
+    }
+    b.len()
+}
+
+/// The end of the value starting at `b[i]`.
+fn skip_value(b: &[u8], i: usize) -> usize {
+    match b.get(i) {
+        Some(b'"') => skip_string(b, i),
+        Some(b'{') | Some(b'[') => {
+            let mut depth = 0usize;
+            let mut j = i;
+            while j < b.len() {
+                match b[j] {
+                    b'"' => {
+                        j = skip_string(b, j);
+                        continue;
+                    }
+                    b'{' | b'[' => depth += 1,
+                    b'}' | b']' => {
+                        depth -= 1;
+                        if depth == 0 {
+                            return j + 1;
+                        }
+                    }
+                    _ => {}
+                }
+                j += 1;
+            }
+            b.len()
+        }
+        _ => {
+            let mut j = i;
+            while j < b.len() && !matches!(b[j], b',' | b'}' | b']') && !b[j].is_ascii_whitespace()
+            {
+                j += 1;
+            }
+            j
+        }
+    }
+}
+
+/// The start of the member or element `part` of the value at `b[i]`, if it has one.
+fn descend(b: &[u8], i: usize, part: &Part<'_>) -> Option<usize> {
+    match (b.get(i)?, part) {
+        (b'{', Part::Key(key)) => {
+            let mut j = skip_ws(b, i + 1);
+            while b.get(j) == Some(&b'"') {
+                let end = skip_string(b, j);
+                let name = std::str::from_utf8(&b[j + 1..end.saturating_sub(1).max(j + 1)]).ok()?;
+                j = skip_ws(b, end);
+                if b.get(j) != Some(&b':') {
+                    return None;
+                }
+                let value = skip_ws(b, j + 1);
+                if name == *key {
+                    return Some(value);
+                }
+                j = skip_ws(b, skip_value(b, value));
+                if b.get(j) == Some(&b',') {
+                    j = skip_ws(b, j + 1);
+                }
+            }
+            None
+        }
+        (b'[', Part::Index(n)) => {
+            let mut j = skip_ws(b, i + 1);
+            for _ in 0..*n {
+                if matches!(b.get(j), None | Some(b']')) {
+                    return None;
+                }
+                j = skip_ws(b, skip_value(b, j));
+                if b.get(j) != Some(&b',') {
+                    return None;
+                }
+                j = skip_ws(b, j + 1);
+            }
+            if matches!(b.get(j), None | Some(b']')) {
+                None
+            } else {
+                Some(j)
+            }
+        }
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::locate;
+
+    #[test]
+    fn locate_finds_values_and_falls_back_to_the_parent() {
+        let text = "{\"a\": {\"b\": [1, {\"c\": \"x,]}\"}, 3]},\n  \"d\":  [0, [5, 6]]}";
+        assert_eq!(locate(text, "a.b[1].c"), (1, 23));
+        assert_eq!(locate(text, "a.b[2]"), (1, 32));
+        assert_eq!(locate(text, "d[1][1]"), (2, 17));
+        // Missing: the deepest value that exists.
+        assert_eq!(locate(text, "a.b[1].missing"), (1, 17));
+        assert_eq!(locate(text, "nothing"), (1, 1));
+    }
 }

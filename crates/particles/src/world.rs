@@ -54,6 +54,8 @@ pub struct WorldStats {
     pub collisions: u64,
     /// Acceleration evaluations of the whole system.
     pub rhs_evals: u64,
+    /// Swept-path searches of a (particle, collider) pair: zero in a scene without colliders.
+    pub pair_tests: u64,
 }
 
 /// Options of a world.
@@ -80,12 +82,40 @@ impl Default for WorldOptions {
     }
 }
 
+/// A per-particle force written in Rust, added to the scene's force fields for every living particle at
+/// every acceleration evaluation (so every scheme sees it at its stage times).
+///
+/// ```
+/// use stepwise_particles::{ParticleId, UserForce, Vec3};
+/// /// A thrust that only particle 0 feels.
+/// struct Thrust;
+/// impl UserForce for Thrust {
+///     fn force(&self, id: ParticleId, _t: f64, _p: &Vec3, _v: &Vec3, _mass: f64) -> Vec3 {
+///         if id == 0 { Vec3::new(1.0, 0.0, 0.0) } else { Vec3::zeros() }
+///     }
+///     fn velocity_dependent(&self) -> bool {
+///         false
+///     }
+/// }
+/// ```
+pub trait UserForce {
+    /// The force [N] on particle `id` of mass `mass` at time `t`, position `p` and velocity `v`.
+    /// Called from inside the integrator: it must not allocate if `World::step` is to stay allocation-free.
+    fn force(&self, id: ParticleId, t: f64, p: &Vec3, v: &Vec3, mass: f64) -> Vec3;
+    /// Whether the force reads `v` (the default, to be safe): the Verlet family refuses such forces.
+    fn velocity_dependent(&self) -> bool {
+        true
+    }
+}
+
 /// The system seen as one second-order ODE: positions `[p₀, p₁, …]` then velocities, 3 per particle.
 pub struct SystemProblem {
     forces: Vec<Force>,
     shapes: Vec<Shape>,
     mass: Vec<f64>,
+    ids: Vec<ParticleId>,
     resting: Vec<Option<usize>>,
+    user: Option<Box<dyn UserForce>>,
     velocity_dependent: bool,
 }
 
@@ -94,12 +124,32 @@ impl SystemProblem {
         self.mass.len()
     }
 
-    fn free_acceleration(&self, p: &Vec3, v: &Vec3, m: f64) -> Vec3 {
+    /// The acceleration of packed particle `i` without contact constraints. Only the declared forces are
+    /// visited: an absent force costs nothing.
+    fn free_acceleration(&self, i: usize, t: f64, p: &Vec3, v: &Vec3) -> Vec3 {
+        let m = self.mass[i];
         let mut f = Vec3::zeros();
         for force in &self.forces {
             f += force.force(p, v, m, &self.shapes);
         }
+        if let Some(u) = &self.user {
+            f += u.force(self.ids[i], t, p, v, m);
+        }
         f / m
+    }
+
+    /// The acceleration with the resting-contact clamp: on the collider a particle rests on, the inward normal
+    /// part is removed (the contact force), the outward part kept (it will lift off).
+    fn acceleration_of(&self, i: usize, t: f64, p: &Vec3, v: &Vec3) -> Vec3 {
+        let mut a = self.free_acceleration(i, t, p, v);
+        if let Some(k) = self.resting[i] {
+            let n = self.shapes[k].contact(p).normal;
+            let an = a.dot(&n);
+            if an < 0.0 {
+                a -= an * n;
+            }
+        }
+        a
     }
 }
 
@@ -117,17 +167,9 @@ impl SecondOrder for SystemProblem {
     fn positions(&self) -> usize {
         3 * self.particles()
     }
-    fn acceleration(&self, _t: f64, p: &[f64], v: &[f64], acc: &mut [f64]) {
+    fn acceleration(&self, t: f64, p: &[f64], v: &[f64], acc: &mut [f64]) {
         for i in 0..self.particles() {
-            let pi = v3(p, i);
-            let mut a = self.free_acceleration(&pi, &v3(v, i), self.mass[i]);
-            if let Some(k) = self.resting[i] {
-                let n = self.shapes[k].contact(&pi).normal;
-                let an = a.dot(&n);
-                if an < 0.0 {
-                    a -= an * n;
-                }
-            }
+            let a = self.acceleration_of(i, t, &v3(p, i), &v3(v, i));
             set3(acc, i, &a);
         }
     }
@@ -184,14 +226,23 @@ impl World {
         colliders: Vec<Collider>,
     ) -> Result<Self, Error> {
         if !(options.dt.is_finite() && options.dt > 0.0) {
-            return Err(Error::invalid("integrator.dt", format!("must be a positive number of seconds, got {}", options.dt)));
+            return Err(Error::invalid(
+                "integrator.dt",
+                format!("must be a positive number of seconds, got {}", options.dt),
+            ));
         }
         if !(options.rest_speed.is_finite() && options.rest_speed >= 0.0) {
-            return Err(Error::invalid("rest_speed", format!("must be a non-negative speed, got {}", options.rest_speed)));
+            return Err(Error::invalid(
+                "rest_speed",
+                format!("must be a non-negative speed, got {}", options.rest_speed),
+            ));
         }
         let velocity_dependent = forces.iter().any(Force::velocity_dependent);
         if velocity_dependent && scheme.family() == stepwise_ode::schemes::Family::Verlet {
-            let i = forces.iter().position(Force::velocity_dependent).unwrap_or(0);
+            let i = forces
+                .iter()
+                .position(Force::velocity_dependent)
+                .unwrap_or(0);
             return Err(Error::invalid(
                 format!("forces[{i}]"),
                 format!(
@@ -213,7 +264,9 @@ impl World {
                 forces,
                 shapes,
                 mass: Vec::new(),
+                ids: Vec::new(),
                 resting: Vec::new(),
+                user: None,
                 velocity_dependent,
             },
             stepper: None,
@@ -233,6 +286,46 @@ impl World {
         Some(id)
     }
 
+    /// Installs the per-particle user force hook (replacing any previous one). Fails, leaving the world
+    /// unchanged, if the hook depends on velocity and the scheme is of the Verlet family.
+    pub fn set_user_force(&mut self, force: Box<dyn UserForce>) -> Result<(), Error> {
+        if force.velocity_dependent()
+            && self.scheme.family() == stepwise_ode::schemes::Family::Verlet
+        {
+            return Err(Error::invalid(
+                "user_force",
+                format!(
+                    "depends on velocity, which scheme {} cannot integrate; use a Runge-Kutta scheme such as rk4 \
+                     or declare UserForce::velocity_dependent false",
+                    self.scheme.name()
+                ),
+            ));
+        }
+        self.problem.velocity_dependent =
+            self.problem.forces.iter().any(Force::velocity_dependent) || force.velocity_dependent();
+        self.problem.user = Some(force);
+        // The stepper caches nothing of the forces, but restart it so a multistep-like scheme (Störmer)
+        // does not mix two force laws in one difference.
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// The net force [N] on the particle in pool slot `slot` (forces, user hook and resting-contact clamp),
+    /// as the integrator sees it at the current state; `None` for a free slot.
+    pub fn net_force(&mut self, slot: usize) -> Option<Vec3> {
+        if slot >= self.pool.capacity() || !self.pool.alive[slot] {
+            return None;
+        }
+        if self.dirty {
+            // Packing only fails if the scheme rejects the state, which `step` would report; fall back to the
+            // unconstrained force then.
+            let _ = self.pack();
+        }
+        let i = self.slots.iter().position(|&s| s == slot)?;
+        let (p, v) = (self.pool.position[slot], self.pool.velocity[slot]);
+        Some(self.pool.mass[slot] * self.problem.acceleration_of(i, self.t, &p, &v))
+    }
+
     /// The colliders.
     pub fn colliders(&self) -> &[Collider] {
         &self.colliders
@@ -249,9 +342,17 @@ impl World {
         self.slots.extend(self.pool.alive_slots());
         let n = self.slots.len();
         self.problem.mass.clear();
-        self.problem.mass.extend(self.slots.iter().map(|&s| self.pool.mass[s]));
+        self.problem
+            .mass
+            .extend(self.slots.iter().map(|&s| self.pool.mass[s]));
+        self.problem.ids.clear();
+        self.problem
+            .ids
+            .extend(self.slots.iter().map(|&s| self.pool.id[s]));
         self.problem.resting.clear();
-        self.problem.resting.extend(self.slots.iter().map(|&s| self.resting_by_slot[s]));
+        self.problem
+            .resting
+            .extend(self.slots.iter().map(|&s| self.resting_by_slot[s]));
         self.y_work.resize(6 * n, 0.0);
         self.y_prev.resize(6 * n, 0.0);
         let (p, v) = self.y_work.split_at_mut(3 * n);
@@ -274,7 +375,9 @@ impl World {
 
     /// Copies the stepper's state back into the pool.
     fn unpack(&mut self) {
-        let Some(st) = self.stepper.as_ref() else { return };
+        let Some(st) = self.stepper.as_ref() else {
+            return;
+        };
         let y = st.y();
         let n = self.slots.len();
         let (p, v) = y.split_at(3 * n);
@@ -288,7 +391,10 @@ impl World {
     /// inside it in time order, then ages the particles.
     pub fn step(&mut self, h: f64) -> Result<(), Error> {
         if !(h.is_finite() && h > 0.0) {
-            return Err(Error::invalid("step", format!("the step must be positive and finite, got {h}")));
+            return Err(Error::invalid(
+                "step",
+                format!("the step must be positive and finite, got {h}"),
+            ));
         }
         if self.dirty {
             self.pack()?;
@@ -304,7 +410,8 @@ impl World {
             st.step(&self.problem, hh)?;
             self.stats.rhs_evals += st.stats().rhs_evals - before;
             self.stats.substeps += 1;
-            let hit = self.earliest_contact(hh);
+            let (hit, tests) = self.earliest_contact(hh);
+            self.stats.pair_tests += tests;
             let Some((s, i, k)) = hit else {
                 self.t = t_end;
                 break;
@@ -357,7 +464,12 @@ impl World {
             set3(p, i, &pi);
         }
         let un = c.normal.dot(&vi);
-        let dv = obstacle_response(&vi, &c.normal, &self.colliders[k].material, 1.0 / self.pool.mass[slot]);
+        let dv = obstacle_response(
+            &vi,
+            &c.normal,
+            &self.colliders[k].material,
+            1.0 / self.pool.mass[slot],
+        );
         let mut after = vi + dv;
         let mut out = c.normal.dot(&after);
         if out < self.options.rest_speed {
@@ -377,16 +489,36 @@ impl World {
         self.stats.collisions += 1;
     }
 
-    /// Releases resting contacts whose net force pulls away or that have left the surface.
+    /// Keeps resting contacts on the surface and releases those whose net force pulls away or that have
+    /// left it. On a curved surface the clamped path runs along the tangent, so a particle resting inside a
+    /// concave obstacle (a spherical container) drifts into the wall: it is put back on the surface and its
+    /// inward normal velocity removed, as the contact force would have done.
     fn update_resting(&mut self) {
         for i in 0..self.slots.len() {
-            let Some(k) = self.problem.resting[i] else { continue };
+            let Some(k) = self.problem.resting[i] else {
+                continue;
+            };
             let s = self.slots[i];
-            let (p, v, m, r) = (self.pool.position[s], self.pool.velocity[s], self.pool.mass[s], self.pool.radius[s]);
+            let (mut p, mut v, r) = (
+                self.pool.position[s],
+                self.pool.velocity[s],
+                self.pool.radius[s],
+            );
             let c = self.colliders[k].shape.contact(&p);
-            let a = self.problem.free_acceleration(&p, &v, m);
             let gap = c.distance - r;
-            if a.dot(&c.normal) > 0.0 || gap > 1e-9 * (1.0 + p.norm()) || c.normal.dot(&v) > self.options.rest_speed {
+            let tol = 1e-9 * (1.0 + p.norm());
+            if gap < 0.0 {
+                p -= gap * c.normal;
+                let vn = c.normal.dot(&v);
+                if vn < 0.0 {
+                    v -= vn * c.normal;
+                }
+                self.pool.position[s] = p;
+                self.pool.velocity[s] = v;
+                self.dirty = true;
+            }
+            let a = self.problem.free_acceleration(i, self.t, &p, &v);
+            if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed {
                 self.problem.resting[i] = None;
                 self.resting_by_slot[s] = None;
                 self.dirty = true;
@@ -396,8 +528,11 @@ impl World {
 
     /// The earliest contact during the last step of length `hh` from `y_prev` to the stepper's state, as
     /// (fraction of the step, packed particle, collider).
-    fn earliest_contact(&self, hh: f64) -> Option<(f64, usize, usize)> {
-        let st = self.stepper.as_ref()?;
+    fn earliest_contact(&self, hh: f64) -> (Option<(f64, usize, usize)>, u64) {
+        let mut tests = 0;
+        let Some(st) = self.stepper.as_ref() else {
+            return (None, 0);
+        };
         let y1 = st.y();
         let n = self.slots.len();
         let (p0s, v0s) = self.y_prev.split_at(3 * n);
@@ -411,6 +546,7 @@ impl World {
                     continue;
                 }
                 let limit = best.map_or(1.0, |b| b.0);
+                tests += 1;
                 if let Some(s) = path.first_contact(&col.shape, radius, limit) {
                     if best.is_none_or(|b| s < b.0) {
                         best = Some((s, i, k));
@@ -418,7 +554,7 @@ impl World {
                 }
             }
         }
-        best
+        (best, tests)
     }
 
     /// A hash of the exact bits of every living particle's id, position and velocity (for determinism tests).
@@ -432,7 +568,10 @@ impl World {
         };
         for s in self.pool.alive_slots() {
             eat(self.pool.id[s]);
-            for x in self.pool.position[s].iter().chain(self.pool.velocity[s].iter()) {
+            for x in self.pool.position[s]
+                .iter()
+                .chain(self.pool.velocity[s].iter())
+            {
                 eat(x.to_bits());
             }
         }
@@ -508,13 +647,21 @@ impl HermitePath {
                 if dg < 0.0 {
                     return Some(self.refine(shape, radius, s, limit));
                 }
+                // Set down touching at rest with the force pressing in: a contact now, not after a fall.
+                if s == 0.0 && dg == 0.0 && n.dot(&self.db) < 0.0 {
+                    return Some(0.0);
+                }
             }
             // Near the surface and moving along it, a safe advance would be tiny: take at least
             // MIN_ADVANCE of the step and bisect back if that crossed the surface.
             let next = s + (g.max(0.0) / speed).max(MIN_ADVANCE);
             if next > limit {
                 let (gl, _) = gap(limit);
-                return if gl < 0.0 { Some(self.bisect(&gap, s, limit)) } else { None };
+                return if gl < 0.0 {
+                    Some(self.bisect(&gap, s, limit))
+                } else {
+                    None
+                };
             }
             let (gn, nn) = gap(next);
             if gn < 0.0 && g > 0.0 {
@@ -539,10 +686,20 @@ impl HermitePath {
 
     /// For a plane, the gap along the path is the cubic g(s) = mᵀ(P(s) − o) − r: split [0, limit] at the
     /// roots of g′ into monotone pieces and find the first downward crossing exactly.
-    fn first_plane_contact(&self, origin: &Vec3, normal: &Vec3, radius: f64, limit: f64) -> Option<f64> {
+    fn first_plane_contact(
+        &self,
+        origin: &Vec3,
+        normal: &Vec3,
+        radius: f64,
+        limit: f64,
+    ) -> Option<f64> {
         let g = |s: f64| normal.dot(&(self.at(s) - origin)) - radius;
         // g′(s) = α + β s + γ s².
-        let (alpha, beta, gamma) = (normal.dot(&self.da), normal.dot(&self.db), normal.dot(&self.dc));
+        let (alpha, beta, gamma) = (
+            normal.dot(&self.da),
+            normal.dot(&self.db),
+            normal.dot(&self.dc),
+        );
         let mut cuts = [0.0, limit, limit, limit];
         let mut k = 1;
         let mut push = |r: f64| {
@@ -570,9 +727,11 @@ impl HermitePath {
         for w in pieces.windows(2) {
             let (a, b) = (w[0], w[1]);
             let (ga, gb) = (g(a), g(b));
-            // Touching at the start of a piece while moving in counts; starting in contact and leaving does not.
-            if ga.abs() <= tol && a == 0.0 && alpha < 0.0 {
-                return Some(0.0);
+            // Each piece is monotone. Within `tol` of the surface (or inside it) at the start of a piece and
+            // moving in is a contact there: a particle set down on the floor at rest, or one whose tiny hop
+            // ends before leaving the tolerance band. Starting in contact and leaving is not.
+            if gb < ga && ga <= tol {
+                return Some(a);
             }
             if ga > 0.0 && gb <= 0.0 {
                 let gap = |s: f64| (g(s), *normal);

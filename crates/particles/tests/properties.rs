@@ -3,20 +3,64 @@
 
 use proptest::prelude::*;
 use stepwise_ode::Scheme;
-use stepwise_particles::{Collider, Force, Material, ParticleInit, Pool, Shape, Vec3, World, WorldOptions};
+use stepwise_particles::{
+    Collider, Force, Material, ParticleInit, Pool, Shape, Vec3, World, WorldOptions,
+};
 
 fn world(scheme: &str, e: f64, inits: &[ParticleInit]) -> World {
     let colliders = vec![
-        Collider { shape: Shape::Plane { origin: Vec3::zeros(), normal: Vec3::y() }, material: Material { restitution: e, friction: 0.2 } },
-        Collider { shape: Shape::Sphere { center: Vec3::new(0.0, 1.0, 0.0), radius: 0.7 }, material: Material { restitution: e, friction: 0.0 } },
-        Collider { shape: Shape::Capsule { c1: Vec3::new(-2.0, 0.5, 1.0), c2: Vec3::new(2.0, 0.5, 1.0), radius: 0.3 }, material: Material { restitution: e, friction: 0.0 } },
-        Collider { shape: Shape::Box { min: Vec3::new(1.0, 0.0, -2.0), max: Vec3::new(1.5, 2.0, 2.0) }, material: Material { restitution: e, friction: 0.0 } },
+        Collider {
+            shape: Shape::Plane {
+                origin: Vec3::zeros(),
+                normal: Vec3::y(),
+            },
+            material: Material {
+                restitution: e,
+                friction: 0.2,
+            },
+        },
+        Collider {
+            shape: Shape::Sphere {
+                center: Vec3::new(0.0, 1.0, 0.0),
+                radius: 0.7,
+            },
+            material: Material {
+                restitution: e,
+                friction: 0.0,
+            },
+        },
+        Collider {
+            shape: Shape::Capsule {
+                c1: Vec3::new(-2.0, 0.5, 1.0),
+                c2: Vec3::new(2.0, 0.5, 1.0),
+                radius: 0.3,
+            },
+            material: Material {
+                restitution: e,
+                friction: 0.0,
+            },
+        },
+        Collider {
+            shape: Shape::Box {
+                min: Vec3::new(1.0, 0.0, -2.0),
+                max: Vec3::new(1.5, 2.0, 2.0),
+            },
+            material: Material {
+                restitution: e,
+                friction: 0.0,
+            },
+        },
     ];
     let mut w = World::new(
         Scheme::by_name(scheme).unwrap(),
-        WorldOptions { dt: 1.0 / 30.0, ..WorldOptions::default() },
+        WorldOptions {
+            dt: 1.0 / 30.0,
+            ..WorldOptions::default()
+        },
         inits.len(),
-        vec![Force::Gravity { g: Vec3::new(0.0, -9.81, 0.0) }],
+        vec![Force::Gravity {
+            g: Vec3::new(0.0, -9.81, 0.0),
+        }],
         colliders,
     )
     .unwrap();
@@ -27,14 +71,21 @@ fn world(scheme: &str, e: f64, inits: &[ParticleInit]) -> World {
 }
 
 fn free_start() -> impl Strategy<Value = ParticleInit> {
-    (-3.0..3.0f64, 2.0..4.0f64, -3.0..3.0f64, -8.0..8.0f64, -8.0..8.0f64, -8.0..8.0f64, 0.0..0.1f64).prop_map(
-        |(x, y, z, vx, vy, vz, r)| ParticleInit {
+    (
+        -3.0..3.0f64,
+        2.0..4.0f64,
+        -3.0..3.0f64,
+        -8.0..8.0f64,
+        -8.0..8.0f64,
+        -8.0..8.0f64,
+        0.0..0.1f64,
+    )
+        .prop_map(|(x, y, z, vx, vy, vz, r)| ParticleInit {
             position: Vec3::new(x, y, z),
             velocity: Vec3::new(vx, vy, vz),
             radius: r,
             ..Default::default()
-        },
-    )
+        })
 }
 
 proptest! {
