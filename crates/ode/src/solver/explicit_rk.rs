@@ -85,42 +85,55 @@ impl ExplicitRk {
     }
 }
 
+/// The n-long slice of stage j (re-sliced so the loops below compile without bounds checks).
+#[inline(always)]
+fn stage(k: &[f64], j: usize, n: usize) -> &[f64] {
+    &k[j * n..(j + 1) * n]
+}
+
 /// out = y + h Σ coef·k_j, fused for up to four terms.
-#[inline]
+///
+/// Written with zipped iterators over equal-length slices: indexing `out[l]` with an `n` the compiler
+/// cannot tie to the slices' lengths kept a bounds check per element and made RK4 on a 3-dimensional
+/// problem twice as slow as the hand-written loop (docs/performance.md).
+#[inline(always)]
 fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
-    let kk = |j: usize| &k[j * n..(j + 1) * n];
+    let (out, y) = (&mut out[..n], &y[..n]);
     match *terms {
         [] => out.copy_from_slice(y),
         [(j0, a0)] => {
-            let (k0, a0) = (kk(j0), h * a0);
-            for l in 0..n {
-                out[l] = y[l] + a0 * k0[l];
+            let (k0, a0) = (stage(k, j0, n), h * a0);
+            for ((o, &yl), &x0) in out.iter_mut().zip(y).zip(k0) {
+                *o = yl + a0 * x0;
             }
         }
         [(j0, a0), (j1, a1)] => {
-            let (k0, k1) = (kk(j0), kk(j1));
-            for l in 0..n {
-                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l]);
+            let (k0, k1) = (stage(k, j0, n), stage(k, j1, n));
+            for (((o, &yl), &x0), &x1) in out.iter_mut().zip(y).zip(k0).zip(k1) {
+                *o = yl + h * (a0 * x0 + a1 * x1);
             }
         }
         [(j0, a0), (j1, a1), (j2, a2)] => {
-            let (k0, k1, k2) = (kk(j0), kk(j1), kk(j2));
-            for l in 0..n {
-                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l]);
+            let (k0, k1, k2) = (stage(k, j0, n), stage(k, j1, n), stage(k, j2, n));
+            for ((((o, &yl), &x0), &x1), &x2) in out.iter_mut().zip(y).zip(k0).zip(k1).zip(k2) {
+                *o = yl + h * (a0 * x0 + a1 * x1 + a2 * x2);
             }
         }
         [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
-            let (k0, k1, k2, k3) = (kk(j0), kk(j1), kk(j2), kk(j3));
-            for l in 0..n {
-                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l]);
+            let (k0, k1) = (stage(k, j0, n), stage(k, j1, n));
+            let (k2, k3) = (stage(k, j2, n), stage(k, j3, n));
+            for (((((o, &yl), &x0), &x1), &x2), &x3) in
+                out.iter_mut().zip(y).zip(k0).zip(k1).zip(k2).zip(k3)
+            {
+                *o = yl + h * (a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3);
             }
         }
         _ => {
             out.copy_from_slice(y);
             for &(j, a) in terms {
-                let (kj, ha) = (kk(j), h * a);
-                for l in 0..n {
-                    out[l] += ha * kj[l];
+                let ha = h * a;
+                for (o, &x) in out.iter_mut().zip(stage(k, j, n)) {
+                    *o += ha * x;
                 }
             }
         }
@@ -128,33 +141,34 @@ fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64]
 }
 
 /// y += h Σ coef·k_j in place, fused for up to four terms.
-#[inline]
+#[inline(always)]
 fn accumulate(y: &mut [f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
-    let kk = |j: usize| &k[j * n..(j + 1) * n];
+    let y = &mut y[..n];
     match *terms {
         [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
-            let (k0, k1, k2, k3) = (kk(j0), kk(j1), kk(j2), kk(j3));
-            for l in 0..n {
-                y[l] += h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l]);
+            let (k0, k1) = (stage(k, j0, n), stage(k, j1, n));
+            let (k2, k3) = (stage(k, j2, n), stage(k, j3, n));
+            for ((((yl, &x0), &x1), &x2), &x3) in y.iter_mut().zip(k0).zip(k1).zip(k2).zip(k3) {
+                *yl += h * (a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3);
             }
         }
         [(j0, a0), (j1, a1), (j2, a2)] => {
-            let (k0, k1, k2) = (kk(j0), kk(j1), kk(j2));
-            for l in 0..n {
-                y[l] += h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l]);
+            let (k0, k1, k2) = (stage(k, j0, n), stage(k, j1, n), stage(k, j2, n));
+            for (((yl, &x0), &x1), &x2) in y.iter_mut().zip(k0).zip(k1).zip(k2) {
+                *yl += h * (a0 * x0 + a1 * x1 + a2 * x2);
             }
         }
         [(j0, a0), (j1, a1)] => {
-            let (k0, k1) = (kk(j0), kk(j1));
-            for l in 0..n {
-                y[l] += h * (a0 * k0[l] + a1 * k1[l]);
+            let (k0, k1) = (stage(k, j0, n), stage(k, j1, n));
+            for ((yl, &x0), &x1) in y.iter_mut().zip(k0).zip(k1) {
+                *yl += h * (a0 * x0 + a1 * x1);
             }
         }
         _ => {
             for &(j, a) in terms {
-                let (kj, ha) = (kk(j), h * a);
-                for l in 0..n {
-                    y[l] += ha * kj[l];
+                let ha = h * a;
+                for (yl, &x) in y.iter_mut().zip(stage(k, j, n)) {
+                    *yl += ha * x;
                 }
             }
         }

@@ -35,14 +35,22 @@ pub trait Stepper<P: Problem + ?Sized> {
 }
 
 /// Rejects steps a student might pass by mistake, with the scheme's name in the message.
+#[inline(always)]
 pub(crate) fn check_step(scheme: &str, h: f64) -> Result<()> {
     if !h.is_finite() || h <= 0.0 {
-        return Err(Error::invalid(format!(
-            "scheme {scheme}: the step size must be a positive finite number, got h = {h} \
-             (to integrate backward in time, negate the velocities and run forward)"
-        )));
+        return Err(bad_step(scheme, h));
     }
     Ok(())
+}
+
+/// The error of [`check_step`], out of line so the check costs a compare in every `step`.
+#[cold]
+#[inline(never)]
+fn bad_step(scheme: &str, h: f64) -> Error {
+    Error::invalid(format!(
+        "scheme {scheme}: the step size must be a positive finite number, got h = {h} \
+         (to integrate backward in time, negate the velocities and run forward)"
+    ))
 }
 
 /// Checks that a state vector is finite before a solve starts.
