@@ -12,8 +12,13 @@ use crate::{ButcherTableau, Error, Problem, Result, Stats};
 #[derive(Debug, Clone)]
 pub struct ExplicitRk {
     tableau: ButcherTableau,
-    /// Non-zero (j, aᵢⱼ) of each row, precomputed so that `step` skips zeros without branching on them.
-    rows: Vec<Vec<(usize, f64)>>,
+    /// Non-zero (j, aᵢⱼ) of all rows, concatenated (row i is `coefs[row_start[i]..row_start[i + 1]]`),
+    /// precomputed so that `step` skips zeros without branching on them; one flat array rather than a
+    /// `Vec` per row saves a pointer load per stage, which is measurable on small systems.
+    coefs: Vec<(usize, f64)>,
+    row_start: Vec<usize>,
+    /// The nodes cᵢ, copied out of the tableau for the same reason.
+    c: Vec<f64>,
     weights: Vec<(usize, f64)>,
     n: usize,
     t: f64,
@@ -35,20 +40,24 @@ impl ExplicitRk {
             )));
         }
         let s = tableau.stages;
-        let rows = (0..s)
-            .map(|i| {
+        let mut coefs = Vec::new();
+        let mut row_start = vec![0];
+        for i in 0..s {
+            coefs.extend(
                 (0..i)
                     .filter(|&j| tableau.a(i, j) != 0.0)
-                    .map(|j| (j, tableau.a(i, j)))
-                    .collect()
-            })
-            .collect();
+                    .map(|j| (j, tableau.a(i, j))),
+            );
+            row_start.push(coefs.len());
+        }
         let weights = (0..s)
             .filter(|&j| tableau.b[j] != 0.0)
             .map(|j| (j, tableau.b[j]))
             .collect();
         Ok(Self {
-            rows,
+            coefs,
+            row_start,
+            c: tableau.c.to_vec(),
             weights,
             n,
             t: 0.0,
@@ -210,14 +219,15 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
         for i in 0..s {
             let (done, rest) = self.k.split_at_mut(i * n);
             let ki = &mut rest[..n];
-            let ti = self.t + self.tableau.c[i] * h;
-            if self.rows[i].is_empty() {
+            let ti = self.t + self.c[i] * h;
+            let row = &self.coefs[self.row_start[i]..self.row_start[i + 1]];
+            if row.is_empty() {
                 problem.rhs(ti, &self.y, ki);
                 if let Some(st) = self.stage_states.as_mut() {
                     st[i * n..(i + 1) * n].copy_from_slice(&self.y);
                 }
             } else {
-                combine(&mut self.ytmp, &self.y, h, &self.rows[i], done, n);
+                combine(&mut self.ytmp, &self.y, h, row, done, n);
                 problem.rhs(ti, &self.ytmp, ki);
                 if let Some(st) = self.stage_states.as_mut() {
                     st[i * n..(i + 1) * n].copy_from_slice(&self.ytmp);
