@@ -2,6 +2,8 @@
 //! lifetime runs out is dead; its slot is reused by the next particle born, which gets a fresh id.
 
 use crate::Vec3;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// A particle's unique id: never reused, even when its slot is.
 pub type ParticleId = u64;
@@ -52,7 +54,9 @@ pub struct Pool {
     pub id: Vec<ParticleId>,
     /// Whether a slot holds a living particle.
     pub alive: Vec<bool>,
-    free: Vec<usize>,
+    /// Free slots, lowest on top: reusing the lowest keeps the living particles packed at the front and
+    /// makes slot order independent of the order of deaths. Preallocated, so push and pop never allocate.
+    free: BinaryHeap<Reverse<usize>>,
     next_id: ParticleId,
     capacity: usize,
 }
@@ -69,8 +73,7 @@ impl Pool {
             lifetime: vec![f64::INFINITY; capacity],
             id: vec![0; capacity],
             alive: vec![false; capacity],
-            // Reuse the lowest free slot first so that slot order is deterministic.
-            free: (0..capacity).rev().collect(),
+            free: (0..capacity).map(Reverse).collect(),
             next_id: 0,
             capacity,
         }
@@ -93,7 +96,7 @@ impl Pool {
 
     /// Adds a particle in a free slot and returns (slot, id); `None` when the pool is full.
     pub fn spawn(&mut self, init: &ParticleInit) -> Option<(usize, ParticleId)> {
-        let slot = self.free.pop()?;
+        let Reverse(slot) = self.free.pop()?;
         let id = self.next_id;
         self.next_id += 1;
         self.position[slot] = init.position;
@@ -111,7 +114,7 @@ impl Pool {
     pub fn kill(&mut self, slot: usize) {
         if self.alive[slot] {
             self.alive[slot] = false;
-            self.free.push(slot);
+            self.free.push(Reverse(slot));
         }
     }
 

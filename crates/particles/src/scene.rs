@@ -296,12 +296,17 @@ impl Scene {
     pub fn from_json(text: &str, file: &str) -> Result<Scene, Error> {
         let de = &mut serde_json::Deserializer::from_str(text);
         let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
+            let path = match e.path().to_string() {
+                // serde_path_to_error's "?" is a value it never reached (the text ended or broke first).
+                p if p == "?" || p == "." => "(top level)".to_string(),
+                p => p,
+            };
             let inner = e.into_inner();
             Error::Parse {
                 file: file.to_string(),
-                line: inner.line(),
-                column: inner.column(),
+                line: inner.line().max(1),
+                // serde_json reports column 0 right after a newline (at the end of a truncated file).
+                column: inner.column().max(1),
                 path,
                 what: inner.to_string(),
             }

@@ -108,13 +108,50 @@ pub trait UserForce {
     }
 }
 
+/// Most colliders one particle rests on at once: three walls make a corner.
+pub const MAX_RESTING: usize = 3;
+
+/// The colliders a particle rests on (a wedge or a corner needs more than one).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+struct Resting {
+    k: [usize; MAX_RESTING],
+    len: usize,
+}
+
+impl Resting {
+    fn iter(self) -> impl Iterator<Item = usize> {
+        self.k.into_iter().take(self.len)
+    }
+    fn contains(&self, k: usize) -> bool {
+        self.iter().any(|j| j == k)
+    }
+    fn insert(&mut self, k: usize) {
+        if self.contains(k) {
+            return;
+        }
+        if self.len == MAX_RESTING {
+            // A fourth simultaneous contact: forget the oldest (it fires again as an impact if still pressed).
+            self.k.copy_within(1.., 0);
+            self.len -= 1;
+        }
+        self.k[self.len] = k;
+        self.len += 1;
+    }
+    fn remove(&mut self, k: usize) {
+        if let Some(i) = self.iter().position(|j| j == k) {
+            self.k.copy_within(i + 1..self.len, i);
+            self.len -= 1;
+        }
+    }
+}
+
 /// The system seen as one second-order ODE: positions `[p₀, p₁, …]` then velocities, 3 per particle.
 pub struct SystemProblem {
     forces: Vec<Force>,
     shapes: Vec<Shape>,
     mass: Vec<f64>,
     ids: Vec<ParticleId>,
-    resting: Vec<Option<usize>>,
+    resting: Vec<Resting>,
     user: Option<Box<dyn UserForce>>,
     velocity_dependent: bool,
 }
@@ -138,19 +175,28 @@ impl SystemProblem {
         f / m
     }
 
-    /// The acceleration with the resting-contact clamp: on the collider a particle rests on, the inward normal
-    /// part is removed (the contact force), the outward part kept (it will lift off).
+    /// The acceleration with the resting-contact clamp: on each collider a particle rests on, the inward
+    /// normal part is removed (the contact force), the outward part kept (it will lift off).
     fn acceleration_of(&self, i: usize, t: f64, p: &Vec3, v: &Vec3) -> Vec3 {
-        let mut a = self.free_acceleration(i, t, p, v);
-        if let Some(k) = self.resting[i] {
-            let n = self.shapes[k].contact(p).normal;
-            let an = a.dot(&n);
-            if an < 0.0 {
-                a -= an * n;
+        let a = self.free_acceleration(i, t, p, v);
+        clamp_inward(a, p, self.resting[i], &self.shapes)
+    }
+}
+
+/// Removes the components of `x` that point into the colliders of `rest` at `p`. One pass is exact for one
+/// contact and for orthogonal walls; a pass per contact brings oblique wedges close (the end-of-step
+/// projection corrects the rest).
+fn clamp_inward(mut x: Vec3, p: &Vec3, rest: Resting, shapes: &[Shape]) -> Vec3 {
+    for _ in 0..rest.len {
+        for k in rest.iter() {
+            let n = shapes[k].contact(p).normal;
+            let xn = x.dot(&n);
+            if xn < 0.0 {
+                x -= xn * n;
             }
         }
-        a
     }
+    x
 }
 
 fn v3(s: &[f64], i: usize) -> Vec3 {
@@ -210,7 +256,7 @@ pub struct World {
     y_prev: Vec<f64>,
     y_work: Vec<f64>,
     /// The collider each pool slot rests on, if any (kept by slot so that re-packing preserves it).
-    resting_by_slot: Vec<Option<usize>>,
+    resting_by_slot: Vec<Resting>,
     /// The packed state no longer matches the stepper's (births, deaths, impulses).
     dirty: bool,
 }
@@ -273,7 +319,7 @@ impl World {
             slots: Vec::new(),
             y_prev: Vec::new(),
             y_work: Vec::new(),
-            resting_by_slot: vec![None; capacity],
+            resting_by_slot: vec![Resting::default(); capacity],
             dirty: true,
         })
     }
@@ -282,7 +328,7 @@ impl World {
     pub fn spawn(&mut self, init: &ParticleInit) -> Option<ParticleId> {
         self.dirty = true;
         let (slot, id) = self.pool.spawn(init)?;
-        self.resting_by_slot[slot] = None;
+        self.resting_by_slot[slot] = Resting::default();
         Some(id)
     }
 
@@ -475,9 +521,11 @@ impl World {
         if out < self.options.rest_speed {
             after -= out * c.normal;
             out = 0.0;
-            self.problem.resting[i] = Some(k);
-            self.resting_by_slot[slot] = Some(k);
+            self.problem.resting[i].insert(k);
+            self.resting_by_slot[slot] = self.problem.resting[i];
         }
+        // Whatever the impulse did, it must not drive the particle into a wall it already rests on.
+        let after = clamp_inward(after, &pi, self.problem.resting[i], &self.problem.shapes);
         set3(v, i, &after);
         self.collisions.push(CollisionRecord {
             t: self.t,
@@ -495,33 +543,43 @@ impl World {
     /// inward normal velocity removed, as the contact force would have done.
     fn update_resting(&mut self) {
         for i in 0..self.slots.len() {
-            let Some(k) = self.problem.resting[i] else {
+            let rest = self.problem.resting[i];
+            if rest.len == 0 {
                 continue;
-            };
-            let s = self.slots[i];
-            let (mut p, mut v, r) = (
-                self.pool.position[s],
-                self.pool.velocity[s],
-                self.pool.radius[s],
-            );
-            let c = self.colliders[k].shape.contact(&p);
-            let gap = c.distance - r;
-            let tol = 1e-9 * (1.0 + p.norm());
-            if gap < 0.0 {
-                p -= gap * c.normal;
-                let vn = c.normal.dot(&v);
-                if vn < 0.0 {
-                    v -= vn * c.normal;
-                }
-                self.pool.position[s] = p;
-                self.pool.velocity[s] = v;
-                self.dirty = true;
             }
-            let a = self.problem.free_acceleration(i, self.t, &p, &v);
-            if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed {
-                self.problem.resting[i] = None;
-                self.resting_by_slot[s] = None;
-                self.dirty = true;
+            let s = self.slots[i];
+            let r = self.pool.radius[s];
+            // Alternating projections onto the walls of a wedge converge geometrically (by cos² of the angle
+            // between their normals per pass); one pass is exact for a single wall.
+            for _ in 0..if rest.len > 1 { 16 } else { 1 } {
+                for k in rest.iter() {
+                    let (mut p, mut v) = (self.pool.position[s], self.pool.velocity[s]);
+                    let c = self.colliders[k].shape.contact(&p);
+                    let gap = c.distance - r;
+                    if gap < 0.0 {
+                        p -= gap * c.normal;
+                        let vn = c.normal.dot(&v);
+                        if vn < 0.0 {
+                            v -= vn * c.normal;
+                        }
+                        self.pool.position[s] = p;
+                        self.pool.velocity[s] = v;
+                        self.dirty = true;
+                    }
+                }
+            }
+            for k in rest.iter() {
+                let (p, v) = (self.pool.position[s], self.pool.velocity[s]);
+                let c = self.colliders[k].shape.contact(&p);
+                let gap = c.distance - r;
+                let a = self.problem.free_acceleration(i, self.t, &p, &v);
+                let tol = 1e-9 * (1.0 + p.norm());
+                if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed
+                {
+                    self.problem.resting[i].remove(k);
+                    self.resting_by_slot[s] = self.problem.resting[i];
+                    self.dirty = true;
+                }
             }
         }
     }
@@ -542,7 +600,7 @@ impl World {
             let path = HermitePath::new(v3(p0s, i), hh * v3(v0s, i), v3(p1s, i), hh * v3(v1s, i));
             let radius = self.pool.radius[self.slots[i]];
             for (k, col) in self.colliders.iter().enumerate() {
-                if self.problem.resting[i] == Some(k) {
+                if self.problem.resting[i].contains(k) {
                     continue;
                 }
                 let limit = best.map_or(1.0, |b| b.0);
