@@ -1,0 +1,339 @@
+//! `stepwise scene run`: the issue's minimal scene as written, the example scenes in `scenes/`, the JSON and
+//! trajectory outputs, and bad scenes that must exit 1 with a message naming the file, line and field.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The minimal scene of issue 7, character for character.
+const MINIMAL: &str = r#"{"format_version":1,"seed":7,"duration":3.0,"integrator":{"scheme":"velocity-verlet",
+  "dt":0.0166667},"particles":[{"position":[0,1,0],"velocity":[0,0,0],"mass":1.0}],
+  "forces":[{"type":"gravity","g":[0,-9.81,0]}],
+  "colliders":[{"type":"plane","origin":[0,0,0],"normal":[0,1,0],"restitution":0.5}]}"#;
+
+const G: f64 = 9.81;
+
+fn stepwise(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stepwise"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn scenes() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+fn run_json(args: &[&str]) -> Value {
+    let o = stepwise(args);
+    assert!(
+        o.status.success(),
+        "stepwise {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("stdout is JSON")
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn minimal_scene_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "minimal.json", MINIMAL);
+    let d = run_json(&["scene", "run", &file, "--json"]);
+    // 3 / 0.0166667 = 179.9996…: 180 steps, the last one shortened to end at 3 s exactly.
+    assert_eq!(d["steps"], 180);
+    assert_eq!(f(&d["t"]), 3.0);
+    let c = d["collisions"].as_array().unwrap();
+    let t0 = (2.0 / G).sqrt();
+    assert!((f(&c[0]["t"]) - t0).abs() < 1e-12, "{}", c[0]);
+    assert_eq!(c[0]["particle"], 0);
+    assert_eq!(c[0]["collider"], 0);
+    assert!((f(&c[0]["normal_speed"]) - (2.0 * G).sqrt()).abs() < 1e-12);
+    // Impact k at t0 (1 + 2e(1 − e^(k−1))/(1 − e)) with e = 1/2, approach speeds halving.
+    for (i, ci) in c.iter().enumerate().take(8) {
+        let k = i as i32 + 1;
+        let expect = t0 * (1.0 + 2.0 * 0.5 * (1.0 - 0.5f64.powi(k - 1)) / 0.5);
+        assert!(
+            (f(&ci["t"]) - expect).abs() < 1e-9 * expect,
+            "impact {k}: {ci}"
+        );
+        assert!(f(&ci["normal_speed"]) > 0.0);
+    }
+    let p = &d["particles"][0];
+    assert_eq!(p["id"], 0);
+    assert_eq!(f(&p["age"]), 3.0);
+    assert!(
+        f(&p["position"][1]).abs() < 1e-12,
+        "at rest on the floor: {p}"
+    );
+    assert_eq!(f(&p["velocity"][1]), 0.0);
+}
+
+#[test]
+fn bounce_example_is_the_minimal_scene() {
+    let text = std::fs::read_to_string(scenes().join("bounce.json")).unwrap();
+    let a: Value = serde_json::from_str(&text).unwrap();
+    let b: Value = serde_json::from_str(MINIMAL).unwrap();
+    assert_eq!(a, b);
+    let d = run_json(&[
+        "scene",
+        "run",
+        scenes().join("bounce.json").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(d["steps"], 180);
+}
+
+#[test]
+fn bowl_example_with_capsule_container_and_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv_path = dir.path().join("bowl.csv");
+    let scene = scenes().join("bowl.json");
+    let d = run_json(&[
+        "scene",
+        "run",
+        scene.to_str().unwrap(),
+        "--json",
+        "--trajectory",
+        csv_path.to_str().unwrap(),
+    ]);
+    let spec: Value = serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    assert_eq!(d["steps"], 800);
+    // Every collider is hit, and every survivor ends inside the container (radius 2) and outside the capsule.
+    let c = d["collisions"].as_array().unwrap();
+    for k in 0..3 {
+        assert!(
+            c.iter().any(|x| x["collider"] == k),
+            "collider {k} never hit"
+        );
+    }
+    let mut last = 0.0;
+    for x in c {
+        assert!(f(&x["t"]) >= last);
+        last = f(&x["t"]);
+    }
+    let parts = d["particles"].as_array().unwrap();
+    // Particle 3 has a lifetime of 3 s in a 4 s scene.
+    let ids: Vec<u64> = parts.iter().map(|p| p["id"].as_u64().unwrap()).collect();
+    assert_eq!(ids, [0, 1, 2]);
+    for p in parts {
+        let id = p["id"].as_u64().unwrap() as usize;
+        let r = spec["particles"][id]["radius"].as_f64().unwrap_or(0.0);
+        let x: Vec<f64> = (0..3).map(|i| f(&p["position"][i])).collect();
+        let from_centre = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!(
+            from_centre + r <= 2.0 + 1e-9,
+            "particle {id} outside the bowl: {p}"
+        );
+        let axis = (x[0].clamp(-1.0, 1.0) - x[0]).powi(2) + x[1] * x[1] + x[2] * x[2];
+        assert!(
+            axis.sqrt() - 0.3 - r >= -1e-9,
+            "particle {id} inside the capsule: {p}"
+        );
+    }
+    // Trajectory: header, then the living particles at t = 0 and every output_dt = 0.05 s (10 frames).
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t,id,x,y,z,vx,vy,vz"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.iter().all(|r| r.len() == 8));
+    let mut times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    times.dedup();
+    assert_eq!(times.len(), 81, "t = 0, 0.05, …, 4");
+    for (i, t) in times.iter().enumerate() {
+        assert!((t - 0.05 * i as f64).abs() < 1e-9, "sample {i} at {t}");
+    }
+    assert_eq!(rows.iter().filter(|r| r[0] == 0.0).count(), 4);
+    assert_eq!(rows.iter().filter(|r| r[0] == 4.0).count(), 3);
+    // The last rows are the final state that --json reports.
+    let end: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] == 4.0).collect();
+    for (row, p) in end.iter().zip(parts) {
+        assert_eq!(row[1], f(&p["id"]));
+        assert_eq!(row[2], f(&p["position"][0]));
+        assert_eq!(row[7], f(&p["velocity"][2]));
+    }
+}
+
+#[test]
+fn bullet_example_hits_once_at_the_analytic_time() {
+    let d = run_json(&[
+        "scene",
+        "run",
+        scenes().join("bullet.json").to_str().unwrap(),
+        "--json",
+    ]);
+    let c = d["collisions"].as_array().unwrap();
+    assert_eq!(c.len(), 1, "{c:?}");
+    // 10 m at 1000 m/s to the box face at x = 0.
+    assert!((f(&c[0]["t"]) - 0.01).abs() < 1e-12);
+    assert!((f(&c[0]["normal_speed"]) - 1000.0).abs() < 1e-9);
+    assert!(f(&d["particles"][0]["velocity"][0]) < 0.0);
+}
+
+#[test]
+fn every_example_scene_runs_and_repeats_bit_for_bit() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(scenes()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json") {
+            let p = path.to_str().unwrap();
+            let a = stepwise(&["scene", "run", p, "--json"]);
+            let b = stepwise(&["scene", "run", p, "--json"]);
+            assert!(
+                a.status.success(),
+                "{p}: {}",
+                String::from_utf8_lossy(&a.stderr)
+            );
+            assert_eq!(a.stdout, b.stdout, "{p}: two runs differ");
+            let table = stepwise(&["scene", "run", p]);
+            assert!(table.status.success());
+            assert!(String::from_utf8_lossy(&table.stdout).contains("steps of"));
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "only {n} example scenes");
+}
+
+/// Each bad scene must exit 1, print nothing on stdout, and name the file, line and field on stderr.
+#[test]
+fn bad_scenes_exit_1_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&str, String, &[&str])] = &[
+        (
+            "unknown-field",
+            MINIMAL.replace("\"seed\":7", "\"seed\":7,\"sede\":1"),
+            &["line 1", "sede"],
+        ),
+        (
+            "unknown-force-field",
+            MINIMAL.replace("\"g\":[0,-9.81,0]", "\"g\":[0,-9.81,0],\"gee\":1"),
+            &["line 3", "forces[0]", "gee"],
+        ),
+        (
+            "wrong-type",
+            MINIMAL.replace("\"mass\":1.0", "\"mass\":\"heavy\""),
+            &["line 2", "particles[0].mass"],
+        ),
+        (
+            "truncated",
+            MINIMAL[..MINIMAL.len() - 40].to_string(),
+            &["line 4", "EOF"],
+        ),
+        (
+            "negative-mass",
+            MINIMAL.replace("\"mass\":1.0", "\"mass\":-1.0"),
+            &["line 2", "particles[0].mass", "positive"],
+        ),
+        (
+            "zero-mass",
+            MINIMAL.replace("\"mass\":1.0", "\"mass\":0"),
+            &["line 2", "particles[0].mass"],
+        ),
+        (
+            "zero-normal",
+            MINIMAL.replace("\"normal\":[0,1,0]", "\"normal\":[0,0,0]"),
+            &["line 4", "colliders[0].normal", "non-zero"],
+        ),
+        (
+            "zero-dt",
+            MINIMAL.replace("\"dt\":0.0166667", "\"dt\":0"),
+            &["line 2", "integrator.dt"],
+        ),
+        (
+            "negative-dt",
+            MINIMAL.replace("\"dt\":0.0166667", "\"dt\":-0.01"),
+            &["line 2", "integrator.dt"],
+        ),
+        (
+            "unknown-scheme",
+            MINIMAL.replace("velocity-verlet", "rk5"),
+            &["line 1", "integrator.scheme", "rk5"],
+        ),
+        (
+            "drag-with-verlet",
+            MINIMAL.replace(
+                "{\"type\":\"gravity\",\"g\":[0,-9.81,0]}",
+                "{\"type\":\"gravity\",\"g\":[0,-9.81,0]},{\"type\":\"drag\",\"k\":0.1}",
+            ),
+            &["line 3", "forces[1]", "velocity-verlet", "velocity"],
+        ),
+        (
+            "restitution-above-one",
+            MINIMAL.replace("\"restitution\":0.5", "\"restitution\":1.5"),
+            &["line 4", "colliders[0].restitution"],
+        ),
+        (
+            "starts-inside",
+            MINIMAL.replace("\"position\":[0,1,0]", "\"position\":[0,-1,0]"),
+            &["line 2", "particles[0].position", "colliders[0]"],
+        ),
+        (
+            "unknown-collider",
+            MINIMAL.replace("\"type\":\"plane\"", "\"type\":\"cone\""),
+            &["line 4", "colliders[0]", "cone"],
+        ),
+        ("not-json", "hello".to_string(), &["line 1"]),
+    ];
+    for (name, text, needles) in cases {
+        let file = write(dir.path(), &format!("{name}.json"), text);
+        let o = stepwise(&["scene", "run", &file, "--json"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(o.stdout.is_empty(), "{name}: wrote to stdout");
+        assert!(err.contains(&file), "{name}: the file is not named: {err}");
+        assert!(err.contains("column"), "{name}: no column: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{name}: `{n}` missing from: {err}");
+        }
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    // A missing file is an error of the run too.
+    let o = stepwise(&["scene", "run", "/nonexistent/scene.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/scene.json"));
+}
+
+#[test]
+fn unwritable_trajectory_exits_1_and_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "s.json", MINIMAL);
+    let out = dir.path().join("missing-dir/t.csv");
+    let o = stepwise(&["scene", "run", &file, "--trajectory", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("t.csv"));
+    assert!(!out.exists());
+}
+
+#[test]
+fn malformed_command_lines_exit_2() {
+    for args in [
+        &["scene"][..],
+        &["scene", "run"],
+        &["scene", "run", "x.json", "--jsn"],
+        &["scene", "walk", "x.json"],
+    ] {
+        let o = stepwise(args);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
