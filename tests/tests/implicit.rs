@@ -106,8 +106,24 @@ fn observed_orders_on_stiff_nonlinear_problems() {
         ("van-der-pol", "implicit-euler", 2.0, 6),
         ("van-der-pol", "linear-implicit-euler", 2.0, 6),
     ]);
+    // What does hold for them: stable at every level and converging (measured: errors 2.7e-4 → 2.7e-10
+    // for implicit midpoint and 5.2e-4 → 4.0e-11 for the trapezoid over h = 1 … 1/32, not monotonically).
+    let e = zoo::get("van-der-pol").unwrap();
     for s in ["implicit-midpoint", "trapezoid"] {
-        let _ = order_of("van-der-pol", s, 1.0, 6);
+        let study = convergence_study(
+            e.problem.as_ref(),
+            &Scheme::by_name(s).unwrap(),
+            e.t0,
+            &e.y0,
+            e.t_end,
+            &e.solution_at_end(),
+            1.0,
+            6,
+        )
+        .unwrap();
+        let errs: Vec<f64> = study.points.iter().map(|p| p.error).collect();
+        assert!(errs.iter().all(|&x| x < 1e-3), "{s}: {errs:?}");
+        assert!(errs[5] < 1e-2 * errs[0], "{s}: {errs:?}");
     }
 }
 
