@@ -323,7 +323,7 @@ const MAX_LOG_LABELS: i32 = 10;
 fn log_stride(decades: i32) -> i32 {
     [1, 2, 3, 5, 10, 20, 50, 100]
         .into_iter()
-        .find(|s| decades / s + 1 <= MAX_LOG_LABELS)
+        .find(|s| decades / s < MAX_LOG_LABELS)
         .unwrap_or(100)
 }
 
@@ -369,12 +369,10 @@ fn clip_segment(
             }
         }
     }
-    (t0 <= t1).then(|| {
-        (
-            (a.0 + t0 * dx, a.1 + t0 * dy),
-            (a.0 + t1 * dx, a.1 + t1 * dy),
-        )
-    })
+    (t0 <= t1).then_some((
+        (a.0 + t0 * dx, a.1 + t0 * dy),
+        (a.0 + t1 * dx, a.1 + t1 * dy),
+    ))
 }
 
 /// Splits a polyline into the pieces inside the rectangle.
@@ -416,11 +414,9 @@ fn clip_polyline(points: &[(f64, f64)], r: (f64, f64, f64, f64)) -> Vec<Vec<(f64
 /// Clips a polygon to the rectangle (Sutherland–Hodgman).
 fn clip_polygon(poly: &[(f64, f64)], r: (f64, f64, f64, f64)) -> Vec<(f64, f64)> {
     let (x0, x1, y0, y1) = r;
-    let edges: [(
-        fn((f64, f64), f64) -> bool,
-        fn((f64, f64), (f64, f64), f64) -> (f64, f64),
-        f64,
-    ); 4] = [
+    type Inside = fn((f64, f64), f64) -> bool;
+    type Cut = fn((f64, f64), (f64, f64), f64) -> (f64, f64);
+    let edges: [(Inside, Cut, f64); 4] = [
         (
             |p, v| p.0 >= v,
             |a, b, v| (v, a.1 + (b.1 - a.1) * (v - a.0) / (b.0 - a.0)),

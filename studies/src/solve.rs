@@ -5,8 +5,13 @@ use crate::{Error, Result, fmt};
 use exmex::prelude::*;
 use serde::Serialize;
 use std::cell::RefCell;
-use stepwise_ode::solver::{ExplicitRk, Stepper};
-use stepwise_ode::{FixedOptions, Problem, Scheme, Stats, integrate_fixed, zoo};
+use stepwise_ode::driver_adaptive::adaptive_solver;
+use stepwise_ode::jacobian::JacobianMethod;
+use stepwise_ode::solver::{AdaptiveStepper, ExplicitRk, ImplicitOptions, Stepper};
+use stepwise_ode::{
+    AdaptiveOptions, FixedOptions, Problem, Sample, Scheme, Stats, integrate_adaptive,
+    integrate_fixed, zoo,
+};
 
 /// exmex's unary functions.
 const FUNCTIONS: &[&str] = &[
@@ -156,6 +161,9 @@ pub struct ExprProblem {
     exprs: Vec<FlatEx<f64>>,
     /// For each expression, where each of its variables comes from: 0 is t, k + 1 is y[k].
     slots: Vec<Vec<usize>>,
+    /// ∂fᵢ/∂y_k by exmex's symbolic differentiation, as (i, k, derivative) for every variable fᵢ names;
+    /// `None` when an operator has no derivative in exmex (then solvers fall back to finite differences).
+    jacobian: Option<Vec<(usize, usize, FlatEx<f64>)>>,
     scratch: RefCell<Vec<f64>>,
 }
 
@@ -260,18 +268,42 @@ impl ExprProblem {
             slots.push(s);
             exprs.push(e);
         }
+        let jacobian = symbolic_jacobian(&exprs, &slots);
         Ok(ExprProblem {
             names: names.to_vec(),
             exprs,
             slots,
+            jacobian,
             scratch: RefCell::new(vec![0.0; width]),
         })
+    }
+
+    /// `true` when every entry of the Jacobian is known symbolically (so implicit schemes get it exactly).
+    pub fn has_symbolic_jacobian(&self) -> bool {
+        self.jacobian.is_some()
     }
 
     /// The state variables' names.
     pub fn names(&self) -> &[String] {
         &self.names
     }
+}
+
+/// The partial derivatives of every expression with respect to every state variable it names.
+fn symbolic_jacobian(
+    exprs: &[FlatEx<f64>],
+    slots: &[Vec<usize>],
+) -> Option<Vec<(usize, usize, FlatEx<f64>)>> {
+    let mut out = Vec::new();
+    for (i, (e, s)) in exprs.iter().zip(slots).enumerate() {
+        for (j, &slot) in s.iter().enumerate() {
+            // Slot 0 is the time, which the Jacobian ∂f/∂y does not differentiate by.
+            if slot > 0 {
+                out.push((i, slot - 1, e.clone().partial(j).ok()?));
+            }
+        }
+    }
+    Some(out)
 }
 
 impl Problem for ExprProblem {
@@ -288,6 +320,28 @@ impl Problem for ExprProblem {
             // A domain error (ln of a negative number) becomes NaN, which the driver reports as NonFinite.
             dydt[i] = e.eval(&buf[..s.len()]).unwrap_or(f64::NAN);
         }
+    }
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) -> bool {
+        let Some(entries) = &self.jacobian else {
+            return false;
+        };
+        let n = self.names.len();
+        jac.fill(0.0);
+        let mut buf = self.scratch.borrow_mut();
+        let mut filled = usize::MAX;
+        for (i, k, d) in entries {
+            let s = &self.slots[*i];
+            // Entries come grouped by expression: fill its variables once per row.
+            if filled != *i {
+                for (j, &slot) in s.iter().enumerate() {
+                    buf[j] = if slot == 0 { t } else { y[slot - 1] };
+                }
+                filled = *i;
+            }
+            // The derivative takes the same variables as the expression it came from.
+            jac[i + k * n] = d.eval(&buf[..s.len()]).unwrap_or(f64::NAN);
+        }
+        true
     }
 }
 
@@ -388,10 +442,18 @@ pub struct SolveSpec {
     pub t0: Option<f64>,
     /// End time.
     pub t_end: Option<f64>,
-    /// Step size.
+    /// Step size of fixed-step schemes; the initial step of adaptive ones.
     pub h: Option<f64>,
     /// Scheme name.
     pub scheme: String,
+    /// Relative tolerance (adaptive schemes only).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance (adaptive schemes only).
+    pub atol: Option<f64>,
+    /// Output times of the dense output (adaptive schemes only).
+    pub t_eval: Option<Vec<f64>>,
+    /// How implicit schemes get the Jacobian (`auto`, `analytic`, `finite-difference`, `dual`).
+    pub jacobian: Option<String>,
     /// Record every stage.
     pub trace: bool,
 }
@@ -405,6 +467,37 @@ pub struct StatsOut {
     pub rejected: u64,
     /// Right-hand-side evaluations.
     pub rhs_evals: u64,
+    /// Jacobian evaluations (implicit schemes).
+    pub jac_evals: u64,
+    /// Right-hand-side evaluations spent on finite-difference or dual-number Jacobians.
+    pub jac_rhs_evals: u64,
+    /// LU factorizations of the iteration matrix.
+    pub lu_factorizations: u64,
+    /// Newton iterations.
+    pub newton_iterations: u64,
+    /// Linear solves.
+    pub linear_solves: u64,
+    /// Newton solves that did not converge (retried).
+    pub newton_failures: u64,
+    /// Step halvings after Newton failures.
+    pub step_halvings: u64,
+}
+
+impl From<Stats> for StatsOut {
+    fn from(s: Stats) -> Self {
+        StatsOut {
+            steps: s.steps,
+            rejected: s.rejected,
+            rhs_evals: s.rhs_evals,
+            jac_evals: s.jac_evals,
+            jac_rhs_evals: s.jac_rhs_evals,
+            lu_factorizations: s.lu_factorizations,
+            newton_iterations: s.newton_iterations,
+            linear_solves: s.linear_solves,
+            newton_failures: s.newton_failures,
+            step_halvings: s.step_halvings,
+        }
+    }
 }
 
 /// One stored state.
@@ -427,8 +520,17 @@ pub struct SolveOutput {
     pub components: Vec<String>,
     /// Scheme name.
     pub scheme: String,
-    /// Step size.
-    pub h: f64,
+    /// `true` when the step size was adapted to the tolerances.
+    pub adaptive: bool,
+    /// Step size of a fixed-step run; the initial step of an adaptive run (`null`: chosen automatically).
+    pub h: Option<f64>,
+    /// Relative tolerance of an adaptive run (`null` for fixed steps).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of an adaptive run (`null` for fixed steps).
+    pub atol: Option<f64>,
+    /// How an implicit scheme obtained the Jacobian: `analytic` (the zoo's, or exmex's symbolic derivatives of
+    /// `--rhs`), `finite-difference` or `dual`; `null` for explicit schemes.
+    pub jacobian: Option<String>,
     /// Start time.
     pub t0: f64,
     /// Final time.
@@ -437,56 +539,212 @@ pub struct SolveOutput {
     pub y: Vec<f64>,
     /// Work counters.
     pub stats: StatsOut,
-    /// Every step.
+    /// Every step, or only the `--t-eval` times when given.
     pub trajectory: Vec<TrajectoryPoint>,
     /// Every stage of every step, with `--trace`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trace: Option<Vec<StepTrace>>,
 }
 
-fn run_on<P: Problem + ?Sized>(
-    p: &P,
-    scheme: &Scheme,
+/// A run's stored states and work.
+struct Run {
+    /// How an implicit scheme got its Jacobian (`auto` resolved), `None` for explicit schemes.
+    jacobian: Option<String>,
+    trajectory: Vec<TrajectoryPoint>,
+    /// The state at the end of the integration (with `--t-eval` the trajectory may stop earlier).
+    t: f64,
+    y: Vec<f64>,
+    stats: Stats,
+    trace: Option<Vec<StepTrace>>,
+}
+
+/// The problem-independent part of a resolved request.
+struct Setup<'a> {
+    scheme: &'a Scheme,
     t0: f64,
-    y0: &[f64],
-    opts: &FixedOptions,
-    trace: bool,
-) -> Result<(Vec<TrajectoryPoint>, Stats, Option<Vec<StepTrace>>)> {
+    y0: &'a [f64],
+    t_end: f64,
+    h: Option<f64>,
+    spec: &'a SolveSpec,
+}
+
+fn run_fixed<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
+    let h = s.h.ok_or_else(|| {
+        Error::arg(
+            "--h",
+            format!(
+                "the step size is required with --rhs for the fixed-step scheme {}",
+                s.scheme.name()
+            ),
+        )
+    })?;
+    let opts = FixedOptions::new(h, s.t_end).map_err(|x| Error::arg("--h", x.to_string()))?;
+    opts.validate(s.t0)
+        .map_err(|x| Error::arg("--t-end", x.to_string()))?;
     let mut traj = Vec::new();
     let obs = |t: f64, y: &[f64]| traj.push(TrajectoryPoint { t, y: y.to_vec() });
-    if trace {
-        let Scheme::ExplicitRk(tab) = scheme else {
+    let (stats, trace) = if s.spec.trace {
+        let Scheme::ExplicitRk(tab) = s.scheme else {
             return Err(Error::arg(
                 "--trace",
                 format!(
-                    "--trace prints Runge-Kutta stages; scheme {} is a Verlet-family scheme without stages (use \
-                     rk4, midpoint, euler, ...)",
-                    scheme.name()
+                    "--trace prints the stages of explicit Runge-Kutta schemes; scheme {} has none to print \
+                     (use rk4, midpoint, euler, ...)",
+                    s.scheme.name()
                 ),
             ));
         };
         let mut tr = Tracer {
             rk: ExplicitRk::new(tab.clone(), p.dim())?.with_trace(),
-            steps: Vec::with_capacity(opts.steps_from(t0).min(1 << 20) as usize),
+            steps: Vec::with_capacity(opts.steps_from(s.t0).min(1 << 20) as usize),
         };
-        tr.reset(p, t0, y0)?;
-        let stats = integrate_fixed(p, &mut tr, opts, obs)?;
-        Ok((traj, stats, Some(tr.steps)))
+        tr.reset(p, s.t0, s.y0)?;
+        let stats = integrate_fixed(p, &mut tr, &opts, obs)?;
+        (stats, Some(tr.steps))
     } else {
-        let mut s = scheme.solver(p, t0, y0)?;
-        let stats = integrate_fixed(p, s.as_mut(), opts, obs)?;
-        Ok((traj, stats, None))
-    }
+        let mut solver = match implicit_options(s)? {
+            Some(o) => s.scheme.solver_with_options(p, s.t0, s.y0, &o)?,
+            None => s.scheme.solver(p, s.t0, s.y0)?,
+        };
+        let stats = integrate_fixed(p, solver.as_mut(), &opts, obs)?;
+        (stats, None)
+    };
+    let jacobian = implicit_options(s)?.map(|o| {
+        match o.jacobian {
+            JacobianMethod::Auto => {
+                // Auto takes the problem's own Jacobian when it has one (exmex's derivatives for --rhs).
+                let n = p.dim();
+                if p.jacobian(s.t0, s.y0, &mut vec![0.0; n * n]) {
+                    "analytic"
+                } else {
+                    "finite-difference"
+                }
+            }
+            JacobianMethod::Analytic => "analytic",
+            JacobianMethod::FiniteDifference => "finite-difference",
+            JacobianMethod::Dual => "dual",
+        }
+        .to_string()
+    });
+    let last = traj.last().expect("the driver observes the start");
+    Ok(Run {
+        jacobian,
+        t: last.t,
+        y: last.y.clone(),
+        trajectory: traj,
+        stats,
+        trace,
+    })
 }
 
-fn parse_name_list(s: &str) -> Vec<String> {
-    s.split(',').map(|x| x.trim().to_string()).collect()
+/// The implicit schemes' options from `--jacobian` (`None` for explicit schemes).
+fn implicit_options(s: &Setup<'_>) -> Result<Option<ImplicitOptions>> {
+    if !s.scheme.is_implicit() {
+        return match &s.spec.jacobian {
+            Some(_) => Err(Error::arg(
+                "--jacobian",
+                format!(
+                    "scheme {} is explicit and uses no Jacobian; --jacobian applies to implicit schemes \
+                     (implicit-euler, linear-implicit-euler, implicit-midpoint, trapezoid)",
+                    s.scheme.name()
+                ),
+            )),
+            None => Ok(None),
+        };
+    }
+    let jacobian = match &s.spec.jacobian {
+        Some(n) => {
+            JacobianMethod::by_name(n).map_err(|e| Error::arg("--jacobian", e.to_string()))?
+        }
+        None => JacobianMethod::Auto,
+    };
+    Ok(Some(ImplicitOptions {
+        jacobian,
+        ..ImplicitOptions::default()
+    }))
+}
+
+fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
+    if s.spec.trace {
+        return Err(Error::arg(
+            "--trace",
+            format!(
+                "--trace prints fixed steps of explicit Runge-Kutta schemes; {} adapts its steps (use rk4, \
+                 midpoint, euler, ...)",
+                s.scheme.name()
+            ),
+        ));
+    }
+    let d = AdaptiveOptions::default();
+    let rtol = s.spec.rtol.unwrap_or(d.rtol.get(0));
+    let atol = s.spec.atol.unwrap_or(d.atol.get(0));
+    let mut opts = AdaptiveOptions::new(rtol, atol).map_err(|e| {
+        let flag = if s.spec.rtol.is_some() && !(rtol.is_finite() && rtol >= 0.0) {
+            "--rtol"
+        } else if s.spec.atol.is_some() {
+            "--atol"
+        } else {
+            "--rtol"
+        };
+        Error::arg(flag, e.to_string())
+    })?;
+    opts.h0 = s.h;
+    if let Some(te) = &s.spec.t_eval {
+        opts.t_eval = te.clone();
+    }
+    opts.validate(p.dim(), s.t0, s.t_end).map_err(|e| {
+        let flag = if e.to_string().contains("t_eval") {
+            "--t-eval"
+        } else if e.to_string().contains("h0") {
+            "--h"
+        } else {
+            "--t-end"
+        };
+        Error::arg(flag, e.to_string())
+    })?;
+    let mut solver = adaptive_solver(s.scheme, p, s.t0, s.y0, None)?;
+    let mut traj = Vec::new();
+    let dense_only = !opts.t_eval.is_empty();
+    let out = integrate_adaptive(p, &mut solver, s.t_end, &opts, |sample| match sample {
+        Sample::Start { t, y } | Sample::Step { t, y } if !dense_only => {
+            traj.push(TrajectoryPoint { t, y: y.to_vec() })
+        }
+        Sample::Dense { t, y } if dense_only => traj.push(TrajectoryPoint { t, y: y.to_vec() }),
+        _ => {}
+    })?;
+    Ok(Run {
+        jacobian: None,
+        trajectory: traj,
+        t: out.t,
+        y: AdaptiveStepper::<P>::y(&solver).to_vec(),
+        stats: out.stats,
+        trace: None,
+    })
 }
 
 /// Solves what `spec` asks.
 pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
     let scheme =
         Scheme::by_name(&spec.scheme).map_err(|e| Error::arg("--scheme", e.to_string()))?;
+    let adaptive = scheme.is_adaptive();
+    if !adaptive {
+        for (flag, given) in [
+            ("--rtol", spec.rtol.is_some()),
+            ("--atol", spec.atol.is_some()),
+            ("--t-eval", spec.t_eval.is_some()),
+        ] {
+            if given {
+                return Err(Error::arg(
+                    flag,
+                    format!(
+                        "{flag} applies to adaptive schemes ({}); scheme {} takes fixed steps of --h",
+                        stepwise_ode::schemes::ADAPTIVE_NAMES.join(", "),
+                        scheme.name()
+                    ),
+                ));
+            }
+        }
+    }
     let check_finite = |flag: &str, v: f64| {
         if v.is_finite() {
             Ok(v)
@@ -497,15 +755,26 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
             ))
         }
     };
-    match (&spec.problem, spec.rhs.is_empty()) {
-        (Some(_), false) => Err(Error::arg(
-            "--problem",
-            "give either --problem or --rhs, not both",
-        )),
-        (None, true) => Err(Error::arg(
-            "--rhs",
-            "give a right-hand side with --rhs, or a zoo problem with --problem",
-        )),
+    let run = |p: &dyn Problem, setup: &Setup<'_>| {
+        if adaptive {
+            run_adaptive(p, setup)
+        } else {
+            run_fixed(p, setup)
+        }
+    };
+    let (problem, rhs, components, t0, h, r) = match (&spec.problem, spec.rhs.is_empty()) {
+        (Some(_), false) => {
+            return Err(Error::arg(
+                "--problem",
+                "give either --problem or --rhs, not both",
+            ));
+        }
+        (None, true) => {
+            return Err(Error::arg(
+                "--rhs",
+                "give a right-hand side with --rhs, or a zoo problem with --problem",
+            ));
+        }
         (Some(name), true) => {
             let e = zoo::get(name).map_err(|e| Error::arg("--problem", e.to_string()))?;
             let t0 = check_finite("--t0", spec.t0.unwrap_or(e.t0))?;
@@ -523,23 +792,25 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 ));
             }
             let t_end = check_finite("--t-end", spec.t_end.unwrap_or(e.t_end))?;
-            let h = spec.h.unwrap_or(e.h_max);
-            let opts = FixedOptions::new(h, t_end).map_err(|x| Error::arg("--h", x.to_string()))?;
-            opts.validate(t0)
-                .map_err(|x| Error::arg("--t-end", x.to_string()))?;
-            let (traj, stats, trace) =
-                run_on(e.problem.as_ref(), &scheme, t0, &y0, &opts, spec.trace)?;
-            Ok(finish(
-                e.name.into(),
+            // Fixed steps default to the zoo's h_max; adaptive runs choose their initial step.
+            let h = spec.h.or((!adaptive).then_some(e.h_max));
+            let setup = Setup {
+                scheme: &scheme,
+                t0,
+                y0: &y0,
+                t_end,
+                h,
+                spec,
+            };
+            let r = run(e.problem.as_ref(), &setup)?;
+            (
+                e.name.to_string(),
                 vec![],
                 e.components.iter().map(|s| s.to_string()).collect(),
-                &scheme,
-                h,
                 t0,
-                traj,
-                stats,
-                trace,
-            ))
+                h,
+                r,
+            )
         }
         (None, false) => {
             let names = match &spec.vars {
@@ -569,57 +840,35 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 spec.t_end
                     .ok_or_else(|| Error::arg("--t-end", "the end time is required with --rhs"))?,
             )?;
-            let h = spec
-                .h
-                .ok_or_else(|| Error::arg("--h", "the step size is required with --rhs"))?;
-            let opts = FixedOptions::new(h, t_end).map_err(|x| Error::arg("--h", x.to_string()))?;
-            opts.validate(t0)
-                .map_err(|x| Error::arg("--t-end", x.to_string()))?;
-            let (traj, stats, trace) = run_on(&p, &scheme, t0, &y0, &opts, spec.trace)?;
-            Ok(finish(
-                "rhs".into(),
-                spec.rhs.clone(),
-                names,
-                &scheme,
-                h,
+            let setup = Setup {
+                scheme: &scheme,
                 t0,
-                traj,
-                stats,
-                trace,
-            ))
+                y0: &y0,
+                t_end,
+                h: spec.h,
+                spec,
+            };
+            let r = run(&p, &setup)?;
+            ("rhs".to_string(), spec.rhs.clone(), names, t0, spec.h, r)
         }
-    }
-}
-
-fn finish(
-    problem: String,
-    rhs: Vec<String>,
-    components: Vec<String>,
-    scheme: &Scheme,
-    h: f64,
-    t0: f64,
-    trajectory: Vec<TrajectoryPoint>,
-    stats: Stats,
-    trace: Option<Vec<StepTrace>>,
-) -> SolveOutput {
-    let last = trajectory.last().expect("the driver observes the start");
-    SolveOutput {
+    };
+    Ok(SolveOutput {
         problem,
         rhs,
         components,
         scheme: scheme.name().to_string(),
+        adaptive,
         h,
+        rtol: adaptive.then(|| spec.rtol.unwrap_or(AdaptiveOptions::default().rtol.get(0))),
+        atol: adaptive.then(|| spec.atol.unwrap_or(AdaptiveOptions::default().atol.get(0))),
+        jacobian: r.jacobian,
         t0,
-        t: last.t,
-        y: last.y.clone(),
-        stats: StatsOut {
-            steps: stats.steps,
-            rejected: stats.rejected,
-            rhs_evals: stats.rhs_evals,
-        },
-        trajectory,
-        trace,
-    }
+        t: r.t,
+        y: r.y,
+        stats: r.stats.into(),
+        trajectory: r.trajectory,
+        trace: r.trace,
+    })
 }
 
 /// Parses a comma-separated list of numbers for `flag`.
@@ -643,7 +892,7 @@ pub fn parse_vector(flag: &str, s: &str) -> Result<Vec<f64>> {
 
 /// Parses `--var x,v`.
 pub fn parse_vars(s: &str) -> Vec<String> {
-    parse_name_list(s)
+    s.split(',').map(|x| x.trim().to_string()).collect()
 }
 
 fn vec_text(v: &[f64]) -> String {
@@ -660,8 +909,8 @@ fn vec_text(v: &[f64]) -> String {
     }
 }
 
-/// The aligned table of the trajectory (and the trace, if any).
-pub fn table(o: &SolveOutput) -> String {
+/// The aligned table of the trajectory (and the trace, if any); with `stats`, every work counter after it.
+pub fn table(o: &SolveOutput, stats: bool) -> String {
     let mut s = String::new();
     if let Some(tr) = &o.trace {
         for st in tr {
@@ -707,10 +956,51 @@ pub fn table(o: &SolveOutput) -> String {
         })
         .collect();
     s.push_str(&crate::output::aligned_table(&header, &rows));
+    let how = if o.adaptive {
+        format!(
+            "adaptive, rtol {}, atol {}",
+            fmt::sig(o.rtol.unwrap_or(f64::NAN), 3),
+            fmt::sig(o.atol.unwrap_or(f64::NAN), 3)
+        )
+    } else {
+        format!("h = {}", o.h.map_or("?".into(), |h| fmt::sig(h, 10)))
+    };
     s.push_str(&format!(
-        "\n{} on {}: {} steps, {} rhs evaluations\n",
-        o.scheme, o.problem, o.stats.steps, o.stats.rhs_evals
+        "\n{} on {} ({how}): y({}) = {}; {} steps, {} rejected, {} rhs evaluations\n",
+        o.scheme,
+        o.problem,
+        fmt::sig(o.t, 10),
+        vec_text(&o.y),
+        o.stats.steps,
+        o.stats.rejected,
+        o.stats.rhs_evals
     ));
+    if stats {
+        let st = &o.stats;
+        let rows: Vec<Vec<String>> = [
+            ("steps (accepted)", st.steps),
+            ("rejected steps", st.rejected),
+            ("rhs evaluations", st.rhs_evals),
+            ("jacobian evaluations", st.jac_evals),
+            ("rhs evaluations in jacobians", st.jac_rhs_evals),
+            ("LU factorizations", st.lu_factorizations),
+            ("newton iterations", st.newton_iterations),
+            ("linear solves", st.linear_solves),
+            ("newton failures", st.newton_failures),
+            ("step halvings", st.step_halvings),
+        ]
+        .iter()
+        .map(|(k, v)| vec![k.to_string(), v.to_string()])
+        .collect();
+        s.push_str("\nstatistics\n");
+        s.push_str(&crate::output::aligned_table(
+            &["counter".to_string(), "value".to_string()],
+            &rows,
+        ));
+        if let Some(j) = &o.jacobian {
+            s.push_str(&format!("jacobian: {j}\n"));
+        }
+    }
     s
 }
 
@@ -741,6 +1031,24 @@ mod tests {
         assert_eq!(check_syntax("y+1)").unwrap_err().0, 3);
         assert_eq!(check_syntax("6y").unwrap_err().0, 1);
         assert_eq!(check_syntax("y*").unwrap_err().0, 2);
+    }
+
+    #[test]
+    fn symbolic_jacobian_is_exact() {
+        let p = ExprProblem::new(
+            &["v".into(), "-x*sin(t) - 0.5*v^2".into()],
+            &["x".into(), "v".into()],
+        )
+        .unwrap();
+        assert!(p.has_symbolic_jacobian());
+        let (t, x, v) = (0.7f64, 1.3, -0.4);
+        let mut j = [f64::NAN; 4];
+        assert!(p.jacobian(t, &[x, v], &mut j));
+        // Column-major: j[i + k n] = ∂fᵢ/∂y_k.
+        let want = [0.0, -t.sin(), 1.0, -v];
+        for (a, b) in j.iter().zip(want) {
+            assert!((a - b).abs() <= 1e-15, "{j:?} vs {want:?}");
+        }
     }
 
     #[test]

@@ -226,6 +226,289 @@ fn solve_zoo_problem() {
 }
 
 #[test]
+fn solve_adaptive_with_tolerances_dense_output_and_stats() {
+    let exact = |t: f64| {
+        let (r, a, y0) = (6.0f64, 0.007, 10.0);
+        let k = r / a;
+        k * y0 * (r * t).exp() / (k + y0 * ((r * t).exp() - 1.0))
+    };
+    for scheme in ["bs3", "dopri5", "tsit5", "dop853"] {
+        let d = ok_json(&[
+            "solve",
+            "--rhs",
+            "6*y - 0.007*y^2",
+            "--y0",
+            "10",
+            "--t-end",
+            "2",
+            "--scheme",
+            scheme,
+            "--rtol",
+            "1e-8",
+            "--atol",
+            "1e-8",
+            "--json",
+        ]);
+        assert_eq!(d["adaptive"], true, "{scheme}");
+        close(&d["rtol"], 1e-8, 0.0);
+        close(&d["t"], 2.0, 1e-12);
+        close(&d["y"][0], exact(2.0), 1e-4);
+        let steps = d["stats"]["steps"].as_u64().unwrap();
+        assert!(steps > 3, "{scheme} took {steps} steps");
+        assert_eq!(d["trajectory"].as_array().unwrap().len() as u64, steps + 1);
+    }
+    // Dense output at the requested times only.
+    let d = ok_json(&[
+        "solve",
+        "--rhs",
+        "6*y - 0.007*y^2",
+        "--y0",
+        "10",
+        "--t-end",
+        "2",
+        "--scheme",
+        "dopri5",
+        "--t-eval",
+        "0.25,0.5,1,1.5",
+        "--rtol",
+        "1e-9",
+        "--atol",
+        "1e-9",
+        "--json",
+    ]);
+    let tr = d["trajectory"].as_array().unwrap();
+    let times: Vec<f64> = tr.iter().map(|p| p["t"].as_f64().unwrap()).collect();
+    assert_eq!(times, [0.25, 0.5, 1.0, 1.5]);
+    for p in tr {
+        let t = p["t"].as_f64().unwrap();
+        close(&p["y"][0], exact(t), 1e-5 * exact(t));
+    }
+    close(&d["t"], 2.0, 1e-12);
+    close(&d["y"][0], exact(2.0), 1e-4);
+    // Tighter tolerances cost more steps.
+    let steps = |tol: &str| {
+        ok_json(&[
+            "solve",
+            "--problem",
+            "lorenz",
+            "--scheme",
+            "dopri5",
+            "--rtol",
+            tol,
+            "--atol",
+            tol,
+            "--json",
+        ])["stats"]["steps"]
+            .as_u64()
+            .unwrap()
+    };
+    assert!(steps("1e-9") > 2 * steps("1e-4"));
+    // --stats in the table output.
+    let o = stepwise(&[
+        "solve",
+        "--problem",
+        "lorenz",
+        "--scheme",
+        "tsit5",
+        "--rtol",
+        "1e-6",
+        "--stats",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = String::from_utf8(o.stdout).unwrap();
+    for needle in [
+        "statistics",
+        "rejected steps",
+        "rhs evaluations",
+        "adaptive, rtol 1e-6",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in the table output");
+    }
+}
+
+#[test]
+fn solve_implicit_schemes_with_symbolic_jacobian() {
+    // y' = -1000 (y - cos t): stiff; explicit Euler at h = 0.01 multiplies errors by -9 a step and
+    // overflows, the implicit schemes do not.
+    let run = |scheme: &str, jac: Option<&str>| {
+        let mut a = vec![
+            "solve",
+            "--rhs",
+            "-1000*(y - cos(t))",
+            "--y0",
+            "0",
+            "--t-end",
+            "1",
+            "--h",
+            "0.01",
+            "--scheme",
+            scheme,
+            "--json",
+        ];
+        if let Some(j) = jac {
+            a.extend(["--jacobian", j]);
+        }
+        ok_json(&a)
+    };
+    for scheme in [
+        "implicit-euler",
+        "linear-implicit-euler",
+        "implicit-midpoint",
+        "trapezoid",
+    ] {
+        let d = run(scheme, None);
+        assert_eq!(
+            d["jacobian"], "analytic",
+            "{scheme}: exmex differentiates --rhs"
+        );
+        assert_eq!(d["stats"]["steps"], 100);
+        assert!(d["stats"]["jac_evals"].as_u64().unwrap() >= 1);
+        assert_eq!(
+            d["stats"]["jac_rhs_evals"], 0,
+            "{scheme}: no finite differences"
+        );
+        // The slow manifold y ≈ (cos t + sin t/1000)/(1 + 1e-6) is reached after the transient. The linearly
+        // implicit Euler evaluates f at the start of the step (no ∂f/∂t term), so it lags by about h·|y'|.
+        let slow = (1f64.cos() + 1f64.sin() / 1000.0) / (1.0 + 1e-6);
+        let tol = if scheme == "linear-implicit-euler" {
+            1.5e-2
+        } else {
+            1e-4
+        };
+        close(&d["y"][0], slow, tol);
+        let fd = run(scheme, Some("finite-difference"));
+        assert_eq!(fd["jacobian"], "finite-difference");
+        assert!(fd["stats"]["jac_rhs_evals"].as_u64().unwrap() > 0);
+        close(&fd["y"][0], d["y"][0].as_f64().unwrap(), 1e-6);
+    }
+    let e = failure(
+        &[
+            "solve",
+            "--rhs",
+            "-1000*(y - cos(t))",
+            "--y0",
+            "0",
+            "--t-end",
+            "4",
+            "--h",
+            "0.01",
+            "--scheme",
+            "euler",
+        ],
+        1,
+    );
+    assert!(e.contains("non-finite"), "{e}");
+    // A zoo problem with its analytic Jacobian.
+    let d = ok_json(&[
+        "solve",
+        "--problem",
+        "stiff-linear",
+        "--scheme",
+        "implicit-euler",
+        "--h",
+        "0.01",
+        "--json",
+    ]);
+    assert_eq!(d["jacobian"], "analytic");
+    assert!(
+        d["y"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|v| v.as_f64().unwrap().is_finite())
+    );
+}
+
+#[test]
+fn adaptive_flags_on_fixed_step_schemes_are_errors() {
+    for (flag, value) in [("--rtol", "1e-6"), ("--atol", "1e-9"), ("--t-eval", "0.5")] {
+        let e = failure(
+            &[
+                "solve", "--rhs", "y", "--y0", "1", "--t-end", "1", "--h", "0.1", flag, value,
+            ],
+            1,
+        );
+        assert!(e.contains(flag) && e.contains("dopri5"), "{e}");
+    }
+    let e = failure(
+        &[
+            "solve", "--rhs", "y", "--y0", "1", "--t-end", "1", "--scheme", "dopri5", "--t-eval",
+            "0.5,2",
+        ],
+        1,
+    );
+    assert!(e.contains("--t-eval"), "{e}");
+    let e = failure(
+        &[
+            "solve", "--rhs", "y", "--y0", "1", "--t-end", "1", "--scheme", "dopri5", "--rtol",
+            "-1",
+        ],
+        1,
+    );
+    assert!(e.contains("--rtol"), "{e}");
+    let e = failure(
+        &[
+            "solve",
+            "--rhs",
+            "y",
+            "--y0",
+            "1",
+            "--t-end",
+            "1",
+            "--h",
+            "0.1",
+            "--jacobian",
+            "fd",
+        ],
+        1,
+    );
+    assert!(e.contains("--jacobian"), "{e}");
+    let e = failure(
+        &[
+            "solve",
+            "--rhs",
+            "y",
+            "--y0",
+            "1",
+            "--t-end",
+            "1",
+            "--h",
+            "0.1",
+            "--scheme",
+            "implicit-euler",
+            "--jacobian",
+            "nope",
+        ],
+        1,
+    );
+    assert!(e.contains("--jacobian") && e.contains("nope"), "{e}");
+}
+
+#[test]
+fn stability_of_the_implicit_schemes() {
+    let d = ok_json(&[
+        "stability",
+        "--schemes",
+        "implicit-euler,linear-implicit-euler,implicit-midpoint,trapezoid,dopri5",
+        "--quick",
+        "--json",
+    ]);
+    let s = d["schemes"].as_array().unwrap();
+    for r in &s[..4] {
+        // A-stable: unbounded to the left on the real axis, and on the whole imaginary axis.
+        assert!(r["real_interval"][0].is_null(), "{}", r["scheme"]);
+        close(&r["real_interval"][1], 0.0, 0.0);
+        assert!(r["imaginary_interval"][0].is_null(), "{}", r["scheme"]);
+        assert!(r["imaginary_interval"][1].is_null(), "{}", r["scheme"]);
+        assert!(!r["region"].as_array().unwrap().is_empty());
+    }
+    assert_eq!(s[0]["family"], "implicit-runge-kutta");
+    assert_eq!(s[1]["family"], "rosenbrock");
+    // DOPRI5's propagated fifth-order method: bounded, real interval about [-3.31, 0].
+    close(&s[4]["real_interval"][0], -3.307, 2e-3);
+}
+
+#[test]
 fn converge_quick_data() {
     let d = ok_json(&[
         "converge",
@@ -516,7 +799,10 @@ fn reproduce_quick_writes_a_consistent_gallery() {
         "logistic",
         "converge-rk",
         "converge-verlet",
+        "converge-implicit",
         "stability",
+        "stability-implicit",
+        "instability-implicit",
     ] {
         assert!(
             html.contains(&format!("src=\"{stem}.svg\"")),
@@ -555,4 +841,42 @@ fn reproduce_quick_writes_a_consistent_gallery() {
         .map(|r| r["behaviour"].as_str().unwrap())
         .collect();
     assert_eq!(beh, ["converges", "oscillates", "diverges"]);
+    // Implicit Euler at 100 times the explicit limit 2/|λ|: stable and monotone; explicit Euler diverges.
+    let st = &inst["stiff"];
+    close(&st["h"], 100.0 * 2.0 / 10.0, 1e-12);
+    assert_eq!(st["implicit_monotone"], true);
+    assert_eq!(st["explicit_diverges"], true);
+    let imp: Vec<f64> = st["implicit"]["p"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(imp.len() >= 4 && imp.windows(2).all(|w| 0.0 < w[1] && w[1] < w[0]));
+    close(&st["implicit"]["p"][1], 1.0 / 201.0, 1e-12);
+    close(&st["explicit"]["p"][1], -199.0, 1e-9);
+    // The implicit schemes' regions and orders are in the gallery's data.
+    let stab: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stability.json")).unwrap())
+            .unwrap();
+    let ie = stab["schemes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["scheme"] == "implicit-euler")
+        .expect("implicit-euler in stability.json");
+    assert!(ie["real_interval"][0].is_null() && ie["imaginary_interval"][1].is_null());
+    let conv: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("converge-implicit.json")).unwrap())
+            .unwrap();
+    for r in conv["schemes"].as_array().unwrap() {
+        if let Some(o) = r["observed_order"].as_f64() {
+            close(
+                &r["observed_order"],
+                r["expected_order"].as_f64().unwrap(),
+                0.1,
+            );
+            assert!(o > 0.0);
+        }
+    }
 }

@@ -46,6 +46,23 @@ impl ConvergeConfig {
         }
     }
 
+    /// The implicit schemes on the Riccati equation (the orders the implicit-Euler issue asks to show).
+    pub fn implicit(size: Size) -> Self {
+        ConvergeConfig {
+            problem: "riccati".into(),
+            schemes: [
+                "implicit-euler",
+                "linear-implicit-euler",
+                "implicit-midpoint",
+                "trapezoid",
+            ]
+            .map(String::from)
+            .to_vec(),
+            h_max: None,
+            levels: levels(size),
+        }
+    }
+
     /// The Verlet family on the Kepler orbit.
     pub fn verlet(size: Size) -> Self {
         ConvergeConfig {

@@ -17,17 +17,43 @@ pub struct InstabilityConfig {
     pub steps: Vec<f64>,
     /// End time.
     pub t_end: f64,
+    /// The stiff comparison's step as a multiple of the explicit limit 2/|λ|.
+    pub stiff_multiple: f64,
+    /// Steps of the stiff comparison.
+    pub stiff_steps: usize,
 }
 
 impl InstabilityConfig {
-    /// λ = −10 at h = 0.05, 0.15 and 0.25 over [0, 1.5] (cheap at both sizes).
+    /// λ = −10 at h = 0.05, 0.15 and 0.25 over [0, 1.5], and the stiff comparison at 100 × 2/|λ| = 20
+    /// over five steps (cheap at both sizes).
     pub fn for_size(_size: Size) -> Self {
         InstabilityConfig {
             lambda: -10.0,
             steps: vec![0.05, 0.15, 0.25],
             t_end: 1.5,
+            stiff_multiple: 100.0,
+            stiff_steps: 5,
         }
     }
+}
+
+/// Explicit and implicit Euler at a step far beyond the explicit stability limit.
+#[derive(Debug, Clone, Serialize)]
+pub struct StiffComparison {
+    /// Step size.
+    pub h: f64,
+    /// The explicit limit 2/|λ|.
+    pub explicit_limit: f64,
+    /// h / (2/|λ|).
+    pub multiple: f64,
+    /// Explicit Euler (factor 1 + hλ).
+    pub explicit: Run,
+    /// Implicit (backward) Euler (factor 1/(1 − hλ)).
+    pub implicit: Run,
+    /// Every implicit iterate positive and smaller than the one before.
+    pub implicit_monotone: bool,
+    /// |p| of the explicit iterates grows every step.
+    pub explicit_diverges: bool,
 }
 
 /// One Euler run.
@@ -58,41 +84,68 @@ pub struct InstabilityData {
     pub runs: Vec<Run>,
     /// The exact solution sampled.
     pub exact: Vec<[f64; 2]>,
+    /// Explicit against implicit Euler at a multiple of the explicit limit.
+    pub stiff: StiffComparison,
+}
+
+/// One fixed-step run of `scheme` on p′ = λp, p(0) = 1, with its amplification factor.
+fn euler_run(p: &zoo::Decay, scheme: &str, h: f64, t_end: f64, factor: f64) -> crate::Result<Run> {
+    let s = Scheme::by_name(scheme)?;
+    let mut solver = s.solver(p, 0.0, &[1.0])?;
+    let (mut t, mut v) = (Vec::new(), Vec::new());
+    integrate_fixed(
+        p,
+        solver.as_mut(),
+        &FixedOptions::new(h, t_end)?,
+        |tt, y| {
+            t.push(tt);
+            v.push(y[0]);
+        },
+    )?;
+    let behaviour = if factor.abs() > 1.0 {
+        "diverges"
+    } else if factor < 0.0 {
+        "oscillates"
+    } else {
+        "converges"
+    };
+    Ok(Run {
+        h,
+        factor,
+        behaviour: behaviour.into(),
+        t,
+        p: v,
+    })
 }
 
 /// Runs the study.
 pub fn run(cfg: &InstabilityConfig) -> crate::Result<InstabilityData> {
     let p = zoo::Decay { lambda: cfg.lambda };
-    let euler = Scheme::by_name("euler")?;
     let mut runs = Vec::new();
     for &h in &cfg.steps {
-        let mut s = euler.solver(&p, 0.0, &[1.0])?;
-        let (mut t, mut v) = (Vec::new(), Vec::new());
-        integrate_fixed(
-            &p,
-            s.as_mut(),
-            &FixedOptions::new(h, cfg.t_end)?,
-            |tt, y| {
-                t.push(tt);
-                v.push(y[0]);
-            },
-        )?;
-        let factor = 1.0 + h * cfg.lambda;
-        let behaviour = if factor.abs() > 1.0 {
-            "diverges"
-        } else if factor < 0.0 {
-            "oscillates"
-        } else {
-            "converges"
-        };
-        runs.push(Run {
-            h,
-            factor,
-            behaviour: behaviour.into(),
-            t,
-            p: v,
-        });
+        runs.push(euler_run(&p, "euler", h, cfg.t_end, 1.0 + h * cfg.lambda)?);
     }
+    let limit = 2.0 / cfg.lambda.abs();
+    let hs = cfg.stiff_multiple * limit;
+    let span = hs * cfg.stiff_steps as f64;
+    let explicit = euler_run(&p, "euler", hs, span, 1.0 + hs * cfg.lambda)?;
+    let implicit = euler_run(
+        &p,
+        "implicit-euler",
+        hs,
+        span,
+        1.0 / (1.0 - hs * cfg.lambda),
+    )?;
+    let stiff = StiffComparison {
+        h: hs,
+        explicit_limit: limit,
+        multiple: cfg.stiff_multiple,
+        implicit_monotone: implicit.p.iter().all(|v| *v > 0.0)
+            && implicit.p.windows(2).all(|w| w[1] < w[0]),
+        explicit_diverges: explicit.p.windows(2).all(|w| w[1].abs() > w[0].abs()),
+        explicit,
+        implicit,
+    };
     let exact = (0..=300)
         .map(|i| {
             let t = cfg.t_end * i as f64 / 300.0;
@@ -107,7 +160,80 @@ pub fn run(cfg: &InstabilityConfig) -> crate::Result<InstabilityData> {
         divergence_threshold: 2.0 / cfg.lambda.abs(),
         runs,
         exact,
+        stiff,
     })
+}
+
+/// Explicit against implicit Euler at the stiff step, |p| on a log axis (never calls a solver).
+pub fn stiff_chart(d: &InstabilityData) -> Chart {
+    let s = &d.stiff;
+    let all = s.explicit.p.iter().chain(&s.implicit.p).map(|v| v.abs());
+    let (lo, hi) = crate::plot::finite_range(all.filter(|v| *v > 0.0)).unwrap_or((1e-12, 1e12));
+    let span = s.implicit.t.last().copied().unwrap_or(1.0);
+    let mut c = Chart::new(
+        format!(
+            "p′ = {}p at h = {} = {} × the explicit limit 2/|λ|",
+            d.lambda,
+            fmt::sig(s.h, 4),
+            fmt::sig(s.multiple, 4)
+        ),
+        Axis::linear("time t", 0.0, span),
+        Axis::log("|p| (log scale)", lo, hi),
+    );
+    // The exact solution falls below the axis within a few time units; sample it densely there.
+    let bottom = c.y.lo;
+    let t_gone = (bottom.ln() / d.lambda).min(span);
+    c.items.push(Item::line(
+        (0..=200)
+            .map(|i| {
+                let t = t_gone * i as f64 / 200.0;
+                (t, (d.lambda * t).exp())
+            })
+            .collect(),
+        Color::BLACK,
+        "exact e^(λt)",
+    ));
+    for (i, (r, name, what)) in [
+        (
+            &s.explicit,
+            "explicit Euler",
+            format!(
+                "R = 1 + hλ = {}: |p| × {} per step, sign alternating",
+                fmt::sig(s.explicit.factor, 4),
+                fmt::sig(s.explicit.factor.abs(), 4)
+            ),
+        ),
+        (
+            &s.implicit,
+            "implicit Euler",
+            format!(
+                "R = 1/(1 − hλ) = {}: {}",
+                fmt::sig(s.implicit.factor, 4),
+                if s.implicit_monotone {
+                    "positive, decays monotonically"
+                } else {
+                    "not monotone"
+                }
+            ),
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        c.items.push(
+            Item::line(
+                r.t.iter().zip(&r.p).map(|(t, p)| (*t, p.abs())).collect(),
+                color(i + 1),
+                format!("{name}, h = {}: {what}", fmt::sig(r.h, 4)),
+            )
+            .with_markers(6),
+        );
+    }
+    c.notes.push(format!(
+        "Explicit Euler is stable only for h ≤ 2/|λ| = {}; implicit Euler for every h > 0.",
+        fmt::sig(s.explicit_limit, 3)
+    ));
+    c
 }
 
 /// The trajectories.
@@ -235,6 +361,31 @@ pub fn figures(d: &InstabilityData) -> Vec<Figure> {
                 fmt::sig(d.divergence_threshold, 3)
             ),
             chart: factor_chart(d),
+        },
+        Figure {
+            stem: "instability-implicit".into(),
+            title: "Implicit Euler far beyond the explicit limit".into(),
+            caption: format!(
+                "The same p′ = {}p at h = {} = {} × 2/|λ|, magnitudes on a log axis. Explicit Euler multiplies p                  by 1 + hλ = {} each step: the sign alternates and |p| reaches {} after {} steps. Implicit                  (backward) Euler solves p(n+1) = p(n) + h·λ·p(n+1), so p(n+1) = p(n)/(1 − hλ) = {}·p(n):                  positive and decreasing at every step (monotone: {}), although {} steps of a solution that                  decays like e^(−10t) are far too coarse to follow it (exact p(h) = {}).",
+                d.lambda,
+                fmt::sig(d.stiff.h, 4),
+                fmt::sig(d.stiff.multiple, 4),
+                fmt::sig(d.stiff.explicit.factor, 4),
+                fmt::sig(
+                    d.stiff.explicit.p.last().copied().unwrap_or(f64::NAN).abs(),
+                    3
+                ),
+                d.stiff.explicit.p.len().saturating_sub(1),
+                fmt::sig(d.stiff.implicit.factor, 4),
+                if d.stiff.implicit_monotone {
+                    "yes"
+                } else {
+                    "no"
+                },
+                fmt::sig(d.stiff.h, 4),
+                fmt::sig((d.lambda * d.stiff.h).exp(), 3),
+            ),
+            chart: stiff_chart(d),
         },
     ]
 }

@@ -13,6 +13,18 @@ pub mod stability;
 
 use crate::plot::Chart;
 
+/// A scheme's family in kebab-case, as `stepwise list` and the JSON outputs spell it.
+pub fn family_name(s: &stepwise_ode::Scheme) -> &'static str {
+    use stepwise_ode::schemes::Family;
+    match (s.family(), s.is_adaptive()) {
+        (Family::ExplicitRungeKutta, true) => "embedded-runge-kutta",
+        (Family::ExplicitRungeKutta, false) => "explicit-runge-kutta",
+        (Family::Verlet, _) => "verlet",
+        (Family::ImplicitRungeKutta, _) => "implicit-runge-kutta",
+        (Family::Rosenbrock, _) => "rosenbrock",
+    }
+}
+
 /// Which size to run a study at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Size {
@@ -103,8 +115,26 @@ pub const REGISTRY: &[(&str, Runner)] = &[
             figures: converge::figures(&d, "converge-verlet"),
         })
     }),
+    ("converge-implicit", |s| {
+        let d = converge::run(&converge::ConvergeConfig::implicit(s))?;
+        Ok(StudyOutput {
+            name: "converge-implicit",
+            json: json(&d),
+            figures: converge::figures(&d, "converge-implicit"),
+        })
+    }),
     ("stability", |s| {
-        let d = stability::run(&stability::StabilityConfig::for_size(s, None)?)?;
+        // The explicit figure's schemes, then the implicit figure's that are not among them yet.
+        let mut names: Vec<String> = Vec::new();
+        for n in stability::DEFAULT_SCHEMES
+            .iter()
+            .chain(stability::IMPLICIT_SCHEMES)
+        {
+            if !names.iter().any(|m| m == n) {
+                names.push(n.to_string());
+            }
+        }
+        let d = stability::run(&stability::StabilityConfig::for_size(s, Some(names))?)?;
         Ok(StudyOutput {
             name: "stability",
             json: json(&d),

@@ -7,11 +7,11 @@ use crate::fmt;
 use crate::plot::{Axis, Chart, Color, Item, color};
 use num_complex::Complex64;
 use serde::Serialize;
-use stepwise_ode::schemes::Family;
+use stepwise_ode::Scheme;
 use stepwise_ode::stability::{
     Interval, imaginary_interval, oscillator_interval, real_interval, rk_stability_function,
+    scheme_stability_function,
 };
-use stepwise_ode::{ButcherTableau, Scheme};
 
 /// What to compute.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,6 +28,19 @@ pub struct StabilityConfig {
 
 /// The schemes drawn by default: one per distinct stability function, plus two of the Verlet family.
 pub const DEFAULT_SCHEMES: &[&str] = &["euler", "midpoint", "rk3", "rk4", "verlet", "yoshida4"];
+
+/// The implicit schemes of the second figure of `stepwise reproduce`, with explicit Euler for contrast.
+pub const IMPLICIT_SCHEMES: &[&str] = &[
+    "implicit-euler",
+    "linear-implicit-euler",
+    "implicit-midpoint",
+    "trapezoid",
+    "euler",
+];
+
+/// How far beyond the shown window the regions are scanned: the chart widens one axis for equal units,
+/// and unbounded (A-stable) regions must fill whatever is shown; the scan's own edges then fall outside.
+const SCAN_PAD: (f64, f64) = (2.5, 1.0);
 
 impl StabilityConfig {
     /// A config at a size; `schemes` defaults to [`DEFAULT_SCHEMES`].
@@ -70,9 +83,14 @@ pub struct SchemeStability {
     pub imaginary_interval: JsonInterval,
     /// What the intervals refer to.
     pub model: String,
-    /// The region |R(z)| ≤ 1 within the shown window, as polygons of [Re z, Im z] (empty for the Verlet
-    /// family, which has no scalar R(z)).
+    /// The region |R(z)| ≤ 1 as polygons of [Re z, Im z], scanned row by row over the shown window padded
+    /// by 2.5 in Re and 1 in Im (empty for the Verlet family, which has no scalar R(z)). Each polygon is a
+    /// left boundary chain bottom to top followed by a right boundary chain top to bottom, of equal length.
     pub region: Vec<Vec<[f64; 2]>>,
+    /// For each polygon, whether its bottom and top rows are the region's own boundary (`false` where the
+    /// scan split or merged polygons); only the chart uses it.
+    #[serde(skip)]
+    pub region_caps: Vec<[bool; 2]>,
 }
 
 /// Everything the study computes.
@@ -133,24 +151,26 @@ fn region_polygons(
     re: (f64, f64),
     im: (f64, f64),
     rows: usize,
-) -> Vec<Vec<[f64; 2]>> {
+) -> Vec<(Vec<[f64; 2]>, [bool; 2])> {
     let cols = ((re.1 - re.0) / (im.1 - im.0) * rows as f64 * 0.5).ceil() as usize;
     let dy = (im.1 - im.0) / rows as f64;
     struct Track {
         left: Vec<[f64; 2]>,
         right: Vec<[f64; 2]>,
+        /// The region really ends below the first row (no stable run overlaps it there).
+        bottom: bool,
     }
-    let close = |t: Track| -> Vec<[f64; 2]> {
+    let close = |t: Track, top: bool| -> (Vec<[f64; 2]>, [bool; 2]) {
         let mut p = t.left;
         p.extend(t.right.into_iter().rev());
-        p
+        (p, [t.bottom, top])
     };
-    let mut done: Vec<Vec<[f64; 2]>> = Vec::new();
+    let overlaps = |a: (f64, f64), b: (f64, f64)| a.0 <= b.1 && b.0 <= a.1;
+    let mut done = Vec::new();
     let mut active: Vec<(Track, (f64, f64))> = Vec::new();
     for r in 0..=rows {
         let y = im.0 + r as f64 * dy;
         let row = runs(&|x| stable(Complex64::new(x, y)), re.0, re.1, cols);
-        let overlaps = |a: (f64, f64), b: (f64, f64)| a.0 <= b.1 && b.0 <= a.1;
         let mut next: Vec<(Track, (f64, f64))> = Vec::new();
         let mut taken = vec![false; active.len()];
         for &run in &row {
@@ -170,41 +190,68 @@ fn region_polygons(
                 let t = Track {
                     left: std::mem::take(&mut active[i].0.left),
                     right: std::mem::take(&mut active[i].0.right),
+                    bottom: active[i].0.bottom,
                 };
                 next.push((t, run));
             } else {
-                next.push((
-                    Track {
-                        left: Vec::new(),
-                        right: Vec::new(),
-                    },
-                    run,
-                ));
+                let mut t = Track {
+                    left: Vec::new(),
+                    right: Vec::new(),
+                    bottom: cand.is_empty(),
+                };
+                if !cand.is_empty() {
+                    // A split or merge: start from the previous row, so no unfilled stripe is left between
+                    // the polygons that end there and this one.
+                    let lo = cand
+                        .iter()
+                        .map(|&i| active[i].1.0)
+                        .fold(f64::INFINITY, f64::min);
+                    let hi = cand
+                        .iter()
+                        .map(|&i| active[i].1.1)
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    t.left.push([run.0.max(lo), y - dy]);
+                    t.right.push([run.1.min(hi), y - dy]);
+                }
+                next.push((t, run));
             }
             let last = next.last_mut().expect("just pushed");
             last.0.left.push([run.0, y]);
             last.0.right.push([run.1, y]);
         }
-        for (i, (t, _)) in active.into_iter().enumerate() {
+        for (i, (t, run)) in active.into_iter().enumerate() {
             if !taken[i] && !t.left.is_empty() {
-                done.push(close(t));
+                let top = !row.iter().any(|&o| overlaps(run, o));
+                done.push(close(t, top));
             }
         }
         active = next;
     }
     for (t, _) in active {
-        done.push(close(t));
+        done.push(close(t, true));
     }
-    done.retain(|p| p.len() >= 3);
+    done.retain(|p| p.0.len() >= 3);
     done
 }
 
-fn tableau_of(s: &Scheme) -> Option<&ButcherTableau> {
+/// R(z) of a scheme with a scalar stability function: Runge–Kutta tableaux explicit or implicit, the
+/// linearly implicit Euler method, and the main (propagated) method of an embedded pair.
+///
+/// R is divided by 1 + [`ROUNDING_SLACK`], so that |R| = 1 computed as 1 + 1e-16 counts as stable: the
+/// implicit midpoint rule and the trapezoid have |R(iy)| = 1 exactly on the whole imaginary axis.
+fn stability_function(s: &Scheme) -> Option<Box<dyn Fn(Complex64) -> Option<Complex64> + '_>> {
+    let slack = |v: Complex64| v / (1.0 + ROUNDING_SLACK);
     match s {
-        Scheme::ExplicitRk(t) => Some(t),
-        _ => None,
+        Scheme::Embedded(e) => Some(Box::new(move |z| {
+            rk_stability_function(&e.method, z).map(slack)
+        })),
+        _ => scheme_stability_function(s)
+            .map(|f| Box::new(move |z| f(z).map(slack)) as Box<dyn Fn(_) -> _>),
     }
 }
+
+/// Relative slack on |R(z)| ≤ 1 for rounding (it moves a transversal boundary by about 1e-12).
+pub const ROUNDING_SLACK: f64 = 1e-12;
 
 /// Runs the study; `progress` is called after each scheme.
 pub fn run_with(
@@ -215,27 +262,35 @@ pub fn run_with(
     for name in &cfg.schemes {
         let scheme =
             Scheme::by_name(name).map_err(|e| crate::Error::arg("--schemes", e.to_string()))?;
-        let entry = match (scheme.family(), tableau_of(&scheme)) {
-            (Family::ExplicitRungeKutta, Some(t)) => {
-                let r = |z| rk_stability_function(t, z);
+        let entry = match stability_function(&scheme) {
+            Some(r) => {
                 let st = |z: Complex64| r(z).is_some_and(|v| v.norm() <= 1.0);
+                let pad_rows = (2.0 * SCAN_PAD.1 / (cfg.im.1 - cfg.im.0) * cfg.rows as f64) as usize;
+                let polys = region_polygons(
+                    st,
+                    (cfg.re.0 - SCAN_PAD.0, cfg.re.1 + SCAN_PAD.0),
+                    (cfg.im.0 - SCAN_PAD.1, cfg.im.1 + SCAN_PAD.1),
+                    cfg.rows + pad_rows,
+                );
                 SchemeStability {
                     scheme: name.clone(),
-                    family: "explicit-runge-kutta".into(),
-                    real_interval: Some(to_json(real_interval(r))),
-                    imaginary_interval: to_json(imaginary_interval(r)),
+                    family: super::family_name(&scheme).into(),
+                    real_interval: Some(to_json(real_interval(&r))),
+                    imaginary_interval: to_json(imaginary_interval(&r)),
                     model: "y' = λy, z = hλ, stable where |R(z)| ≤ 1".into(),
-                    region: region_polygons(st, cfg.re, cfg.im, cfg.rows),
+                    region: polys.iter().map(|p| p.0.clone()).collect(),
+                    region_caps: polys.into_iter().map(|p| p.1).collect(),
                 }
             }
-            _ => SchemeStability {
+            None => SchemeStability {
                 scheme: name.clone(),
-                family: "verlet".into(),
+                family: super::family_name(&scheme).into(),
                 real_interval: None,
                 imaginary_interval: to_json(oscillator_interval(&scheme)),
                 model: "q'' = -ω²q, hλ = ±ihω, stable where the one-step map's eigenvalues stay on the unit circle"
                     .into(),
                 region: Vec::new(),
+                region_caps: Vec::new(),
             },
         };
         out.push(entry);
@@ -293,17 +348,32 @@ fn area(polys: &[Vec<[f64; 2]>]) -> f64 {
         .sum()
 }
 
-/// The chart of the regions (never calls a solver). Schemes with identical regions share one fill.
+/// The chart of every scheme's region (never calls a solver). Schemes with identical regions share one fill.
 pub fn chart(d: &StabilityData) -> Chart {
+    chart_subset(d, "Stability regions |R(hλ)| ≤ 1", |_| true)
+}
+
+/// The chart of the schemes `include` accepts, with a title.
+pub fn chart_subset(
+    d: &StabilityData,
+    title: &str,
+    include: impl Fn(&SchemeStability) -> bool,
+) -> Chart {
     let mut c = Chart::new(
-        "Stability regions |R(hλ)| ≤ 1",
+        title,
         Axis::linear("Re(hλ)", d.re[0], d.re[1]),
         Axis::linear("Im(hλ)", d.im[0], d.im[1]),
     );
     c.equal_aspect = true;
+    let shown: Vec<usize> = (0..d.schemes.len())
+        .filter(|&i| include(&d.schemes[i]))
+        .collect();
+    // Colours follow the order of the shown schemes, so a subset still gets distinct ones.
+    let colour_of = |i: usize| color(shown.iter().position(|&j| j == i).unwrap_or(i));
     // Group schemes whose regions coincide (e.g. midpoint, heun and ralston share R(z) = 1 + z + z²/2).
     let mut groups: Vec<(Vec<usize>, f64)> = Vec::new();
-    for (i, s) in d.schemes.iter().enumerate() {
+    for &i in &shown {
+        let s = &d.schemes[i];
         if s.region.is_empty() {
             continue;
         }
@@ -326,7 +396,6 @@ pub fn chart(d: &StabilityData) -> Chart {
     }
     // Largest first, so every smaller region stays visible on top; outlines after all fills.
     groups.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let colour_of = |i: usize| color(i);
     for (members, _) in &groups {
         let s = &d.schemes[members[0]];
         let names: Vec<&str> = members
@@ -352,26 +421,38 @@ pub fn chart(d: &StabilityData) -> Chart {
             });
         }
     }
+    // Outlines along the true boundary only: the left and right chains of each polygon. Its caps are
+    // either a row spacing long or cuts where the scan started a new polygon, which would draw as
+    // spurious horizontal lines.
     for (members, _) in &groups {
         let s = &d.schemes[members[0]];
-        for poly in &s.region {
-            let mut pts: Vec<(f64, f64)> = poly.iter().map(|p| (p[0], p[1])).collect();
-            pts.push(pts[0]);
-            c.items.push(Item::Line {
-                points: pts,
-                color: colour_of(members[0]),
-                width: 2,
-                stroke: crate::plot::Stroke::Solid,
-                marker: 0,
-                label: None,
-            });
+        for (k, poly) in s.region.iter().enumerate() {
+            let half = poly.len() / 2;
+            let [bottom, top] = s.region_caps.get(k).copied().unwrap_or([true, true]);
+            // The polygon is a loop: left chain up, top cap, right chain down, bottom cap back to the start.
+            // Draw the caps only where they are the region's own boundary.
+            let chains: Vec<Vec<[f64; 2]>> = match (bottom, top) {
+                (true, true) => vec![poly.iter().chain(&poly[..1]).copied().collect()],
+                (false, true) => vec![poly.clone()],
+                (true, false) => vec![poly[half..].iter().chain(&poly[..half]).copied().collect()],
+                (false, false) => vec![poly[..half].to_vec(), poly[half..].to_vec()],
+            };
+            for chain in chains.iter().filter(|c| c.len() >= 2) {
+                c.items.push(Item::Line {
+                    points: chain.iter().map(|p| (p[0], p[1])).collect(),
+                    color: colour_of(members[0]),
+                    width: 2,
+                    stroke: crate::plot::Stroke::Solid,
+                    marker: 0,
+                    label: None,
+                });
+            }
         }
     }
     // The Verlet family: its stable segment of the imaginary axis, as bars just right of the axis.
-    let verlet: Vec<(usize, &SchemeStability)> = d
-        .schemes
+    let verlet: Vec<(usize, &SchemeStability)> = shown
         .iter()
-        .enumerate()
+        .map(|&i| (i, &d.schemes[i]))
         .filter(|(_, s)| s.region.is_empty())
         .collect();
     for (k, (i, s)) in verlet.iter().enumerate() {
@@ -407,15 +488,24 @@ pub fn chart(d: &StabilityData) -> Chart {
         marker: 0,
         label: None,
     });
-    c.notes.push("Intervals are [lo, hi] of hλ on each axis; bars beside the imaginary axis are the Verlet family's.".into());
+    c.notes.push(if verlet.is_empty() {
+        "Intervals are [lo, hi] of hλ on each axis; ∞ marks an unbounded end.".into()
+    } else {
+        "Intervals are [lo, hi] of hλ on each axis; bars beside the imaginary axis are the Verlet family's."
+            .into()
+    });
     c
 }
 
 /// The study as reproduce figures.
 pub fn figures(d: &StabilityData) -> Vec<Figure> {
+    let implicit =
+        |s: &SchemeStability| IMPLICIT_SCHEMES.contains(&s.scheme.as_str()) && s.scheme != "euler";
+    let explicit = |s: &SchemeStability| !implicit(s);
     let parts: Vec<String> = d
         .schemes
         .iter()
+        .filter(|s| explicit(s))
         .map(|s| {
             format!(
                 "{}: real {}, imaginary {}",
@@ -425,7 +515,7 @@ pub fn figures(d: &StabilityData) -> Vec<Figure> {
             )
         })
         .collect();
-    vec![Figure {
+    let mut figs = vec![Figure {
         stem: "stability".into(),
         title: "Stability regions of the explicit schemes".into(),
         caption: format!(
@@ -435,6 +525,37 @@ pub fn figures(d: &StabilityData) -> Vec<Figure> {
              imaginary axis, drawn as bars beside the axis. Intervals: {}.",
             parts.join("; ")
         ),
-        chart: chart(d),
-    }]
+        chart: chart_subset(
+            d,
+            "Stability regions |R(hλ)| ≤ 1 of the explicit schemes",
+            explicit,
+        ),
+    }];
+    if d.schemes.iter().any(implicit) {
+        let parts: Vec<String> = d
+            .schemes
+            .iter()
+            .filter(|s| implicit(s))
+            .map(|s| {
+                format!(
+                    "{}: real {}, imaginary {}",
+                    s.scheme,
+                    s.real_interval.as_ref().map_or("n/a".into(), interval_text),
+                    interval_text(&s.imaginary_interval)
+                )
+            })
+            .collect();
+        figs.push(Figure {
+            stem: "stability-implicit".into(),
+            title: "Stability regions of the implicit schemes".into(),
+            caption: format!(
+                "The implicit schemes are A-stable: their regions contain the whole left half-plane, so any step                  is stable on a decaying y′ = λy, however stiff (the intervals are unbounded, ∞). The implicit                  midpoint rule and the trapezoid, R(z) = (1 + z/2)/(1 − z/2), are stable exactly on the left                  half-plane: |R(iy)| = 1, so an oscillation keeps its amplitude. Implicit Euler and the                  linearly implicit Euler method share R(z) = 1/(1 − z): stable everywhere outside the disk                  |z − 1| < 1, so |R(iy)| = 1/√(1 + y²) < 1 damps an oscillation that should persist (it                  over-damps), and R(z) → 0 as z → −∞ (L-stability). Their region is drawn under the half-plane;                  it shows to the right of the imaginary axis. Explicit Euler's disk |z + 1| ≤ 1 is shown for                  contrast. Intervals: {}.",
+                parts.join("; ")
+            ),
+            chart: chart_subset(d, "Stability regions |R(hλ)| ≤ 1 of the implicit schemes", |s| {
+                IMPLICIT_SCHEMES.contains(&s.scheme.as_str())
+            }),
+        });
+    }
+    figs
 }
