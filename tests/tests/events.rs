@@ -179,7 +179,7 @@ fn state_change_restarts_without_a_spurious_event() {
         let bounce = |_t: f64, y: &mut [f64]| {
             // Only the velocity changes: the height stays what the root finder left, zero or just below
             // it (the reported point is on the crossed side).
-            y[1] = -0.8 * y[1];
+            y[1] *= -0.8;
             EventAction::Continue
         };
         for scheme in ["dopri5", "velocity-verlet"] {

@@ -62,13 +62,7 @@ impl ControllerParams {
     }
 
     /// Validated constants: 0 < safety ≤ 1, α > 0, 0 ≤ β < α, 0 < ratio_min < 1 < ratio_max, 0 < err_floor < 1.
-    pub fn new(
-        safety: f64,
-        alpha: f64,
-        beta: f64,
-        ratio_min: f64,
-        ratio_max: f64,
-    ) -> Result<Self> {
+    pub fn new(safety: f64, alpha: f64, beta: f64, ratio_min: f64, ratio_max: f64) -> Result<Self> {
         let p = ControllerParams {
             safety,
             alpha,
@@ -168,7 +162,9 @@ impl Controller {
             } else {
                 fac11 / self.err_old.powf(p.beta)
             };
-            fac = (fac / p.safety).min(1.0 / p.ratio_min).max(1.0 / p.ratio_max);
+            fac = (fac / p.safety)
+                .min(1.0 / p.ratio_min)
+                .max(1.0 / p.ratio_max);
             let mut h_new = h / fac;
             self.err_old = err.max(p.err_floor);
             if h_new.abs() > h_max {
@@ -280,7 +276,10 @@ mod tests {
     fn dopri5_constants_are_hairers() {
         let p = ControllerParams::DOPRI5;
         assert_eq!(p.alpha, 0.2 - 0.75 * 0.04);
-        assert_eq!((p.safety, p.beta, p.ratio_min, p.ratio_max), (0.9, 0.04, 0.2, 10.0));
+        assert_eq!(
+            (p.safety, p.beta, p.ratio_min, p.ratio_max),
+            (0.9, 0.04, 0.2, 10.0)
+        );
         assert_eq!(ControllerParams::DOP853.alpha, 0.125);
     }
 

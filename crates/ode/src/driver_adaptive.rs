@@ -2,7 +2,7 @@
 //! dense output at requested times without shortening steps, and events.
 
 use crate::controller::{ControllerParams, Tolerance, Tolerances};
-use crate::events::{self, Event, EventRecord, StepEnd, Watcher};
+use crate::events::{self, Event, EventRecord, EventWorkspace, StepEnd};
 use crate::schemes::Scheme;
 use crate::solver::{AdaptiveRk, AdaptiveStepper, Attempt};
 use crate::{Error, Problem, Result, Stats, Trajectory};
@@ -241,6 +241,26 @@ pub fn integrate_adaptive_with_events<P, S>(
     t_end: f64,
     opts: &AdaptiveOptions,
     events: &mut [Event<'_>],
+    observer: impl FnMut(Sample<'_>),
+) -> Result<Outcome>
+where
+    P: Problem + ?Sized,
+    S: AdaptiveStepper<P> + ?Sized,
+{
+    let mut ws = EventWorkspace::new(solver.y().len());
+    integrate_adaptive_in(problem, solver, t_end, opts, events, &mut ws, observer)
+}
+
+/// [`integrate_adaptive_with_events`] with caller-owned buffers: the steps, the dense output and the event
+/// location allocate nothing when `ws` has the problem's dimension (per-component tolerances are cloned
+/// once per call; scalar ones are not).
+pub fn integrate_adaptive_in<P, S>(
+    problem: &P,
+    solver: &mut S,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    events: &mut [Event<'_>],
+    ws: &mut EventWorkspace,
     mut observer: impl FnMut(Sample<'_>),
 ) -> Result<Outcome>
 where
@@ -252,9 +272,14 @@ where
     opts.validate(n, t0, t_end)?;
     let tol = opts.tolerances();
     let h_max = opts.h_max.unwrap_or(t_end - t0);
-    let mut watcher = Watcher::new(n, events, t0, solver.y());
+    ws.fit(n);
+    let watcher = &mut ws.watcher;
     let mut extra = Stats::default();
-    observer(Sample::Start { t: t0, y: solver.y() });
+    watcher.begin(events, t0, solver.y(), &mut extra);
+    observer(Sample::Start {
+        t: t0,
+        y: solver.y(),
+    });
     let mut te_idx = opts.t_eval.iter().take_while(|&&t| t <= t0).count();
     for &t in &opts.t_eval[..te_idx] {
         observer(Sample::Dense { t, y: solver.y() });

@@ -147,7 +147,50 @@ pub(crate) enum StepEnd {
     Stopped { index: usize, t: f64 },
 }
 
-/// Buffers of the event machinery (allocated once per run).
+/// Buffers of the dense-output and event machinery: allocated once by [`EventWorkspace::new`] and reused by
+/// the `*_in` drivers ([`crate::integrate_adaptive_in`], [`integrate_fixed_with_events_in`]), so that a run
+/// allocates nothing after construction.
+#[derive(Debug, Clone)]
+pub struct EventWorkspace {
+    pub(crate) watcher: Watcher,
+    // Fixed-step runs: the Hermite interpolant and the state and slopes at both ends of the step.
+    hermite: DenseOutput,
+    y_prev: Vec<f64>,
+    f_prev: Vec<f64>,
+    f_new: Vec<f64>,
+}
+
+impl EventWorkspace {
+    /// Buffers for a problem of dimension `n` (allocates).
+    pub fn new(n: usize) -> Self {
+        Self {
+            watcher: Watcher {
+                buf: vec![0.0; n],
+                y_event: vec![0.0; n],
+                y_mod: vec![0.0; n],
+            },
+            hermite: DenseOutput::new(n, 3),
+            y_prev: vec![0.0; n],
+            f_prev: vec![0.0; n],
+            f_new: vec![0.0; n],
+        }
+    }
+
+    /// The dimension the buffers were made for.
+    pub fn dim(&self) -> usize {
+        self.y_prev.len()
+    }
+
+    /// Resizes to dimension `n` if needed (allocates only then).
+    pub(crate) fn fit(&mut self, n: usize) {
+        if self.dim() != n {
+            *self = Self::new(n);
+        }
+    }
+}
+
+/// The event part of the buffers.
+#[derive(Debug, Clone)]
 pub(crate) struct Watcher {
     buf: Vec<f64>,
     y_event: Vec<f64>,
@@ -183,17 +226,19 @@ fn state_at(dense: &DenseOutput, y_end: &[f64], t: f64, out: &mut [f64]) {
 }
 
 impl Watcher {
-    pub(crate) fn new(n: usize, events: &mut [Event<'_>], t0: f64, y0: &[f64]) -> Self {
-        let w = Self {
-            buf: vec![0.0; n],
-            y_event: vec![0.0; n],
-            y_mod: vec![0.0; n],
-        };
+    /// Starts a run at (t0, y0): g at the start, no guard.
+    pub(crate) fn begin(
+        &mut self,
+        events: &mut [Event<'_>],
+        t0: f64,
+        y0: &[f64],
+        stats: &mut Stats,
+    ) {
         for ev in events.iter_mut() {
             ev.g_left = (ev.g)(t0, y0);
             ev.guard = f64::NEG_INFINITY;
+            stats.event_evals += 1;
         }
-        w
     }
 
     /// The state left by the last event (after its handler).
@@ -413,6 +458,25 @@ pub fn integrate_fixed_with_events<P, S>(
     opts: &FixedOptions,
     t_eval: &[f64],
     events: &mut [Event<'_>],
+    observer: impl FnMut(Sample<'_>),
+) -> Result<Outcome>
+where
+    P: Problem + ?Sized,
+    S: Stepper<P> + ?Sized,
+{
+    let mut ws = EventWorkspace::new(stepper.y().len());
+    integrate_fixed_with_events_in(problem, stepper, opts, t_eval, events, &mut ws, observer)
+}
+
+/// [`integrate_fixed_with_events`] with caller-owned buffers: allocates nothing when `ws` has the
+/// problem's dimension.
+pub fn integrate_fixed_with_events_in<P, S>(
+    problem: &P,
+    stepper: &mut S,
+    opts: &FixedOptions,
+    t_eval: &[f64],
+    events: &mut [Event<'_>],
+    ws: &mut EventWorkspace,
     mut observer: impl FnMut(Sample<'_>),
 ) -> Result<Outcome>
 where
@@ -436,11 +500,17 @@ where
             )));
         }
     }
-    let mut watcher = Watcher::new(n, events, t0, stepper.y());
-    let mut dense = DenseOutput::new(n, 3);
-    let (mut y_prev, mut f_prev, mut f_new) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    ws.fit(n);
+    let EventWorkspace {
+        watcher,
+        hermite: dense,
+        y_prev,
+        f_prev,
+        f_new,
+    } = ws;
     let mut base = Stats::default();
     let mut extra = Stats::default();
+    watcher.begin(events, t0, stepper.y(), &mut extra);
     observer(Sample::Start {
         t: t0,
         y: stepper.y(),
@@ -469,7 +539,7 @@ where
             let t_a = stepper.t();
             let need = watch || t_eval.get(te_idx).is_some_and(|&te| te <= t_next);
             if need && !f_prev_valid {
-                problem.rhs(t_a, stepper.y(), &mut f_prev);
+                problem.rhs(t_a, stepper.y(), f_prev);
                 extra.rhs_evals += 1;
             }
             y_prev.copy_from_slice(stepper.y());
@@ -486,19 +556,19 @@ where
             f_prev_valid = false;
             let mut end = StepEnd::Continue;
             if need {
-                problem.rhs(stepper.t(), y, &mut f_new);
+                problem.rhs(stepper.t(), y, f_new);
                 extra.rhs_evals += 1;
-                dense.set_hermite(t_a, stepper.t() - t_a, &y_prev, y, &f_prev, &f_new);
+                dense.set_hermite(t_a, stepper.t() - t_a, y_prev, y, f_prev, f_new);
                 end = watcher.process_step(
                     events,
-                    &dense,
+                    dense,
                     y,
                     t_eval,
                     &mut te_idx,
                     &mut observer,
                     &mut extra,
                 );
-                std::mem::swap(&mut f_prev, &mut f_new);
+                std::mem::swap(f_prev, f_new);
                 f_prev_valid = true;
             }
             match end {

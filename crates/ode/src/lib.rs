@@ -30,35 +30,35 @@ pub mod convergence;
 pub mod dense;
 pub mod driver;
 pub mod driver_adaptive;
-pub mod events;
-pub mod order_conditions;
-pub mod tableau_embedded;
 pub mod dual;
 pub mod error;
+pub mod events;
 pub mod jacobian;
 pub mod linalg;
+pub mod order_conditions;
 pub mod problem;
 pub mod schemes;
 pub mod solver;
 pub mod stability;
 pub mod stats;
 pub mod tableau;
+pub mod tableau_embedded;
 pub mod zoo;
 
 pub use convergence::{ConvergencePoint, ConvergenceStudy, convergence_study};
 pub use driver::{FixedOptions, Trajectory, integrate_fixed, solve_fixed};
 pub use driver_adaptive::{
-    AdaptiveOptions, Outcome, Sample, Solution, Status, integrate_adaptive,
+    AdaptiveOptions, Outcome, Sample, Solution, Status, integrate_adaptive, integrate_adaptive_in,
     integrate_adaptive_with_events, solve_adaptive, solve_adaptive_with_events,
 };
-pub use events::{
-    Direction, Event, EventAction, EventRecord, integrate_fixed_with_events,
-    solve_fixed_with_events,
-};
-pub use tableau_embedded::EmbeddedTableau;
 pub use dual::Dual;
 pub use error::{Error, Result};
+pub use events::{
+    Direction, Event, EventAction, EventRecord, EventWorkspace, integrate_fixed_with_events,
+    integrate_fixed_with_events_in, solve_fixed_with_events,
+};
 pub use problem::{FnProblem, Problem, Scalar, ScalarRhs, SecondOrder};
 pub use schemes::Scheme;
 pub use stats::Stats;
 pub use tableau::ButcherTableau;
+pub use tableau_embedded::EmbeddedTableau;

@@ -182,7 +182,13 @@ impl EmbeddedTableau {
                     };
                     basis.push(p.clone());
                 }
-                let b = |i: usize| if i < self.stages() { self.method.b[i] } else { 0.0 };
+                let b = |i: usize| {
+                    if i < self.stages() {
+                        self.method.b[i]
+                    } else {
+                        0.0
+                    }
+                };
                 let first = |i: usize| if i == 0 { 1.0 } else { 0.0 };
                 let end = |i: usize| if i == self.end_stage() { 1.0 } else { 0.0 };
                 let mut r = vec![0.0; m * degree];

@@ -152,8 +152,8 @@ fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64]
         [(j0, a0), (j1, a1), (j2, a2), (j3, a3), (j4, a4)] => {
             let (k0, k1, k2, k3, k4) = (kk(j0), kk(j1), kk(j2), kk(j3), kk(j4));
             for l in 0..n {
-                out[l] = y[l]
-                    + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l] + a4 * k4[l]);
+                out[l] =
+                    y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l] + a4 * k4[l]);
             }
         }
         _ => {

@@ -1,0 +1,194 @@
+//! Adaptive steps, dense output and event location allocate nothing after construction: a counting
+//! global allocator (per thread) around the adaptive pairs' attempts, their dense output, and whole runs of
+//! the `*_in` drivers with `t_eval` outputs and events, adaptive and fixed-step.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use stepwise_ode::controller::Tolerances;
+use stepwise_ode::driver_adaptive::adaptive_solver;
+use stepwise_ode::schemes::ADAPTIVE_NAMES;
+use stepwise_ode::solver::AdaptiveStepper;
+use stepwise_ode::{
+    AdaptiveOptions, Direction, Event, EventWorkspace, FixedOptions, Problem, Scheme, Status,
+    integrate_adaptive_in, integrate_fixed_with_events_in, zoo,
+};
+
+thread_local! {
+    // A const-initialised Cell without destructor: reading it never allocates and never recurses.
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+struct Counting;
+
+fn count() {
+    // `try_with` so an allocation during thread teardown does not panic inside the allocator.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: forwards every call unchanged to the system allocator; the only addition is a thread-local
+// counter increment, which neither allocates nor unwinds.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while running `f`.
+fn allocations_in(f: impl FnOnce()) -> u64 {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+/// The counter works: a Vec allocates, arithmetic does not.
+#[test]
+fn the_counter_sees_allocations() {
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1.0f64; 16]))) >= 1);
+    assert_eq!(
+        allocations_in(|| {
+            std::hint::black_box(1.0f64 + 2.0);
+        }),
+        0
+    );
+}
+
+/// Attempts (accepted and rejected), dense output built and evaluated: no allocation, for every pair.
+#[test]
+fn attempts_and_dense_output_allocate_nothing() {
+    let p = zoo::Arenstorf::HAIRER;
+    let tol = Tolerances {
+        rtol: 1e-7.into(),
+        atol: 1e-7.into(),
+    };
+    for name in ADAPTIVE_NAMES {
+        let sch = Scheme::by_name(name).unwrap();
+        let mut s = adaptive_solver(&sch, &p, 0.0, &zoo::Arenstorf::Y0, None).unwrap();
+        let mut out = [0.0; 4];
+        let mut rejected = 0;
+        let n = allocations_in(|| {
+            // Hairer's initial step is exercised, then a far too large first step forces rejections.
+            let _ = s.initial_step(&p, &tol, 17.0);
+            let mut h = 1.0;
+            for _ in 0..300 {
+                match s.attempt(&p, h, &tol, 17.0).unwrap() {
+                    stepwise_ode::solver::Attempt::Accepted { h_next, .. } => {
+                        s.prepare_dense(&p).unwrap();
+                        let d = AdaptiveStepper::<zoo::Arenstorf>::dense(&s);
+                        d.eval_into(0.5 * (d.t_start() + d.t_end()), &mut out);
+                        h = h_next;
+                    }
+                    stepwise_ode::solver::Attempt::Rejected { h_next, .. } => {
+                        rejected += 1;
+                        h = h_next;
+                    }
+                }
+            }
+        });
+        assert!(
+            rejected > 0,
+            "{name}: the run should include rejected attempts"
+        );
+        assert!(out.iter().all(|x| x.is_finite()));
+        assert_eq!(
+            n, 0,
+            "{name}: {n} allocations in 300 attempts with dense output"
+        );
+    }
+}
+
+/// Whole adaptive runs with t_eval outputs and a state-changing event (a bounce on y₂ = 0 of the Arenstorf
+/// orbit, which crosses it repeatedly), through caller-owned buffers: no allocation.
+#[test]
+fn adaptive_runs_with_dense_output_and_events_allocate_nothing() {
+    let p = zoo::Arenstorf::HAIRER;
+    let t_eval: Vec<f64> = (0..50).map(|i| 0.3 * i as f64).collect();
+    let opts = AdaptiveOptions::new(1e-8, 1e-8)
+        .unwrap()
+        .with_t_eval(t_eval);
+    for name in ADAPTIVE_NAMES {
+        let sch = Scheme::by_name(name).unwrap();
+        let mut s = adaptive_solver(&sch, &p, 0.0, &zoo::Arenstorf::Y0, None).unwrap();
+        let mut ws = EventWorkspace::new(4);
+        let mut crossings = [
+            Event::new(|_t, y: &[f64]| y[1]).direction(Direction::Either),
+            Event::new(|_t, y: &[f64]| y[0] - 0.5).on_event(|_t, y| {
+                // A tiny kick: the state changes, so the solver restarts.
+                y[3] *= 1.0 + 1e-9;
+                stepwise_ode::EventAction::Continue
+            }),
+        ];
+        let mut samples = 0u64;
+        let n = allocations_in(|| {
+            let out = integrate_adaptive_in(
+                &p,
+                &mut s,
+                zoo::Arenstorf::PERIOD,
+                &opts,
+                &mut crossings,
+                &mut ws,
+                |_| samples += 1,
+            )
+            .unwrap();
+            assert_eq!(out.status, Status::Completed);
+        });
+        assert!(
+            crossings[0].count() >= 2 && crossings[1].count() >= 2,
+            "{name}"
+        );
+        assert!(samples > 50, "{name}");
+        assert_eq!(
+            n, 0,
+            "{name}: {n} allocations in a run with t_eval and events"
+        );
+    }
+}
+
+/// A fixed-step run with Hermite dense output and events (velocity Verlet on Kepler, an event on y = 0):
+/// no allocation through caller-owned buffers.
+#[test]
+fn fixed_step_runs_with_events_allocate_nothing() {
+    let k = zoo::Kepler { e: 0.5 };
+    let y0 = k.state_at(0.0);
+    for name in ["velocity-verlet", "rk4", "dopri5"] {
+        let sch = Scheme::by_name(name).unwrap();
+        let mut st = sch.solver(&k, 0.0, &y0).unwrap();
+        let mut ws = EventWorkspace::new(k.dim());
+        let opts = FixedOptions::new(0.01, 20.0).unwrap();
+        let t_eval = [1.0, 2.0, 3.0];
+        let mut ev = [Event::new(|_t, y: &[f64]| y[1])];
+        let n = allocations_in(|| {
+            integrate_fixed_with_events_in(
+                &k,
+                st.as_mut(),
+                &opts,
+                &t_eval,
+                &mut ev,
+                &mut ws,
+                |_| {},
+            )
+            .unwrap();
+        });
+        assert!(ev[0].count() >= 5, "{name}: {} crossings", ev[0].count());
+        assert_eq!(n, 0, "{name}: {n} allocations");
+    }
+}
