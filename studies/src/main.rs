@@ -406,7 +406,7 @@ fn run(cli: Cli) -> Result<()> {
             } else {
                 let mut s = String::new();
                 for (name, secs) in &r.seconds {
-                    s.push_str(&format!("{name:>16}  {secs:.3} s\n"));
+                    s.push_str(&format!("{name:>20}  {secs:.3} s\n"));
                 }
                 s.push_str(&format!(
                     "wrote {} figures, {} data files and index.html to {} in {:.3} s\n",

@@ -498,11 +498,15 @@ pub fn chart(d: &LogisticData) -> Chart {
         format!("K = {}", fmt::sig(d.capacity, 4)),
         Color::GREY,
     ));
-    c.items.push(Item::line(
-        d.analytic.iter().map(|s| (s.t, s.y)).collect(),
-        Color::BLACK,
-        "analytic",
-    ));
+    // The analytic curve is drawn last and thinner, so RK4 at h = 0.1 (which coincides with it) cannot hide it.
+    let analytic = Item::Line {
+        points: d.analytic.iter().map(|s| (s.t, s.y)).collect(),
+        color: Color::BLACK,
+        width: 2,
+        stroke: crate::plot::Stroke::Solid,
+        marker: 0,
+        label: Some("analytic".into()),
+    };
     for (i, cv) in d.curves.iter().enumerate() {
         let mut label = format!("{} h = {}", display_name(&cv.scheme), cv.h);
         if cv.h >= 0.25 {
@@ -519,6 +523,7 @@ pub fn chart(d: &LogisticData) -> Chart {
         }
         c.items.push(it);
     }
+    c.items.push(analytic);
     c.notes.push(format!(
         "Near K: hλ = −{}·h. Stable real intervals: Euler [{}, 0], RK4 [{}, 0].",
         d.r,
