@@ -302,13 +302,17 @@ impl Scene {
                 p => p,
             };
             let inner = e.into_inner();
+            // serde_json ends its message with the position, which the error already carries.
+            let full = inner.to_string();
+            let suffix = format!(" at line {} column {}", inner.line(), inner.column());
+            let what = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
             Error::Parse {
                 file: file.to_string(),
                 line: inner.line().max(1),
                 // serde_json reports column 0 right after a newline (at the end of a truncated file).
                 column: inner.column().max(1),
                 path,
-                what: inner.to_string(),
+                what,
             }
         })?;
         scene.validate().map_err(|e| match e {

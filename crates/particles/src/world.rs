@@ -358,18 +358,20 @@ impl World {
 
     /// The net force [N] on the particle in pool slot `slot` (forces, user hook and resting-contact clamp),
     /// as the integrator sees it at the current state; `None` for a free slot.
-    pub fn net_force(&mut self, slot: usize) -> Option<Vec3> {
+    pub fn net_force(&mut self, slot: usize) -> Result<Option<Vec3>, Error> {
         if slot >= self.pool.capacity() || !self.pool.alive[slot] {
-            return None;
+            return Ok(None);
         }
         if self.dirty {
-            // Packing only fails if the scheme rejects the state, which `step` would report; fall back to the
-            // unconstrained force then.
-            let _ = self.pack();
+            self.pack()?;
         }
-        let i = self.slots.iter().position(|&s| s == slot)?;
+        let Some(i) = self.slots.iter().position(|&s| s == slot) else {
+            return Ok(None);
+        };
         let (p, v) = (self.pool.position[slot], self.pool.velocity[slot]);
-        Some(self.pool.mass[slot] * self.problem.acceleration_of(i, self.t, &p, &v))
+        Ok(Some(
+            self.pool.mass[slot] * self.problem.acceleration_of(i, self.t, &p, &v),
+        ))
     }
 
     /// The colliders.

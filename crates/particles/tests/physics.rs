@@ -516,7 +516,7 @@ fn particles_set_down_at_rest_stay_at_rest() {
             assert!(w.collisions.iter().all(|c| c.normal_speed.abs() < 1e-9));
             // The contact force balances gravity.
             let slot = w.pool.alive_slots().next().unwrap();
-            let f = w.net_force(slot).unwrap();
+            let f = w.net_force(slot).unwrap().unwrap();
             assert!(f.norm() < 1e-12, "{shape:?}: net force {f}");
         }
     }

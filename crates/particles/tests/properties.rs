@@ -245,6 +245,28 @@ proptest! {
         }
     }
 
+    #[test]
+    fn pair_impulses_conserve_momentum_and_obey_minus_e(
+        m1 in 0.1..10.0f64, m2 in 0.1..10.0f64, e in 0.0..=1.0f64, mu in 0.0..1.0f64,
+        v1 in prop::array::uniform3(-5.0..5.0f64), v2 in prop::array::uniform3(-5.0..5.0f64),
+        n in prop::array::uniform3(-1.0..1.0f64),
+    ) {
+        let n = Vec3::from(n);
+        prop_assume!(n.norm() > 0.1);
+        let n = n.normalize();
+        let (v1, v2) = (Vec3::from(v1), Vec3::from(v2));
+        let mat = Material { restitution: e, friction: mu };
+        let (d1, d2) = stepwise_particles::impulse::pair_response(&v1, &v2, &n, &mat, 1.0 / m1, 1.0 / m2);
+        let scale = m1 * v1.norm() + m2 * v2.norm() + 1.0;
+        prop_assert!((m1 * d1 + m2 * d2).norm() <= 1e-13 * scale, "momentum changed by {}", m1 * d1 + m2 * d2);
+        let (before, after) = (n.dot(&(v1 - v2)), n.dot(&(v1 + d1 - v2 - d2)));
+        if before < 0.0 {
+            prop_assert!((after + e * before).abs() <= 1e-13 * (1.0 + before.abs()), "{before} -> {after}");
+        } else {
+            prop_assert_eq!((d1, d2), (Vec3::zeros(), Vec3::zeros()));
+        }
+    }
+
     /// Whatever the bytes, parsing returns a scene or an error that names the file and a line; never a panic.
     #[test]
     fn malformed_scenes_never_panic(
