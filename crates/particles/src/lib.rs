@@ -9,7 +9,12 @@
 //! - [`Shape`]: plane, sphere (or spherical container), capsule, box, each with the seed's contact information
 //!   (signed distance, negative when penetrating; normal out of the obstacle).
 //! - [`impulse`]: Newton's impact law with restitution and Coulomb friction.
-//! - [`World`]: the simulation; [`Scene`]: JSON scenes.
+//! - [`World`]: the simulation. Each frame step integrates the whole system with the chosen scheme, then
+//!   searches every (particle, collider) pair along the step's path for the first contact, splits the step
+//!   there and applies the impulse; slow impacts become resting contacts. [`UserForce`] is the per-particle
+//!   force hook of the Rust API.
+//! - [`Scene`]: JSON scenes (schema and errors in `docs/scenes.md`), validated with errors that name the file,
+//!   line, column and JSON path.
 //!
 //! ```
 //! use stepwise_particles::Scene;
@@ -26,6 +31,7 @@
 #![deny(missing_docs)]
 
 pub mod collider;
+pub mod emit;
 pub mod error;
 pub mod force;
 pub mod impulse;
