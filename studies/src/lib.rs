@@ -11,11 +11,14 @@
 //! right-hand sides typed on the command line into a [`stepwise_ode::Problem`] (through exmex).
 //!
 //! ```
-
+//! use stepwise_studies::studies::logistic::{LogisticConfig, run};
 //!
-
+//! // The seed's worked example through the library's solvers: RK4's third slope, which the slides
+//! // misprint as 263.0, is flagged.
+//! let data = run(&LogisticConfig::seed())?;
 //! assert!((data.rk4.k3 - 262.039).abs() < 1e-3);
-
+//! assert!(data.flags().iter().any(|f| f.name == "k3"));
+//! # Ok::<(), stepwise_studies::Error>(())
 //! ```
 #![deny(missing_docs)]
 
