@@ -12,7 +12,7 @@ pub enum Falloff {
     InverseSquare,
     /// s · max(0, 1 − d/range): fades linearly to zero at `range`.
     Linear {
-        /// Distance at which the pull vanishes [m].
+        /// Distance at which the pull vanishes \[m\].
         range: f64,
     },
 }
@@ -42,48 +42,48 @@ pub enum MagnetSource {
 pub enum Force {
     /// Uniform gravity: F = m g.
     Gravity {
-        /// Acceleration g [m/s²].
+        /// Acceleration g \[m/s²\].
         g: Vec3,
     },
     /// Linear drag toward a wind velocity: F = −k (v − w).
     LinearDrag {
-        /// Drag coefficient k [kg/s].
+        /// Drag coefficient k \[kg/s\].
         k: f64,
-        /// Wind velocity w [m/s].
+        /// Wind velocity w \[m/s\].
         wind: Vec3,
     },
     /// User drag: a damped spring pulling toward a point, F = −κ (p − q) − c v.
     UserDrag {
-        /// Anchor q [m].
+        /// Anchor q \[m\].
         point: Vec3,
-        /// Spring stiffness κ [N/m].
+        /// Spring stiffness κ \[N/m\].
         stiffness: f64,
-        /// Damping c [kg/s].
+        /// Damping c \[kg/s\].
         damping: f64,
     },
     /// Vortex drag: drag toward the rotational field u(p) = ω a × (p − c) / (1 + (r/R)²), where r is the
     /// distance from the axis, so the swirl speed peaks at r = R and fades like 1/r: F = −k (v − u(p)).
     Vortex {
-        /// A point on the axis c [m].
+        /// A point on the axis c \[m\].
         center: Vec3,
         /// Unit axis a.
         axis: Vec3,
-        /// Angular speed ω [rad/s] (right-handed about the axis).
+        /// Angular speed ω \[rad/s\] (right-handed about the axis).
         omega: f64,
-        /// Falloff radius R [m].
+        /// Falloff radius R \[m\].
         radius: f64,
-        /// Drag coefficient k [kg/s].
+        /// Drag coefficient k \[kg/s\].
         k: f64,
     },
     /// A distance magnet: attracts (strength > 0) or repels (< 0) with the given falloff.
     Magnet {
         /// What it pulls toward.
         source: MagnetSource,
-        /// Strength s [N at unit distance for the inverse laws].
+        /// Strength s \[N at unit distance for the inverse laws\].
         strength: f64,
         /// Falloff law.
         falloff: Falloff,
-        /// Softening ε [m].
+        /// Softening ε \[m\].
         softening: f64,
     },
 }

@@ -11,15 +11,15 @@ pub type ParticleId = u64;
 /// The initial values of a particle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParticleInit {
-    /// Position p [m].
+    /// Position p \[m\].
     pub position: Vec3,
-    /// Velocity v [m/s].
+    /// Velocity v \[m/s\].
     pub velocity: Vec3,
-    /// Mass m > 0 [kg].
+    /// Mass m > 0 \[kg\].
     pub mass: f64,
-    /// Radius [m] (0: a point).
+    /// Radius \[m\] (0: a point).
     pub radius: f64,
-    /// Lifetime [s] (infinite by default).
+    /// Lifetime \[s\] (infinite by default).
     pub lifetime: f64,
 }
 
@@ -46,9 +46,9 @@ pub struct Pool {
     pub mass: Vec<f64>,
     /// Radii.
     pub radius: Vec<f64>,
-    /// Ages [s].
+    /// Ages \[s\].
     pub age: Vec<f64>,
-    /// Lifetimes [s].
+    /// Lifetimes \[s\].
     pub lifetime: Vec<f64>,
     /// Unique ids.
     pub id: Vec<ParticleId>,

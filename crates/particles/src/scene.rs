@@ -22,7 +22,7 @@ pub struct Scene {
     /// Seed of the scene's random numbers (emitters; unused by deterministic scenes).
     #[serde(default)]
     pub seed: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration: f64,
     /// Scheme and steps.
     pub integrator: IntegratorSpec,
@@ -35,7 +35,7 @@ pub struct Scene {
     /// Obstacles.
     #[serde(default)]
     pub colliders: Vec<ColliderSpec>,
-    /// Resting-contact threshold [m/s] (default 1e-3).
+    /// Resting-contact threshold \[m/s\] (default 1e-3).
     #[serde(default = "default_rest_speed")]
     pub rest_speed: f64,
 }
@@ -50,9 +50,9 @@ fn default_rest_speed() -> f64 {
 pub struct IntegratorSpec {
     /// Scheme name, as `stepwise list` shows it.
     pub scheme: String,
-    /// Frame step [s].
+    /// Frame step \[s\].
     pub dt: f64,
-    /// Trajectory output interval [s] (default: dt).
+    /// Trajectory output interval \[s\] (default: dt).
     #[serde(default)]
     pub output_dt: Option<f64>,
 }
@@ -61,18 +61,18 @@ pub struct IntegratorSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
-    /// [m].
+    /// \[m\].
     pub position: [f64; 3],
-    /// [m/s] (default 0).
+    /// \[m/s\] (default 0).
     #[serde(default)]
     pub velocity: [f64; 3],
-    /// [kg] (default 1).
+    /// \[kg\] (default 1).
     #[serde(default = "one")]
     pub mass: f64,
-    /// [m] (default 0).
+    /// \[m\] (default 0).
     #[serde(default)]
     pub radius: f64,
-    /// [s] (default: infinite).
+    /// \[s\] (default: infinite).
     #[serde(default)]
     pub lifetime: Option<f64>,
 }
@@ -99,43 +99,43 @@ pub enum FalloffSpec {
 pub enum ForceSpec {
     /// `{"type":"gravity","g":[0,-9.81,0]}`.
     Gravity {
-        /// [m/s²].
+        /// \[m/s²\].
         g: [f64; 3],
     },
     /// `{"type":"drag","k":0.1,"wind":[1,0,0]}`.
     Drag {
-        /// [kg/s].
+        /// \[kg/s\].
         k: f64,
-        /// [m/s] (default 0).
+        /// \[m/s\] (default 0).
         #[serde(default)]
         wind: [f64; 3],
     },
     /// `{"type":"user-drag","point":[..],"stiffness":..,"damping":..}`.
     UserDrag {
-        /// [m].
+        /// \[m\].
         point: [f64; 3],
-        /// [N/m].
+        /// \[N/m\].
         stiffness: f64,
-        /// [kg/s] (default 0).
+        /// \[kg/s\] (default 0).
         #[serde(default)]
         damping: f64,
     },
     /// `{"type":"vortex","center":[..],"axis":[..],"omega":..,"radius":..,"k":..}`.
     Vortex {
-        /// [m].
+        /// \[m\].
         center: [f64; 3],
         /// Direction (normalised on load).
         axis: [f64; 3],
-        /// [rad/s].
+        /// \[rad/s\].
         omega: f64,
-        /// Falloff radius [m].
+        /// Falloff radius \[m\].
         radius: f64,
-        /// [kg/s].
+        /// \[kg/s\].
         k: f64,
     },
     /// `{"type":"magnet","center":[..]|"collider":i,"strength":..,"falloff":"inverse-square","softening":..}`.
     Magnet {
-        /// Point source [m] (exactly one of `center` and `collider`).
+        /// Point source \[m\] (exactly one of `center` and `collider`).
         #[serde(default)]
         center: Option<[f64; 3]>,
         /// Collider index.
@@ -146,10 +146,10 @@ pub enum ForceSpec {
         /// Falloff law (default inverse-square).
         #[serde(default = "default_falloff")]
         falloff: FalloffSpec,
-        /// Range of the linear falloff [m].
+        /// Range of the linear falloff \[m\].
         #[serde(default)]
         range: Option<f64>,
-        /// Softening [m] (default 0.01).
+        /// Softening \[m\] (default 0.01).
         #[serde(default = "default_softening")]
         softening: f64,
     },
@@ -170,7 +170,7 @@ fn default_softening() -> f64 {
 pub enum ColliderSpec {
     /// Plane through `origin` with `normal` (normalised on load).
     Plane {
-        /// [m].
+        /// \[m\].
         origin: [f64; 3],
         /// Non-zero.
         normal: [f64; 3],
@@ -183,9 +183,9 @@ pub enum ColliderSpec {
     },
     /// Solid sphere (or a container with `"inside": true`).
     Sphere {
-        /// [m].
+        /// \[m\].
         center: [f64; 3],
-        /// [m] > 0.
+        /// \[m\] > 0.
         radius: f64,
         /// Particles inside (a container).
         #[serde(default)]
@@ -199,11 +199,11 @@ pub enum ColliderSpec {
     },
     /// Capsule around the segment c1–c2.
     Capsule {
-        /// [m].
+        /// \[m\].
         c1: [f64; 3],
-        /// [m].
+        /// \[m\].
         c2: [f64; 3],
-        /// [m] > 0.
+        /// \[m\] > 0.
         radius: f64,
         /// e ∈ [0, 1].
         #[serde(default = "half")]
@@ -214,9 +214,9 @@ pub enum ColliderSpec {
     },
     /// Axis-aligned box.
     Box {
-        /// Lower corner [m].
+        /// Lower corner \[m\].
         min: [f64; 3],
-        /// Upper corner [m], each coordinate > min's.
+        /// Upper corner \[m\], each coordinate > min's.
         max: [f64; 3],
         /// e ∈ [0, 1].
         #[serde(default = "half")]
@@ -639,11 +639,11 @@ impl Scene {
 pub struct ParticleState {
     /// Unique id.
     pub id: ParticleId,
-    /// [m].
+    /// \[m\].
     pub position: Vec3,
-    /// [m/s].
+    /// \[m/s\].
     pub velocity: Vec3,
-    /// [s].
+    /// \[s\].
     pub age: f64,
 }
 

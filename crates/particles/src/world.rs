@@ -31,15 +31,15 @@ pub struct Collider {
 /// One located impact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CollisionRecord {
-    /// Contact time [s].
+    /// Contact time \[s\].
     pub t: f64,
     /// The particle's unique id.
     pub particle: ParticleId,
     /// Index of the collider in the scene's list.
     pub collider: usize,
-    /// Pre-impact approach speed along the normal [m/s], positive.
+    /// Pre-impact approach speed along the normal \[m/s\], positive.
     pub normal_speed: f64,
-    /// Post-impact normal speed away from the obstacle [m/s] (e · normal_speed, or 0 once resting).
+    /// Post-impact normal speed away from the obstacle \[m/s\] (e · normal_speed, or 0 once resting).
     pub rebound_speed: f64,
 }
 
@@ -61,9 +61,9 @@ pub struct WorldStats {
 /// Options of a world.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldOptions {
-    /// Frame step [s].
+    /// Frame step \[s\].
     pub dt: f64,
-    /// Below this outgoing normal speed [m/s] an impact turns into resting contact: the normal velocity is
+    /// Below this outgoing normal speed \[m/s\] an impact turns into resting contact: the normal velocity is
     /// zeroed and the inward normal acceleration clamped until the net force pulls away. It stops the
     /// infinitely many ever-smaller bounces of an inelastic ball; the default is 1e-3 m/s (a bounce under
     /// 0.05 mm high on Earth).
@@ -99,7 +99,7 @@ impl Default for WorldOptions {
 /// }
 /// ```
 pub trait UserForce {
-    /// The force [N] on particle `id` of mass `mass` at time `t`, position `p` and velocity `v`.
+    /// The force \[N\] on particle `id` of mass `mass` at time `t`, position `p` and velocity `v`.
     /// Called from inside the integrator: it must not allocate if `World::step` is to stay allocation-free.
     fn force(&self, id: ParticleId, t: f64, p: &Vec3, v: &Vec3, mass: f64) -> Vec3;
     /// Whether the force reads `v` (the default, to be safe): the Verlet family refuses such forces.
@@ -238,7 +238,7 @@ impl Problem for SystemProblem {
 
 /// A particle world.
 pub struct World {
-    /// Current time [s].
+    /// Current time \[s\].
     pub t: f64,
     /// The particles.
     pub pool: Pool,
@@ -356,7 +356,7 @@ impl World {
         Ok(())
     }
 
-    /// The net force [N] on the particle in pool slot `slot` (forces, user hook and resting-contact clamp),
+    /// The net force \[N\] on the particle in pool slot `slot` (forces, user hook and resting-contact clamp),
     /// as the integrator sees it at the current state; `None` for a free slot.
     pub fn net_force(&mut self, slot: usize) -> Result<Option<Vec3>, Error> {
         if slot >= self.pool.capacity() || !self.pool.alive[slot] {
