@@ -283,6 +283,23 @@ impl World {
                 format!("must be a non-negative speed, got {}", options.rest_speed),
             ));
         }
+        for (i, f) in forces.iter().enumerate() {
+            if let Force::Magnet {
+                source: crate::force::MagnetSource::Collider(k),
+                ..
+            } = f
+            {
+                if *k >= colliders.len() {
+                    return Err(Error::invalid(
+                        format!("forces[{i}].collider"),
+                        format!(
+                            "no collider with index {k} (the world has {})",
+                            colliders.len()
+                        ),
+                    ));
+                }
+            }
+        }
         let velocity_dependent = forces.iter().any(Force::velocity_dependent);
         if velocity_dependent && scheme.family() == stepwise_ode::schemes::Family::Verlet {
             let i = forces

@@ -753,3 +753,24 @@ fn every_kind_of_scheme_runs_a_scene() {
         assert!((c.t - t0).abs() < 2e-3, "{name}: impact at {} vs {t0}", c.t);
     }
 }
+
+#[test]
+fn a_magnet_on_a_missing_collider_is_an_error_not_a_panic() {
+    use stepwise_particles::{Falloff, MagnetSource};
+    let magnet = Force::Magnet {
+        source: MagnetSource::Collider(2),
+        strength: 1.0,
+        falloff: Falloff::Inverse,
+        softening: 0.1,
+    };
+    let err = World::new(
+        Scheme::by_name("rk4").unwrap(),
+        WorldOptions::default(),
+        1,
+        vec![magnet],
+        vec![plane_y0(0.5)],
+    )
+    .err()
+    .expect("index 2 of one collider");
+    assert!(err.to_string().contains("forces[0].collider"), "{err}");
+}

@@ -267,6 +267,12 @@ proptest! {
         }
     }
 
+}
+
+proptest! {
+    // Parsing is cheap: many more cases than the simulations above.
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
     /// Whatever the bytes, parsing returns a scene or an error that names the file and a line; never a panic.
     #[test]
     fn malformed_scenes_never_panic(
