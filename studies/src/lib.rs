@@ -44,8 +44,8 @@ pub enum Error {
         /// What is wrong with it.
         what: String,
     },
-    /// A file or directory could not be written.
-    #[error("cannot write {path}: {source}")]
+    /// A file or directory could not be written (the cause follows in the error chain, as `{:#}` prints it).
+    #[error("cannot write {path}")]
     Write {
         /// The path that failed.
         path: std::path::PathBuf,

@@ -602,10 +602,22 @@ fn run_fixed<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         let stats = integrate_fixed(p, &mut tr, &opts, obs)?;
         (stats, Some(tr.steps))
     } else {
-        let mut solver = match implicit_options(s)? {
-            Some(o) => s.scheme.solver_with_options(p, s.t0, s.y0, &o)?,
-            None => s.scheme.solver(p, s.t0, s.y0)?,
+        let implicit = implicit_options(s)?;
+        // Building the solver checks that the scheme fits the problem (Verlet needs a second-order one, dual
+        // numbers need a scalar-generic right-hand side): name the flag that chose what does not fit.
+        let flag = if implicit.is_some() && s.spec.jacobian.is_some() {
+            "--jacobian"
+        } else {
+            "--scheme"
         };
+        let mut solver = match &implicit {
+            Some(o) => s.scheme.solver_with_options(p, s.t0, s.y0, o),
+            None => s.scheme.solver(p, s.t0, s.y0),
+        }
+        .map_err(|e| match e {
+            stepwise_ode::Error::InvalidInput { .. } => Error::arg(flag, e.to_string()),
+            e => e.into(),
+        })?;
         let stats = integrate_fixed(p, solver.as_mut(), &opts, obs)?;
         (stats, None)
     };

@@ -482,6 +482,34 @@ fn adaptive_flags_on_fixed_step_schemes_are_errors() {
         1,
     );
     assert!(e.contains("--jacobian") && e.contains("nope"), "{e}");
+    // Typed expressions have no dual-number right-hand side; Verlet needs a second-order problem.
+    let e = failure(
+        &[
+            "solve",
+            "--rhs",
+            "y",
+            "--y0",
+            "1",
+            "--t-end",
+            "1",
+            "--h",
+            "0.1",
+            "--scheme",
+            "implicit-euler",
+            "--jacobian",
+            "dual",
+        ],
+        1,
+    );
+    assert!(e.contains("--jacobian") && e.contains("dual"), "{e}");
+    let e = failure(
+        &[
+            "solve", "--var", "x,v", "--rhs", "v", "--rhs", "-x", "--y0", "1,0", "--t-end", "1",
+            "--h", "0.1", "--scheme", "verlet",
+        ],
+        1,
+    );
+    assert!(e.contains("--scheme") && e.contains("second-order"), "{e}");
 }
 
 #[test]
@@ -743,6 +771,9 @@ fn unwritable_out_is_a_clear_error() {
     let bad = file.join("sub");
     let e = failure(&["reproduce", "--quick", "--out", bad.to_str().unwrap()], 1);
     assert!(e.contains("cannot write") && e.contains("a-file"), "{e}");
+    // The cause is printed once, after the path.
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.matches("os error").count() <= 1, "{e}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
 }
 
