@@ -505,7 +505,7 @@ impl World {
             self.restart_from_work()?;
         }
         self.unpack();
-        self.update_resting();
+        self.update_resting(h);
         self.stats.steps += 1;
         if self.pool.age_by(h) > 0 {
             self.dirty = true;
@@ -560,7 +560,7 @@ impl World {
     /// left it. On a curved surface the clamped path runs along the tangent, so a particle resting inside a
     /// concave obstacle (a spherical container) drifts into the wall: it is put back on the surface and its
     /// inward normal velocity removed, as the contact force would have done.
-    fn update_resting(&mut self) {
+    fn update_resting(&mut self, h: f64) {
         for i in 0..self.slots.len() {
             let rest = self.problem.resting[i];
             if rest.len == 0 {
@@ -593,10 +593,22 @@ impl World {
                 let gap = c.distance - r;
                 let a = self.problem.free_acceleration(i, self.t, &p, &v);
                 let tol = 1e-9 * (1.0 + p.norm());
-                if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed
-                {
+                let an = a.dot(&c.normal);
+                if an > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed {
                     self.problem.resting[i].remove(k);
                     self.resting_by_slot[s] = self.problem.resting[i];
+                    self.dirty = true;
+                    continue;
+                }
+                // Coulomb friction while resting: the contact force m·|aₙ| allows a tangential deceleration
+                // of at most μ|aₙ|. Applied once per frame step as an impulse (first order in h, for every
+                // scheme alike) that stops the sliding but never reverses it.
+                let mu = self.colliders[k].material.friction;
+                let vt = v - c.normal.dot(&v) * c.normal;
+                let vt_len = vt.norm();
+                if mu > 0.0 && an < 0.0 && vt_len > 0.0 {
+                    let cut = (mu * -an * h).min(vt_len);
+                    self.pool.velocity[s] = v - cut * vt / vt_len;
                     self.dirty = true;
                 }
             }

@@ -774,3 +774,48 @@ fn a_magnet_on_a_missing_collider_is_an_error_not_a_panic() {
     .expect("index 2 of one collider");
     assert!(err.to_string().contains("forces[0].collider"), "{err}");
 }
+
+#[test]
+fn friction_stops_a_resting_slide_after_v0_squared_over_2_mu_g() {
+    // A particle set down on the floor sliding at v₀ decelerates at μg: it stops after v₀²/(2μg) and stays.
+    let (v0, mu) = (2.0, 0.5);
+    for dt in [1e-3, 1.0 / 60.0] {
+        let mut w = World::new(
+            Scheme::by_name("velocity-verlet").unwrap(),
+            WorldOptions {
+                dt,
+                ..WorldOptions::default()
+            },
+            1,
+            vec![Force::Gravity {
+                g: Vec3::new(0.0, -G, 0.0),
+            }],
+            vec![Collider {
+                shape: Shape::Plane {
+                    origin: Vec3::zeros(),
+                    normal: Vec3::y(),
+                },
+                material: Material {
+                    restitution: 0.5,
+                    friction: mu,
+                },
+            }],
+        )
+        .unwrap();
+        w.spawn(&ParticleInit {
+            velocity: Vec3::new(v0, 0.0, 0.0),
+            ..Default::default()
+        });
+        run_until(&mut w, 2.0, |_| {});
+        let s = w.pool.alive_slots().next().unwrap();
+        let expect = v0 * v0 / (2.0 * mu * G);
+        let x = w.pool.position[s].x;
+        // The per-step friction impulse is first order: the distance is off by at most about v₀·dt.
+        assert!(
+            (x - expect).abs() < 1.5 * v0 * dt,
+            "dt={dt}: slid {x} m, expected {expect}"
+        );
+        assert_eq!(w.pool.velocity[s], Vec3::zeros(), "dt={dt}: stopped");
+        assert_eq!(w.pool.position[s].y, 0.0);
+    }
+}
