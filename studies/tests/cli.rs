@@ -911,3 +911,41 @@ fn reproduce_quick_writes_a_consistent_gallery() {
         }
     }
 }
+
+#[test]
+fn full_size_figures_have_clean_tick_labels() {
+    // This studies at the published size, through the library: every tick label has at most four
+    // significant digits and every SVG parses (the quick gallery above checks the files themselves).
+    let ours = [
+        "inaccuracy",
+        "instability",
+        "constructions",
+        "logistic",
+        "converge-rk",
+        "converge-verlet",
+        "converge-implicit",
+        "stability",
+    ];
+    for (name, runner) in stepwise_studies::studies::REGISTRY {
+        if !ours.contains(name) {
+            continue;
+        }
+        let o = runner(stepwise_studies::studies::Size::Full).expect("study runs");
+        for f in &o.figures {
+            let labels = f.chart.tick_labels();
+            assert!(labels.len() >= 4, "{}: {labels:?}", f.stem);
+            for l in &labels {
+                let d = stepwise_studies::fmt::significant_digits(l)
+                    .unwrap_or_else(|| panic!("{}: tick label '{l}' is not a number", f.stem));
+                assert!(
+                    d <= 4,
+                    "{}: tick label '{l}' has {d} significant digits",
+                    f.stem
+                );
+            }
+            let svg = stepwise_studies::plot::render_svg(&f.chart, &f.stem).unwrap();
+            roxmltree::Document::parse(&svg).unwrap_or_else(|e| panic!("{}: {e}", f.stem));
+            assert!(!f.caption.is_empty() && !f.title.is_empty());
+        }
+    }
+}
