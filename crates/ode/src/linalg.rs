@@ -199,6 +199,135 @@ pub fn solve(a: &[f64], b: &[f64]) -> Result<Vec<f64>, Singular> {
     Ok(x)
 }
 
+/// A sparse n×n LU factorization with partial pivoting (faer's supernodal or simplicial LU, chosen by
+/// faer from the fill), on a fixed [`Pattern`](crate::sparsity::Pattern).
+///
+/// The symbolic analysis (fill-reducing column ordering, elimination structure) is done once in `new`;
+/// every [`factor_in_place`](SparseLu::factor_in_place) after writing new values through
+/// [`values_mut`](SparseLu::values_mut) reuses it, which is what an implicit solver refactoring I − γhJ
+/// with the same sparsity needs. The pattern must contain the diagonal (see
+/// [`Pattern::with_diagonal`](crate::sparsity::Pattern::with_diagonal)).
+pub struct SparseLu {
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+    symbolic: faer::sparse::linalg::lu::SymbolicLu<usize>,
+    numeric: faer::sparse::linalg::lu::NumericLu<usize, f64>,
+    scratch: MemBuffer,
+    factored: bool,
+}
+
+impl std::fmt::Debug for SparseLu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseLu")
+            .field("n", &self.n)
+            .field("nnz", &self.values.len())
+            .field("factored", &self.factored)
+            .finish_non_exhaustive()
+    }
+}
+
+impl SparseLu {
+    /// The symbolic factorization of `pattern` and storage for its values (all zero). Allocates.
+    pub fn new(pattern: &crate::sparsity::Pattern) -> crate::Result<Self> {
+        use faer::sparse::SymbolicSparseColMatRef;
+        use faer::sparse::linalg::lu::{NumericLu, factorize_symbolic_lu};
+        let n = pattern.n();
+        let sym =
+            SymbolicSparseColMatRef::new_checked(n, n, pattern.col_ptr(), None, pattern.row_idx());
+        let symbolic = factorize_symbolic_lu(sym, Default::default()).map_err(|e| {
+            crate::Error::invalid(format!(
+                "sparse LU: symbolic analysis of the {n}×{n} pattern failed: {e:?}"
+            ))
+        })?;
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        Ok(Self {
+            n,
+            col_ptr: pattern.col_ptr().to_vec(),
+            row_idx: pattern.row_idx().to_vec(),
+            values: vec![0.0; pattern.nnz()],
+            symbolic,
+            numeric: NumericLu::new(),
+            scratch: MemBuffer::new(req),
+            factored: false,
+        })
+    }
+
+    /// Dimension n.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// The values in the pattern's column-major (CSC) order; writing them invalidates the factorization.
+    pub fn values_mut(&mut self) -> &mut [f64] {
+        self.factored = false;
+        &mut self.values
+    }
+
+    /// Factors the current values, reusing the symbolic analysis. A structurally or numerically singular
+    /// matrix is [`Singular`] (the pivot index is faer's elimination step where no pivot was found).
+    pub fn factor_in_place(&mut self) -> Result<(), Singular> {
+        use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+        self.factored = false;
+        if self.values.iter().any(|v| !v.is_finite()) {
+            return Err(Singular { pivot: 0 });
+        }
+        let sym = SymbolicSparseColMatRef::new_checked(
+            self.n,
+            self.n,
+            &self.col_ptr,
+            None,
+            &self.row_idx,
+        );
+        let a = SparseColMatRef::new(sym, &self.values);
+        let stack = MemStack::new(&mut self.scratch);
+        match self.symbolic.factorize_numeric_lu(
+            &mut self.numeric,
+            a,
+            Par::Seq,
+            stack,
+            Default::default(),
+        ) {
+            Ok(_) => {
+                self.factored = true;
+                Ok(())
+            }
+            Err(faer::sparse::linalg::LuError::SymbolicSingular { index }) => {
+                Err(Singular { pivot: index })
+            }
+            Err(_) => Err(Singular { pivot: 0 }),
+        }
+    }
+
+    /// Overwrites `b` with A⁻¹b. A result that is not finite (a numerically zero pivot that partial
+    /// pivoting could not avoid) is [`Singular`]. Panics if called before a successful factorization or
+    /// with a `b` of the wrong length (both are programming errors of the caller).
+    pub fn solve_in_place(&mut self, b: &mut [f64]) -> Result<(), Singular> {
+        use faer::sparse::linalg::lu::LuRef;
+        assert!(
+            self.factored,
+            "SparseLu::solve_in_place before factor_in_place"
+        );
+        assert_eq!(b.len(), self.n, "SparseLu::solve_in_place: wrong length");
+        let lu = LuRef::new_unchecked(&self.symbolic, &self.numeric);
+        let rhs = MatMut::from_column_major_slice_mut(b, self.n, 1);
+        lu.solve_in_place_with_conj(
+            faer::Conj::No,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut self.scratch),
+        );
+        match b.iter().position(|x| !x.is_finite()) {
+            Some(i) => Err(Singular { pivot: i }),
+            None => Ok(()),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -239,5 +368,73 @@ mod tests {
             lu.solve_in_place(&mut b);
             assert_eq!(b, [1.0, 0.5]);
         }
+    }
+
+    #[test]
+    fn sparse_lu_matches_dense_and_reuses_its_symbolic_analysis() {
+        use crate::sparsity::Pattern;
+        // A tridiagonal matrix plus a far corner entry (so the ordering has something to do).
+        let n = 30;
+        let mut entries = vec![(n - 1, 0), (0, n - 1)];
+        for i in 0..n {
+            entries.push((i, i));
+            if i + 1 < n {
+                entries.push((i + 1, i));
+                entries.push((i, i + 1));
+            }
+        }
+        let pat = Pattern::from_entries(n, &entries).unwrap();
+        let mut sp = SparseLu::new(&pat).unwrap();
+        for round in 0..2 {
+            let scale = 1.0 + round as f64;
+            let mut dense = DenseLu::new(n);
+            {
+                let v = sp.values_mut();
+                for j in 0..n {
+                    for (k, &i) in pat.col(j).iter().enumerate() {
+                        let x = if i == j {
+                            4.0 * scale
+                        } else {
+                            -1.0 - 0.1 * (i + 2 * j) as f64 / n as f64
+                        };
+                        v[pat.col_ptr()[j] + k] = x;
+                        dense.matrix_mut()[i + j * n] = x;
+                    }
+                }
+            }
+            sp.factor_in_place().unwrap();
+            dense.factor_in_place().unwrap();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+            let (mut x1, mut x2) = (b.clone(), b.clone());
+            sp.solve_in_place(&mut x1).unwrap();
+            dense.solve_in_place(&mut x2);
+            for i in 0..n {
+                assert!(
+                    (x1[i] - x2[i]).abs() < 1e-13,
+                    "round {round}, {i}: {} vs {}",
+                    x1[i],
+                    x2[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn structurally_singular_sparse_matrix_is_an_error() {
+        use crate::sparsity::Pattern;
+        // Column 1 is empty: no pivot can be found for it.
+        let pat = Pattern::from_entries(3, &[(0, 0), (2, 2), (1, 0)]).unwrap();
+        let mut sp = SparseLu::new(&pat).unwrap();
+        sp.values_mut().copy_from_slice(&[1.0, 2.0, 3.0]);
+        assert!(sp.factor_in_place().is_err());
+        // Structurally fine, numerically singular: [[1, 1], [1, 1]] fails at the factorization or the
+        // solve, never with a silent non-finite answer.
+        let mut sp = SparseLu::new(&Pattern::dense(2)).unwrap();
+        sp.values_mut().copy_from_slice(&[1.0, 1.0, 1.0, 1.0]);
+        let failed = match sp.factor_in_place() {
+            Err(_) => true,
+            Ok(()) => sp.solve_in_place(&mut [1.0, 2.0]).is_err(),
+        };
+        assert!(failed);
     }
 }

@@ -121,6 +121,15 @@ impl Pattern {
         Self::from_entries(n, &entries)
     }
 
+    /// The union of this pattern and the diagonal (the pattern of I − γhJ when this is J's).
+    pub fn with_diagonal(&self) -> Self {
+        let mut entries: Vec<(usize, usize)> = (0..self.n)
+            .flat_map(|j| self.col(j).iter().map(move |&i| (i, j)))
+            .collect();
+        entries.extend((0..self.n).map(|i| (i, i)));
+        Self::from_entries(self.n, &entries).expect("indices are in range by construction")
+    }
+
     /// Matrix order n.
     pub fn n(&self) -> usize {
         self.n
