@@ -165,8 +165,10 @@ fn bowl_example_with_capsule_container_and_fields() {
     let end: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] == 4.0).collect();
     for (row, p) in end.iter().zip(parts) {
         assert_eq!(row[1], f(&p["id"]));
-        assert_eq!(row[2], f(&p["position"][0]));
-        assert_eq!(row[7], f(&p["velocity"][2]));
+        // serde_json (without float_roundtrip) may parse the last bit differently from Rust's `parse`.
+        let same = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs());
+        assert!(same(row[2], f(&p["position"][0])), "{row:?} vs {p}");
+        assert!(same(row[7], f(&p["velocity"][2])), "{row:?} vs {p}");
     }
 }
 
