@@ -133,6 +133,17 @@ pub fn check_syntax(src: &str) -> std::result::Result<(), (usize, String)> {
                         return Err((pos, "unmatched ')'".into()));
                     }
                 }
+                // A name followed by '(' is meant as a function call: point at the name, not at '('.
+                Tok::Open if k > 0 && toks[k - 1].1 == Tok::Ident => {
+                    let (p, _, name) = toks[k - 1];
+                    return Err((
+                        p,
+                        format!(
+                            "unknown function '{name}'; the functions are {}",
+                            FUNCTIONS.join(", ")
+                        ),
+                    ));
+                }
                 _ => {
                     return Err((
                         pos,
@@ -1043,6 +1054,9 @@ mod tests {
         assert_eq!(check_syntax("y+1)").unwrap_err().0, 3);
         assert_eq!(check_syntax("6y").unwrap_err().0, 1);
         assert_eq!(check_syntax("y*").unwrap_err().0, 2);
+        let (at, what) = check_syntax("2*foo(y)").unwrap_err();
+        assert_eq!(at, 2);
+        assert!(what.contains("unknown function 'foo'") && what.contains("sin"), "{what}");
     }
 
     #[test]
