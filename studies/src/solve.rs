@@ -1056,7 +1056,10 @@ mod tests {
         assert_eq!(check_syntax("y*").unwrap_err().0, 2);
         let (at, what) = check_syntax("2*foo(y)").unwrap_err();
         assert_eq!(at, 2);
-        assert!(what.contains("unknown function 'foo'") && what.contains("sin"), "{what}");
+        assert!(
+            what.contains("unknown function 'foo'") && what.contains("sin"),
+            "{what}"
+        );
     }
 
     #[test]
