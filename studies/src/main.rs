@@ -43,6 +43,8 @@ enum Command {
     Solve(SolveArgs),
     /// Observed orders of convergence over halving steps, with a log-log chart.
     Converge(ConvergeArgs),
+    /// Work-precision: final-time error against time and RHS evaluations over a tolerance sweep.
+    Precision(PrecisionArgs),
     /// Stability regions and intervals, with a chart of the complex plane.
     Stability(StabilityArgs),
     /// Write every study's SVG and JSON and an index.html gallery.
@@ -154,6 +156,31 @@ struct ConvergeArgs {
     /// Also write the log-log chart to this SVG file.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct PrecisionArgs {
+    /// Zoo problem.
+    #[arg(long, default_value = "arenstorf")]
+    problem: String,
+    /// Comma-separated scheme names: adaptive pairs sweep the tolerances, fixed-step schemes halve h.
+    #[arg(long, default_value = "bs3,dopri5,tsit5,dop853,rk4")]
+    schemes: String,
+    /// Comma-separated tolerances rtol = atol (default 1e-3 … 1e-12, 1e-3 … 1e-8 with --quick).
+    #[arg(long)]
+    tolerances: Option<String>,
+    /// Timed runs per point (at least 5; default 7, 5 with --quick).
+    #[arg(long)]
+    runs: Option<usize>,
+    /// Fewer tolerances and runs.
+    #[arg(long)]
+    quick: bool,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write precision.json and the two SVG charts into this directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -371,6 +398,47 @@ fn run(cli: Cli) -> Result<()> {
                 to_json(&d)
             } else {
                 converge::table(&d)
+            })?;
+        }
+        Command::Precision(a) => {
+            use stepwise_studies::studies::precision;
+            let size = if a.quick { Size::Quick } else { Size::Full };
+            let mut cfg = precision::PrecisionConfig::for_size(&a.problem, size);
+            cfg.schemes = names(&a.schemes);
+            if let Some(t) = &a.tolerances {
+                cfg.tolerances = names(t)
+                    .iter()
+                    .map(|x| {
+                        x.parse::<f64>().map_err(|_| {
+                            stepwise_studies::Error::arg(
+                                "--tolerances",
+                                format!("'{x}' is not a number"),
+                            )
+                        })
+                    })
+                    .collect::<std::result::Result<_, _>>()?;
+            }
+            if let Some(r) = a.runs {
+                cfg.runs = r;
+            }
+            let b = bar(quiet, cfg.schemes.len());
+            b.set_prefix("precision");
+            let d = precision::run_with(&cfg, |n| {
+                b.set_message(n.to_string());
+                b.inc(1)
+            })?;
+            b.finish_and_clear();
+            if let Some(dir) = &a.out {
+                stepwise_studies::output::prepare_dir(dir)?;
+                write_atomic(&dir.join("precision.json"), to_json(&d).as_bytes())?;
+                for f in precision::figures(&d) {
+                    write_svg(&dir.join(format!("{}.svg", f.stem)), &f.chart)?;
+                }
+            }
+            out(&if a.json {
+                to_json(&d)
+            } else {
+                precision::table(&d)
             })?;
         }
         Command::Stability(a) => {

@@ -9,6 +9,7 @@ pub mod converge;
 pub mod inaccuracy;
 pub mod instability;
 pub mod logistic;
+pub mod precision;
 pub mod stability;
 
 use crate::plot::Chart;
@@ -121,6 +122,30 @@ pub const REGISTRY: &[(&str, Runner)] = &[
             name: "converge-implicit",
             json: json(&d),
             figures: converge::figures(&d, "converge-implicit"),
+        })
+    }),
+    ("precision-logistic", |s| {
+        let d = precision::run(&precision::PrecisionConfig::for_size("logistic", s))?;
+        Ok(StudyOutput {
+            name: "precision-logistic",
+            json: json(&d),
+            figures: precision::figures(&d),
+        })
+    }),
+    ("precision-arenstorf", |s| {
+        let d = precision::run(&precision::PrecisionConfig::for_size("arenstorf", s))?;
+        Ok(StudyOutput {
+            name: "precision-arenstorf",
+            json: json(&d),
+            figures: precision::figures(&d),
+        })
+    }),
+    ("precision-kepler", |s| {
+        let d = precision::run(&precision::PrecisionConfig::for_size("kepler", s))?;
+        Ok(StudyOutput {
+            name: "precision-kepler",
+            json: json(&d),
+            figures: precision::figures(&d),
         })
     }),
     ("stability", |s| {
