@@ -498,12 +498,12 @@ pub fn chart(d: &LogisticData) -> Chart {
         format!("K = {}", fmt::sig(d.capacity, 4)),
         Color::GREY,
     ));
-    // The analytic curve is drawn last and thinner, so RK4 at h = 0.1 (which coincides with it) cannot hide it.
+    // The analytic curve is drawn last and dashed: RK4 at h = 0.1 coincides with it, and both stay visible.
     let analytic = Item::Line {
         points: d.analytic.iter().map(|s| (s.t, s.y)).collect(),
         color: Color::BLACK,
         width: 2,
-        stroke: crate::plot::Stroke::Solid,
+        stroke: crate::plot::Stroke::Dashed,
         marker: 0,
         label: Some("analytic".into()),
     };
