@@ -106,17 +106,23 @@ fn dropped_ball_apex_heights_and_impact_times() {
 
 #[test]
 fn inelastic_ball_comes_to_rest_and_stays() {
-    for dt in [1e-3, 1.0 / 60.0, 0.1] {
-        let mut w = drop_world("velocity-verlet", dt, 0.5, 1.0);
+    // Not explicit Euler: its position lags its velocity, so the flight between impacts is not the parabola
+    // the impulses assume and the hops do not die out on schedule (measured: still 9e-6 m up at t = 3 with
+    // dt = 1e-3).
+    for (scheme, dt) in ["velocity-verlet", "rk4", "leapfrog", "verlet", "midpoint"]
+        .into_iter()
+        .flat_map(|s| [1e-3, 1.0 / 60.0, 0.1].map(|dt| (s, dt)))
+    {
+        let mut w = drop_world(scheme, dt, 0.5, 1.0);
         run_until(&mut w, 3.0, |_| {});
         let n_at_rest = w.collisions.len();
         let s = w.pool.alive_slots().next().unwrap();
         assert!(
             w.pool.position[s].y.abs() < 1e-12,
-            "dt={dt}: y = {}",
+            "{scheme} dt={dt}: y = {}",
             w.pool.position[s].y
         );
-        assert_eq!(w.pool.velocity[s].y, 0.0, "dt={dt}");
+        assert_eq!(w.pool.velocity[s].y, 0.0, "{scheme} dt={dt}");
         run_until(&mut w, 10.0, |w| {
             let s = w.pool.alive_slots().next().unwrap();
             assert!(w.pool.position[s].y.abs() < 1e-12 && w.pool.velocity[s].y == 0.0);
@@ -124,7 +130,7 @@ fn inelastic_ball_comes_to_rest_and_stays() {
         assert_eq!(
             w.collisions.len(),
             n_at_rest,
-            "dt={dt}: no impact once at rest"
+            "{scheme} dt={dt}: no impact once at rest"
         );
     }
 }
