@@ -24,6 +24,7 @@ pub mod ralston;
 pub mod rk3;
 pub mod rk38;
 pub mod rk4;
+pub mod rodas4;
 pub mod splitting;
 pub mod symplectic_euler;
 pub mod trapezoid;
@@ -33,8 +34,8 @@ pub mod verlet;
 pub mod yoshida4;
 
 use crate::solver::{ExplicitRk, SplittingSolver, Stepper, StormerVerlet, VelocityVerlet};
-use crate::{ButcherTableau, Error, Problem, Result};
 use crate::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler};
+use crate::{ButcherTableau, Error, Problem, Result};
 use splitting::Splitting;
 
 /// Which family a scheme belongs to (which generic loop runs it).

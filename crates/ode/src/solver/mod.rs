@@ -4,12 +4,14 @@ mod adaptive;
 mod explicit_rk;
 mod implicit;
 mod linear_implicit;
+mod rosenbrock;
 mod second_order;
 
 pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;
+pub use rosenbrock::{Rosenbrock, RosenbrockTableau};
 pub use second_order::{SplittingSolver, StormerVerlet, VelocityVerlet};
 
 use crate::{Error, Problem, Result, Stats};

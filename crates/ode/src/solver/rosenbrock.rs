@@ -1,0 +1,335 @@
+//! Rosenbrock (linearly implicit Runge–Kutta) methods in Hairer's transformed form: no Newton iteration,
+//! one LU of I − γhJ per step and one linear solve per stage.
+//!
+//! With stage variables uᵢ (Hairer and Wanner, *Solving ODEs II*, §IV.7, (7.17)–(7.18)):
+//!
+//! ```text
+//! (I − γhJ) uᵢ = γh [ f(t + cᵢh, y + Σⱼ<ᵢ aᵢⱼuⱼ) + Σⱼ<ᵢ (cᵢⱼ/h) uⱼ + h dᵢ ∂f/∂t ],
+//! y₁ = y + Σ mᵢuᵢ,   ŷ₁ = y + Σ m̂ᵢuᵢ (embedded),
+//! ```
+//!
+//! where J = ∂f/∂y(t, y) is evaluated once per step and ∂f/∂t by a forward difference (one extra
+//! evaluation of f per step, so non-autonomous problems keep the full order). On y′ = λy the step is
+//! y₁ = R(hλ) y with R(z) = 1 + z mᵀ(Γ⁻¹ − z(I + A))⁻¹𝟙, Γ⁻¹ = diag(1/γ) − C, which equals the
+//! untransformed 1 + z bᵀ(I − z(α + Γ))⁻¹𝟙 of the issue's notation ([`RosenbrockTableau::stability`]).
+
+use super::implicit::{AttemptFailure, IterationMatrix, failure_error};
+use super::{Stepper, check_finite_state, check_step};
+use crate::jacobian::JacobianMethod;
+use crate::problem::check_dim;
+use crate::{Error, Problem, Result, Stats};
+use num_complex::Complex64;
+
+/// The coefficients of a Rosenbrock method in transformed form (row-major s×s strictly lower `a`, `c`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RosenbrockTableau {
+    /// Kebab-case name.
+    pub name: &'static str,
+    /// Order of the solution y₁.
+    pub order: u32,
+    /// Order of the embedded ŷ₁.
+    pub embedded_order: u32,
+    /// Number of stages s.
+    pub stages: usize,
+    /// The diagonal γ (the same for every stage).
+    pub gamma: f64,
+    /// aᵢⱼ (state of stage i), row-major, strictly lower.
+    pub a: &'static [f64],
+    /// cᵢⱼ (coupling of earlier stage variables), row-major, strictly lower.
+    pub c: &'static [f64],
+    /// Nodes: stage i is evaluated at t + nodesᵢ h.
+    pub nodes: &'static [f64],
+    /// dᵢ: coefficients of h ∂f/∂t (γᵢ = Σⱼ γᵢⱼ in untransformed notation).
+    pub d: &'static [f64],
+    /// Weights of the solution.
+    pub m: &'static [f64],
+    /// Weights of the embedded solution.
+    pub m_hat: &'static [f64],
+}
+
+/// Solves the small dense complex system `a x = b` in place by Gaussian elimination with partial pivoting
+/// (for stability functions; s ≤ 8). Returns `None` when singular.
+fn complex_solve(a: &mut [Complex64], b: &mut [Complex64], s: usize) -> Option<()> {
+    for k in 0..s {
+        let p = (k..s).max_by(|&i, &j| a[i * s + k].norm().total_cmp(&a[j * s + k].norm()))?;
+        if a[p * s + k].norm() == 0.0 {
+            return None;
+        }
+        for j in 0..s {
+            a.swap(k * s + j, p * s + j);
+        }
+        b.swap(k, p);
+        for i in k + 1..s {
+            let f = a[i * s + k] / a[k * s + k];
+            for j in k..s {
+                let v = a[k * s + j];
+                a[i * s + j] -= f * v;
+            }
+            let v = b[k];
+            b[i] -= f * v;
+        }
+    }
+    for k in (0..s).rev() {
+        let mut v = b[k];
+        for j in k + 1..s {
+            v -= a[k * s + j] * b[j];
+        }
+        b[k] = v / a[k * s + k];
+    }
+    Some(())
+}
+
+impl RosenbrockTableau {
+    /// Checks the shapes and that `a` and `c` are strictly lower triangular.
+    pub fn check(&self) -> Result<()> {
+        let s = self.stages;
+        let shapes = [
+            ("a", self.a.len(), s * s),
+            ("c", self.c.len(), s * s),
+            ("nodes", self.nodes.len(), s),
+            ("d", self.d.len(), s),
+            ("m", self.m.len(), s),
+            ("m_hat", self.m_hat.len(), s),
+        ];
+        for (what, got, want) in shapes {
+            if got != want {
+                return Err(Error::invalid(format!(
+                    "Rosenbrock tableau {}: {what} has {got} entries, expected {want}",
+                    self.name
+                )));
+            }
+        }
+        for i in 0..s {
+            for j in i..s {
+                if self.a[i * s + j] != 0.0 || self.c[i * s + j] != 0.0 {
+                    return Err(Error::invalid(format!(
+                        "Rosenbrock tableau {}: a and c must be strictly lower triangular (entry {i},{j})",
+                        self.name
+                    )));
+                }
+            }
+        }
+        if !(self.gamma.is_finite() && self.gamma > 0.0) {
+            return Err(Error::invalid(format!(
+                "Rosenbrock tableau {}: γ must be positive, got {}",
+                self.name, self.gamma
+            )));
+        }
+        Ok(())
+    }
+
+    /// The stability function R(z) = 1 + z mᵀ(Γ⁻¹ − z(I + A))⁻¹𝟙 (`None` at a pole).
+    pub fn stability(&self, z: Complex64) -> Option<Complex64> {
+        self.stability_with(z, self.m)
+    }
+
+    /// The embedded method's stability function.
+    pub fn embedded_stability(&self, z: Complex64) -> Option<Complex64> {
+        self.stability_with(z, self.m_hat)
+    }
+
+    fn stability_with(&self, z: Complex64, w: &[f64]) -> Option<Complex64> {
+        let s = self.stages;
+        let mut mat = vec![Complex64::new(0.0, 0.0); s * s];
+        for i in 0..s {
+            for j in 0..s {
+                let ginv = if i == j { 1.0 / self.gamma } else { 0.0 } - self.c[i * s + j];
+                let ia = if i == j { 1.0 } else { 0.0 } + self.a[i * s + j];
+                mat[i * s + j] = Complex64::new(ginv, 0.0) - z * ia;
+            }
+        }
+        let mut u = vec![z; s];
+        complex_solve(&mut mat, &mut u, s)?;
+        Some(Complex64::new(1.0, 0.0) + w.iter().zip(&u).map(|(&m, &x)| m * x).sum::<Complex64>())
+    }
+
+    /// The untransformed coefficient matrices (Γ, α, b) with Γ = (diag(1/γ) − C)⁻¹, α = AΓ, bᵀ = mᵀΓ,
+    /// row-major (for documentation, comparison with published tables, and the tests).
+    pub fn untransformed(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let s = self.stages;
+        // Γ⁻¹ is lower triangular: invert by forward substitution, column by column.
+        let ginv =
+            |i: usize, j: usize| if i == j { 1.0 / self.gamma } else { 0.0 } - self.c[i * s + j];
+        let mut g = vec![0.0; s * s];
+        for col in 0..s {
+            for i in 0..s {
+                let mut v = if i == col { 1.0 } else { 0.0 };
+                for k in 0..i {
+                    v -= ginv(i, k) * g[k * s + col];
+                }
+                g[i * s + col] = v / ginv(i, i);
+            }
+        }
+        let mut alpha = vec![0.0; s * s];
+        let mut b = vec![0.0; s];
+        for i in 0..s {
+            for j in 0..s {
+                alpha[i * s + j] = (0..s).map(|k| self.a[i * s + k] * g[k * s + j]).sum();
+            }
+            b[i] = (0..s).map(|k| self.m[k] * g[k * s + i]).sum();
+        }
+        (g, alpha, b)
+    }
+}
+
+/// A fixed-step Rosenbrock solver over any [`RosenbrockTableau`]; after each step
+/// [`error_estimate`](Rosenbrock::error_estimate) holds y₁ − ŷ₁ for a step-size controller.
+///
+/// Work per step: one Jacobian, one LU of I − γhJ, s linear solves, and s + 1 evaluations of f (s − 1
+/// stages, f(t, y), and one for ∂f/∂t). A singular I − γhJ is `SingularIterationMatrix { t, h }`.
+#[derive(Debug, Clone)]
+pub struct Rosenbrock {
+    tab: RosenbrockTableau,
+    n: usize,
+    t: f64,
+    y: Vec<f64>,
+    k: Vec<f64>,
+    ytmp: Vec<f64>,
+    f0: Vec<f64>,
+    ft: Vec<f64>,
+    err: Vec<f64>,
+    im: IterationMatrix,
+    method: JacobianMethod,
+    stats: Stats,
+}
+
+impl Rosenbrock {
+    /// A solver for `tableau` on problems of dimension `n`, with Jacobians from `method`.
+    pub fn new(tableau: RosenbrockTableau, n: usize, method: JacobianMethod) -> Result<Self> {
+        tableau.check()?;
+        let s = tableau.stages;
+        Ok(Self {
+            tab: tableau,
+            n,
+            t: 0.0,
+            y: vec![0.0; n],
+            k: vec![0.0; s * n],
+            ytmp: vec![0.0; n],
+            f0: vec![0.0; n],
+            ft: vec![0.0; n],
+            err: vec![0.0; n],
+            im: IterationMatrix::new(n, method, 1.0)?,
+            method,
+            stats: Stats::default(),
+        })
+    }
+
+    /// y₁ − ŷ₁ of the last step (the local error estimate of the embedded pair).
+    pub fn error_estimate(&self) -> &[f64] {
+        &self.err
+    }
+
+    /// The tableau.
+    pub fn tableau(&self) -> &RosenbrockTableau {
+        &self.tab
+    }
+
+    fn attempt<P: Problem + ?Sized>(&mut self, problem: &P, h: f64) -> Result<(), AttemptFailure> {
+        let (n, s, t) = (self.n, self.tab.stages, self.t);
+        // The Jacobian of `reset`'s probe serves the first step; every later step needs its own at (t, y).
+        if !self.im.jac_fresh {
+            self.im.refresh(problem, t, &self.y, &mut self.stats)?;
+        }
+        self.im.jac_fresh = false;
+        let gh = self.tab.gamma * h;
+        self.im.ensure_lu(gh, 0.0, &mut self.stats)?;
+        problem.rhs(t, &self.y, &mut self.f0);
+        // ∂f/∂t by a forward difference with Hairer's increment √(ε·max(1e-5, |t|)).
+        let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
+        problem.rhs(t + delta, &self.y, &mut self.ft);
+        self.stats.rhs_evals += 2;
+        for (d, f) in self.ft.iter_mut().zip(&self.f0) {
+            *d = (*d - f) / delta;
+        }
+        for i in 0..s {
+            let (done, rest) = self.k.split_at_mut(i * n);
+            let ki = &mut rest[..n];
+            let row = &self.tab.a[i * s..i * s + i];
+            if i == 0 {
+                ki.copy_from_slice(&self.f0);
+            } else {
+                self.ytmp.copy_from_slice(&self.y);
+                for (j, &a) in row.iter().enumerate() {
+                    if a != 0.0 {
+                        for (y, &u) in self.ytmp.iter_mut().zip(&done[j * n..(j + 1) * n]) {
+                            *y += a * u;
+                        }
+                    }
+                }
+                problem.rhs(t + self.tab.nodes[i] * h, &self.ytmp, ki);
+                self.stats.rhs_evals += 1;
+            }
+            let hd = h * self.tab.d[i];
+            for (l, kl) in ki.iter_mut().enumerate() {
+                let mut v = *kl + hd * self.ft[l];
+                for j in 0..i {
+                    v += self.tab.c[i * s + j] / h * done[j * n + l];
+                }
+                *kl = gh * v;
+            }
+            self.im.lu.solve_in_place(ki);
+            self.stats.linear_solves += 1;
+        }
+        self.err.fill(0.0);
+        for j in 0..s {
+            let (m, e) = (self.tab.m[j], self.tab.m[j] - self.tab.m_hat[j]);
+            let kj = &self.k[j * n..(j + 1) * n];
+            for l in 0..n {
+                self.y[l] += m * kj[l];
+                self.err[l] += e * kj[l];
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
+    fn name(&self) -> &str {
+        self.tab.name
+    }
+
+    fn order(&self) -> u32 {
+        self.tab.order
+    }
+
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        check_dim(problem, y0, "the initial state")?;
+        check_finite_state(y0)?;
+        if !t0.is_finite() {
+            return Err(Error::invalid(format!(
+                "the start time must be finite, got t0 = {t0}"
+            )));
+        }
+        if self.n != y0.len() {
+            *self = Rosenbrock::new(self.tab, y0.len(), self.method)?;
+        }
+        self.t = t0;
+        self.y.copy_from_slice(y0);
+        self.stats = Stats::default();
+        self.im.prepare(problem, t0, y0, &mut self.stats)
+    }
+
+    fn step(&mut self, problem: &P, h: f64) -> Result<()> {
+        check_step(self.tab.name, h)?;
+        match self.attempt(problem, h) {
+            Ok(()) => {
+                self.t += h;
+                self.stats.steps += 1;
+                Ok(())
+            }
+            Err(f) => Err(failure_error(f, self.stats.steps + 1, self.t, h)),
+        }
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}

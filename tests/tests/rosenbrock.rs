@@ -1,0 +1,205 @@
+//! The Rosenbrock method RODAS4 at fixed steps: observed orders of the solution (4) and of the embedded
+//! solution (3) on nonlinear, non-autonomous and stiff problems; its stability function from the tableau
+//! (transformed and untransformed forms agree, and agree with one step on y′ = λy); L-stability.
+
+use num_complex::Complex64;
+use stepwise_ode::jacobian::JacobianMethod;
+use stepwise_ode::schemes::rodas4;
+use stepwise_ode::solver::{Rosenbrock, Stepper};
+use stepwise_ode::stability::rk_stability_function;
+use stepwise_ode::{ButcherTableau, Problem, zoo};
+use stepwise_tests::loglog_slope;
+
+/// Runs `n` equal steps of RODAS4 over [t0, t_end] and returns (solution, embedded solution) at t_end.
+fn run(p: &dyn Problem, t0: f64, y0: &[f64], t_end: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut s = Rosenbrock::new(rodas4::TABLEAU, y0.len(), JacobianMethod::Auto).unwrap();
+    Stepper::<dyn Problem>::reset(&mut s, p, t0, y0).unwrap();
+    let h = (t_end - t0) / n as f64;
+    for _ in 0..n {
+        Stepper::<dyn Problem>::step(&mut s, p, h).unwrap();
+    }
+    let y = Stepper::<dyn Problem>::y(&s).to_vec();
+    let emb: Vec<f64> = y
+        .iter()
+        .zip(s.error_estimate())
+        .map(|(a, e)| a - e)
+        .collect();
+    (y, emb)
+}
+
+/// y′ = λy with its exact Jacobian (finite differences would perturb R by ~1e-8).
+struct Scalar(f64);
+impl Problem for Scalar {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+        d[0] = self.0 * y[0];
+    }
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        j[0] = self.0;
+        true
+    }
+}
+
+fn max_err(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn order_four_on_the_non_autonomous_riccati_equation() {
+    // p′ = t²p − 3p² + 7: nonlinear and non-autonomous, so the ∂f/∂t terms (the dᵢ) are exercised.
+    let e = zoo::get("riccati").unwrap();
+    let reference = e.solution_at_end();
+    let ns = [20, 40, 80, 160];
+    let errs: Vec<f64> = ns
+        .iter()
+        .map(|&n| {
+            max_err(
+                &run(e.problem.as_ref(), e.t0, &e.y0, e.t_end, n).0,
+                &reference,
+            )
+        })
+        .collect();
+    let hs: Vec<f64> = ns.iter().map(|&n| (e.t_end - e.t0) / n as f64).collect();
+    let q = loglog_slope(&hs, &errs);
+    eprintln!("riccati: errors {errs:?}, order {q:.3}");
+    assert!(
+        (q - 4.0).abs() < 0.15,
+        "observed order {q}, errors {errs:?}"
+    );
+}
+
+#[test]
+fn local_error_of_the_embedded_solution_is_one_order_lower() {
+    // One step from the start: the embedded solution's local error is O(h⁴) (global order 3), the
+    // solution's O(h⁵). Measured against a fine RODAS4 run of the same step.
+    // Start at t = 1 (on the solution), where no elementary differential happens to vanish as at t = 0.
+    let e = zoo::get("riccati").unwrap();
+    let t0 = 1.0;
+    let y0 = run(e.problem.as_ref(), e.t0, &e.y0, t0, 400).0;
+    // The solution's local error reaches rounding sooner, so each gets its own range of steps.
+    let local_errors = |hs: &[f64], embedded: bool| -> Vec<f64> {
+        hs.iter()
+            .map(|&h| {
+                let fine = run(e.problem.as_ref(), t0, &y0, t0 + h, 64).0;
+                let (y, emb) = run(e.problem.as_ref(), t0, &y0, t0 + h, 1);
+                max_err(if embedded { &emb } else { &y }, &fine)
+            })
+            .collect()
+    };
+    let hs = [0.1, 0.05, 0.025, 0.0125];
+    let local = local_errors(&hs, false);
+    let hs_emb = [0.025, 0.0125, 0.00625, 0.003125];
+    let local_emb = local_errors(&hs_emb, true);
+    let q = loglog_slope(&hs, &local);
+    let q_emb = loglog_slope(&hs_emb, &local_emb);
+    eprintln!("local orders: solution {q:.3} ({local:?}), embedded {q_emb:.3} ({local_emb:?})");
+    assert!((q - 5.0).abs() < 0.3, "solution local order {q}");
+    assert!((q_emb - 4.0).abs() < 0.3, "embedded local order {q_emb}");
+}
+
+#[test]
+fn stiff_van_der_pol_is_accurate_at_steps_far_beyond_explicit_limits() {
+    // μ = 1000 from (2, 0) to t = 1 on the slow manifold; the stiff eigenvalue is about −3000, so the
+    // coarsest step has h|λ| ≈ 120 (explicit schemes need h|λ| < 3). Measured: errors 2.6e-10 … 1.8e-12
+    // over h = 0.04 … 0.005, observed order ≈ 2.4 rising towards 4 — the order reduction of Rosenbrock
+    // methods on stiff problems (Hairer & Wanner II, §VI.3), with the error far below any tolerance.
+    let e = zoo::get("van-der-pol").unwrap();
+    let t_end = 1.0;
+    let fine = run(e.problem.as_ref(), 0.0, &e.y0, t_end, 8000).0;
+    let ns = [25, 50, 100, 200];
+    let errs: Vec<f64> = ns
+        .iter()
+        .map(|&n| max_err(&run(e.problem.as_ref(), 0.0, &e.y0, t_end, n).0, &fine))
+        .collect();
+    let hs: Vec<f64> = ns.iter().map(|&n| t_end / n as f64).collect();
+    let q = loglog_slope(&hs, &errs);
+    eprintln!("van der pol: errors {errs:?}, order {q:.3}");
+    assert!(errs[0] < 1e-8, "{errs:?}");
+    assert!(errs.windows(2).all(|w| w[1] < w[0] / 2.0), "{errs:?}");
+    assert!(q > 2.0, "observed order {q}, errors {errs:?}");
+}
+
+#[test]
+fn stability_function_matches_one_step_on_the_linear_test_equation() {
+    for &(re, im) in &[
+        (-0.5, 0.0),
+        (-3.0, 0.0),
+        (-1.0, 2.0),
+        (0.3, 0.7),
+        (-40.0, 5.0),
+    ] {
+        let z = Complex64::new(re, im);
+        let r = rodas4::TABLEAU.stability(z).unwrap();
+        // y′ = λy for real λ with h = 1: one step multiplies y by R(λ).
+        if im == 0.0 {
+            let (y, _) = run(&Scalar(re), 0.0, &[1.0], 1.0, 1);
+            assert!(
+                (y[0] - r.re).abs() < 1e-12,
+                "z = {z}: step {} vs R {}",
+                y[0],
+                r
+            );
+        }
+        // The untransformed form 1 + z bᵀ(I − z(α + Γ))⁻¹𝟙, through the generic RK stability function.
+        let (g, alpha, b) = rodas4::TABLEAU.untransformed();
+        let s = rodas4::TABLEAU.stages;
+        let a: Vec<Vec<f64>> = (0..s)
+            .map(|i| (0..s).map(|j| alpha[i * s + j] + g[i * s + j]).collect())
+            .collect();
+        let c: Vec<f64> = a.iter().map(|row| row.iter().sum()).collect();
+        let tab = ButcherTableau::new("rodas4-untransformed", 4, a, b, c).unwrap();
+        let r2 = rk_stability_function(&tab, z).unwrap();
+        assert!(
+            (r - r2).norm() < 1e-10 * (1.0 + r.norm()),
+            "z = {z}: {r} vs {r2}"
+        );
+    }
+}
+
+#[test]
+fn rodas4_is_l_stable() {
+    let t = &rodas4::TABLEAU;
+    // R(z) → 0 as z → −∞ (stiffly accurate), for the solution and the embedded method.
+    for x in [1e4, 1e6, 1e8] {
+        let r = t.stability(Complex64::new(-x, 0.0)).unwrap().norm();
+        assert!(r < 10.0 / x, "|R(−{x})| = {r}");
+    }
+    // |R| ≤ 1 on the imaginary axis and on a grid of the left half-plane (A-stability).
+    for k in 0..=2000 {
+        let y = 0.05 * k as f64;
+        let r = t.stability(Complex64::new(0.0, y)).unwrap().norm();
+        assert!(r <= 1.0 + 1e-12, "|R({y}i)| = {r}");
+    }
+    for i in 0..60 {
+        for k in 0..60 {
+            let z = Complex64::new(-0.5 * i as f64, 0.5 * k as f64);
+            let r = t.stability(z).unwrap().norm();
+            assert!(r <= 1.0 + 1e-12, "|R({z})| = {r}");
+        }
+    }
+}
+
+#[test]
+fn counts_one_jacobian_one_lu_and_s_solves_per_step() {
+    let e = zoo::get("robertson").unwrap();
+    let mut s = Rosenbrock::new(rodas4::TABLEAU, 3, JacobianMethod::Analytic).unwrap();
+    let p = e.problem.as_ref();
+    Stepper::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
+    for _ in 0..10 {
+        Stepper::<dyn Problem>::step(&mut s, p, 1e-3).unwrap();
+    }
+    let st = Stepper::<dyn Problem>::stats(&s);
+    assert_eq!(st.steps, 10);
+    assert_eq!(st.jac_evals, 10);
+    assert_eq!(st.lu_factorizations, 10);
+    assert_eq!(st.linear_solves, 60);
+    assert_eq!(st.rhs_evals, 70);
+    // Mass y₁ + y₂ + y₃ = 1 is a linear invariant every Runge–Kutta-type method keeps.
+    let y = Stepper::<dyn Problem>::y(&s);
+    assert!((y.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+}
