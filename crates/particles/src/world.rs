@@ -504,6 +504,8 @@ impl World {
             self.resolve_impact(i, k);
             self.restart_from_work()?;
         }
+        // Time passes in an empty world too.
+        self.t = t_end;
         self.unpack();
         self.update_resting(h);
         self.stats.steps += 1;

@@ -825,3 +825,41 @@ fn friction_stops_a_resting_slide_after_v0_squared_over_2_mu_g() {
         assert_eq!(w.pool.position[s].y, 0.0);
     }
 }
+
+#[test]
+fn time_passes_in_an_empty_world_and_dead_particles_leave() {
+    let mut w = World::new(
+        Scheme::by_name("rk4").unwrap(),
+        WorldOptions::default(),
+        2,
+        vec![],
+        vec![],
+    )
+    .unwrap();
+    w.step(0.25).unwrap();
+    assert_eq!(w.t, 0.25);
+    let short = w
+        .spawn(&ParticleInit {
+            lifetime: 0.3,
+            ..Default::default()
+        })
+        .unwrap();
+    let long = w
+        .spawn(&ParticleInit {
+            velocity: Vec3::x(),
+            ..Default::default()
+        })
+        .unwrap();
+    for _ in 0..4 {
+        w.step(0.1).unwrap();
+    }
+    let alive: Vec<u64> = w.pool.alive_slots().map(|s| w.pool.id[s]).collect();
+    assert_eq!(alive, [long], "particle {short} outlived its 0.3 s");
+    // The survivor kept integrating through the re-packing that the death caused.
+    let s = w.pool.alive_slots().next().unwrap();
+    assert!((w.pool.position[s].x - 0.4).abs() < 1e-12);
+    // Its slot is reused by the next birth, with a fresh id.
+    let again = w.spawn(&ParticleInit::default()).unwrap();
+    assert_eq!(again, 2);
+    assert_eq!(w.pool.id[0], 2);
+}
