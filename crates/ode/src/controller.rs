@@ -261,6 +261,15 @@ impl Tolerances {
         Ok(())
     }
 
+    /// (rtol, atol) when both are scalars: the solvers' fast path, without a per-component match.
+    #[inline]
+    pub fn scalars(&self) -> Option<(f64, f64)> {
+        match (&self.rtol, &self.atol) {
+            (Tolerance::Scalar(r), Tolerance::Scalar(a)) => Some((*r, *a)),
+            _ => None,
+        }
+    }
+
     /// skᵢ for component i with start value `y` and end value `y1`.
     #[inline]
     pub fn scale(&self, i: usize, y: f64, y1: f64) -> f64 {

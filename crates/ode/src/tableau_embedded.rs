@@ -210,6 +210,12 @@ impl EmbeddedTableau {
     /// Checks sizes, finiteness, the row sums of every stage (including the extended ones), Σ b = Σ b̂ = 1,
     /// and that the dense output reproduces the step at θ = 1.
     pub fn check(&self) -> Result<()> {
+        self.checked_parts().map(|_| ())
+    }
+
+    /// [`check`](Self::check), returning what it computed on the way — the extended matrix and nodes and
+    /// the dense weights — so a solver's constructor does not compute them twice.
+    pub(crate) fn checked_parts(&self) -> Result<CheckedParts> {
         self.method.check()?;
         let s = self.stages();
         let name = self.name();
@@ -292,8 +298,22 @@ impl EmbeddedTableau {
                 )));
             }
         }
-        Ok(())
+        Ok(CheckedParts {
+            a,
+            c,
+            degree: deg,
+            r,
+        })
     }
+}
+
+/// The extended matrix (row-major, [`EmbeddedTableau::total_stages`] square), nodes and dense weights of a
+/// checked pair.
+pub(crate) struct CheckedParts {
+    pub(crate) a: Vec<f64>,
+    pub(crate) c: Vec<f64>,
+    pub(crate) degree: usize,
+    pub(crate) r: Vec<f64>,
 }
 
 fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {

@@ -192,11 +192,11 @@ impl AdaptiveRk {
         n: usize,
         params: ControllerParams,
     ) -> Result<Self> {
-        tableau.check()?;
+        let parts = tableau.checked_parts()?;
         params.validate()?;
         let s = tableau.stages();
         let m = tableau.total_stages();
-        let a = tableau.extended_a();
+        let a = &parts.a;
         let rows = (0..m)
             .map(|i| nonzero((0..i).map(|j| a[i * m + j])).into_iter().collect())
             .collect();
@@ -207,13 +207,13 @@ impl AdaptiveRk {
             ErrorEstimate::Blended { b_tilde, .. } => nonzero(b_tilde.iter().copied()),
             ErrorEstimate::Difference => Vec::new(),
         };
-        let (degree, r) = tableau.dense_weights();
+        let (degree, r) = (parts.degree, &parts.r);
         let dense_terms = (0..degree)
             .map(|p| nonzero((0..m).map(|i| r[i * degree + p])))
             .collect();
         Ok(Self {
             rows,
-            c: tableau.extended_c(),
+            c: parts.c.clone(),
             weights,
             err_terms,
             tilde_terms,
@@ -329,10 +329,18 @@ impl AdaptiveRk {
         match self.tableau.error {
             ErrorEstimate::Difference => {
                 let mut acc = 0.0;
-                for l in 0..n {
-                    let e = dot_at(&self.err_terms, k, n, l) * h;
-                    let sk = tol.scale(l, self.y[l], self.y_new[l]);
-                    acc += (e / sk) * (e / sk);
+                if let Some((rtol, atol)) = tol.scalars() {
+                    for l in 0..n {
+                        let e = dot_at(&self.err_terms, k, n, l) * h;
+                        let sk = atol + rtol * self.y[l].abs().max(self.y_new[l].abs());
+                        acc += (e / sk) * (e / sk);
+                    }
+                } else {
+                    for l in 0..n {
+                        let e = dot_at(&self.err_terms, k, n, l) * h;
+                        let sk = tol.scale(l, self.y[l], self.y_new[l]);
+                        acc += (e / sk) * (e / sk);
+                    }
                 }
                 (acc / n as f64).sqrt()
             }
