@@ -254,6 +254,9 @@ pub struct World {
     /// Pool slot of each packed particle.
     slots: Vec<usize>,
     y_prev: Vec<f64>,
+    /// Since when, within the current step, each packed particle has rested (the step's start for those
+    /// resting when it began): the friction kick after the step covers only that time.
+    rest_since: Vec<f64>,
     y_work: Vec<f64>,
     /// The collider each pool slot rests on, if any (kept by slot so that re-packing preserves it).
     resting_by_slot: Vec<Resting>,
@@ -335,6 +338,7 @@ impl World {
             stepper: None,
             slots: Vec::new(),
             y_prev: Vec::new(),
+            rest_since: Vec::new(),
             y_work: Vec::new(),
             resting_by_slot: vec![Resting::default(); capacity],
             dirty: true,
@@ -420,6 +424,7 @@ impl World {
             .extend(self.slots.iter().map(|&s| self.resting_by_slot[s]));
         self.y_work.resize(6 * n, 0.0);
         self.y_prev.resize(6 * n, 0.0);
+        self.rest_since.resize(n, 0.0);
         let (p, v) = self.y_work.split_at_mut(3 * n);
         for (i, &s) in self.slots.iter().enumerate() {
             set3(p, i, &self.pool.position[s]);
@@ -464,6 +469,11 @@ impl World {
         if self.dirty {
             self.pack()?;
         }
+        let t_start = self.t;
+        if self.resting_friction(|_| 0.5 * h) {
+            self.pack()?;
+        }
+        self.rest_since.iter_mut().for_each(|t| *t = t_start);
         let t_end = self.t + h;
         let n = self.slots.len();
         let mut impacts = 0;
@@ -501,13 +511,18 @@ impl World {
                 self.y_work.copy_from_slice(st.y());
             }
             self.t += hc;
-            self.resolve_impact(i, k);
+            self.resolve_impact(i, k, t_end);
             self.restart_from_work()?;
         }
         // Time passes in an empty world too.
         self.t = t_end;
         self.unpack();
-        self.update_resting(h);
+        self.update_resting();
+        let since = std::mem::take(&mut self.rest_since);
+        if self.resting_friction(|i| 0.5 * (t_end - since[i])) {
+            self.dirty = true;
+        }
+        self.rest_since = since;
         self.stats.steps += 1;
         if self.pool.age_by(h) > 0 {
             self.dirty = true;
@@ -516,7 +531,7 @@ impl World {
     }
 
     /// Applies the impulse of particle `i` (packed index) on collider `k` to `y_work`.
-    fn resolve_impact(&mut self, i: usize, k: usize) {
+    fn resolve_impact(&mut self, i: usize, k: usize, t_end: f64) {
         let n = self.slots.len();
         let slot = self.slots[i];
         let radius = self.pool.radius[slot];
@@ -544,6 +559,19 @@ impl World {
             out = 0.0;
             self.problem.resting[i].insert(k);
             self.resting_by_slot[slot] = self.problem.resting[i];
+            // The first half of the friction kick for the rest of this step (see `resting_friction`).
+            self.rest_since[i] = self.t;
+            let an = self
+                .problem
+                .free_acceleration(i, self.t, &pi, &after)
+                .dot(&c.normal);
+            after -= friction_kick(
+                &after,
+                &c.normal,
+                an,
+                self.colliders[k].material.friction,
+                0.5 * (t_end - self.t),
+            );
         }
         // Whatever the impulse did, it must not drive the particle into a wall it already rests on.
         let after = clamp_inward(after, &pi, self.problem.resting[i], &self.problem.shapes);
@@ -562,7 +590,7 @@ impl World {
     /// left it. On a curved surface the clamped path runs along the tangent, so a particle resting inside a
     /// concave obstacle (a spherical container) drifts into the wall: it is put back on the surface and its
     /// inward normal velocity removed, as the contact force would have done.
-    fn update_resting(&mut self, h: f64) {
+    fn update_resting(&mut self) {
         for i in 0..self.slots.len() {
             let rest = self.problem.resting[i];
             if rest.len == 0 {
@@ -595,26 +623,43 @@ impl World {
                 let gap = c.distance - r;
                 let a = self.problem.free_acceleration(i, self.t, &p, &v);
                 let tol = 1e-9 * (1.0 + p.norm());
-                let an = a.dot(&c.normal);
-                if an > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed {
+                if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed
+                {
                     self.problem.resting[i].remove(k);
                     self.resting_by_slot[s] = self.problem.resting[i];
-                    self.dirty = true;
-                    continue;
-                }
-                // Coulomb friction while resting: the contact force m·|aₙ| allows a tangential deceleration
-                // of at most μ|aₙ|. Applied once per frame step as an impulse (first order in h, for every
-                // scheme alike) that stops the sliding but never reverses it.
-                let mu = self.colliders[k].material.friction;
-                let vt = v - c.normal.dot(&v) * c.normal;
-                let vt_len = vt.norm();
-                if mu > 0.0 && an < 0.0 && vt_len > 0.0 {
-                    let cut = (mu * -an * h).min(vt_len);
-                    self.pool.velocity[s] = v - cut * vt / vt_len;
                     self.dirty = true;
                 }
             }
         }
+    }
+
+    /// Coulomb friction while resting, as a velocity kick over `dur(i)` (packed particle i) applied to the
+    /// pool: the contact force m·|aₙ| allows a tangential deceleration of at most μ|aₙ|. `step` applies half a
+    /// step's worth before the flow and half after (a particle that lands inside the step gets its first half
+    /// at the impact, for the rest of the step) (Strang splitting: exact for a constant deceleration until the step where the
+    /// sliding stops, for every scheme alike); the kick stops the sliding but never reverses it. Returns
+    /// whether any velocity changed.
+    fn resting_friction(&mut self, dur: impl Fn(usize) -> f64) -> bool {
+        let mut changed = false;
+        for i in 0..self.slots.len() {
+            let rest = self.problem.resting[i];
+            let s = self.slots[i];
+            for k in rest.iter() {
+                let mu = self.colliders[k].material.friction;
+                if mu == 0.0 {
+                    continue;
+                }
+                let (p, v) = (self.pool.position[s], self.pool.velocity[s]);
+                let n = self.colliders[k].shape.contact(&p).normal;
+                let an = self.problem.free_acceleration(i, self.t, &p, &v).dot(&n);
+                let dv = friction_kick(&v, &n, an, mu, dur(i));
+                if dv != Vec3::zeros() {
+                    self.pool.velocity[s] = v - dv;
+                    changed = true;
+                }
+            }
+        }
+        changed
     }
 
     /// The earliest contact during the last step of length `hh` from `y_prev` to the stepper's state, as
@@ -668,6 +713,18 @@ impl World {
         }
         h
     }
+}
+
+/// The tangential velocity that Coulomb friction μ removes over `dur` from a particle at velocity `v` pressed
+/// against a surface with normal `n` by the normal acceleration `an` (< 0 when pressing): at most μ|aₙ|·dur,
+/// and never more than the sliding speed, so friction stops but never reverses.
+fn friction_kick(v: &Vec3, n: &Vec3, an: f64, mu: f64, dur: f64) -> Vec3 {
+    let vt = v - n.dot(v) * n;
+    let vt_len = vt.norm();
+    if mu == 0.0 || an >= 0.0 || vt_len == 0.0 || dur <= 0.0 {
+        return Vec3::zeros();
+    }
+    (mu * -an * dur).min(vt_len) * vt / vt_len
 }
 
 /// The cubic Hermite path P(s), s ∈ [0, 1], through p₀, p₁ with end derivatives m₀ = h v₀, m₁ = h v₁.

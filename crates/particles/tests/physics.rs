@@ -816,9 +816,10 @@ fn friction_stops_a_resting_slide_after_v0_squared_over_2_mu_g() {
         let s = w.pool.alive_slots().next().unwrap();
         let expect = v0 * v0 / (2.0 * mu * G);
         let x = w.pool.position[s].x;
-        // The per-step friction impulse is first order: the distance is off by at most about v₀·dt.
+        // Half a kick before and after each step is exact for the constant deceleration; only the step in
+        // which the sliding stops is off, by at most the distance μg·dt² it would cover.
         assert!(
-            (x - expect).abs() < 1.5 * v0 * dt,
+            (x - expect).abs() < mu * G * dt * dt,
             "dt={dt}: slid {x} m, expected {expect}"
         );
         assert_eq!(w.pool.velocity[s], Vec3::zeros(), "dt={dt}: stopped");
