@@ -3,11 +3,12 @@
 //! (transformed and untransformed forms agree, and agree with one step on y′ = λy); L-stability.
 
 use num_complex::Complex64;
+use stepwise_ode::controller::Tolerance;
 use stepwise_ode::jacobian::JacobianMethod;
 use stepwise_ode::schemes::rodas4;
 use stepwise_ode::solver::{Rosenbrock, Stepper};
 use stepwise_ode::stability::rk_stability_function;
-use stepwise_ode::{ButcherTableau, Problem, zoo};
+use stepwise_ode::{AdaptiveOptions, ButcherTableau, Problem, Status, integrate_adaptive, zoo};
 use stepwise_tests::loglog_slope;
 
 /// Runs `n` equal steps of RODAS4 over [t0, t_end] and returns (solution, embedded solution) at t_end.
@@ -202,4 +203,68 @@ fn counts_one_jacobian_one_lu_and_s_solves_per_step() {
     // Mass y₁ + y₂ + y₃ = 1 is a linear invariant every Runge–Kutta-type method keeps.
     let y = Stepper::<dyn Problem>::y(&s);
     assert!((y.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+}
+
+/// Adaptive RODAS4 from (0, y0) to t_end; returns the final state and the stats.
+fn adaptive(
+    p: &dyn Problem,
+    y0: &[f64],
+    t_end: f64,
+    rtol: f64,
+    atol: Tolerance,
+) -> (Vec<f64>, stepwise_ode::Stats) {
+    let mut s = Rosenbrock::new(rodas4::TABLEAU, y0.len(), JacobianMethod::Analytic).unwrap();
+    stepwise_ode::solver::AdaptiveStepper::<dyn Problem>::reset(&mut s, p, 0.0, y0).unwrap();
+    let opts = AdaptiveOptions {
+        rtol: Tolerance::Scalar(rtol),
+        atol,
+        ..AdaptiveOptions::default()
+    };
+    let out = integrate_adaptive(p, &mut s, t_end, &opts, |_| {}).unwrap();
+    assert_eq!(out.status, Status::Completed);
+    (
+        stepwise_ode::solver::AdaptiveStepper::<dyn Problem>::y(&s).to_vec(),
+        out.stats,
+    )
+}
+
+#[test]
+fn test_set_robertson_at_1e11() {
+    // Test Set for IVP Solvers (Mazzia, Magherini), problem ROBER: reference at t = 1e11.
+    let want = [
+        0.2083340149701255e-7,
+        0.8333360770334713e-13,
+        0.9999999791665050,
+    ];
+    let e = zoo::get("robertson").unwrap();
+    let atol = Tolerance::PerComponent(vec![1e-14, 1e-20, 1e-14]);
+    let (y, stats) = adaptive(e.problem.as_ref(), &e.y0, 1e11, 1e-8, atol);
+    let rel: Vec<f64> = y
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| ((a - b) / b).abs())
+        .collect();
+    eprintln!("robertson: {y:?}, relative errors {rel:?}, {stats:?}");
+    assert!(rel.iter().all(|&r| r < 1e-6), "{rel:?}");
+}
+
+#[test]
+fn test_set_van_der_pol_mu_1000_at_2000() {
+    // Test Set reference for the unscaled Van der Pol oscillator, μ = 1000, from (2, 0) to t = 2000.
+    let want = [1.706167732170469, -0.8928097010248125e-3];
+    let e = zoo::get("van-der-pol").unwrap();
+    let (y, stats) = adaptive(
+        e.problem.as_ref(),
+        &e.y0,
+        2000.0,
+        1e-8,
+        Tolerance::Scalar(1e-8),
+    );
+    let rel: Vec<f64> = y
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| ((a - b) / b).abs())
+        .collect();
+    eprintln!("van der pol: {y:?}, relative errors {rel:?}, {stats:?}");
+    assert!(rel.iter().all(|&r| r < 1e-6), "{rel:?}");
 }

@@ -11,7 +11,7 @@ pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;
-pub use rosenbrock::{Rosenbrock, RosenbrockTableau};
+pub use rosenbrock::{RODAS_CONTROLLER, Rosenbrock, RosenbrockTableau};
 pub use second_order::{SplittingSolver, StormerVerlet, VelocityVerlet};
 
 use crate::{Error, Problem, Result, Stats};

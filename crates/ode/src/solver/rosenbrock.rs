@@ -13,8 +13,11 @@
 //! y₁ = R(hλ) y with R(z) = 1 + z mᵀ(Γ⁻¹ − z(I + A))⁻¹𝟙, Γ⁻¹ = diag(1/γ) − C, which equals the
 //! untransformed 1 + z bᵀ(I − z(α + Γ))⁻¹𝟙 of the notation ([`RosenbrockTableau::stability`]).
 
+use super::adaptive::{AdaptiveStepper, Attempt};
 use super::implicit::{AttemptFailure, IterationMatrix, failure_error};
 use super::{Stepper, check_finite_state, check_step};
+use crate::controller::{Controller, ControllerParams, Tolerances};
+use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
 use crate::problem::check_dim;
 use crate::{Error, Problem, Result, Stats};
@@ -188,10 +191,25 @@ pub struct Rosenbrock {
     f0: Vec<f64>,
     ft: Vec<f64>,
     err: Vec<f64>,
+    /// The solution of the last attempt (becomes `y` on acceptance).
+    ynew: Vec<f64>,
+    /// Start of the last accepted step and f there, for the Hermite dense output.
+    y_prev: Vec<f64>,
+    f_prev: Vec<f64>,
+    f_end: Vec<f64>,
+    t_prev: f64,
+    has_step: bool,
+    dense: DenseOutput,
+    controller: Controller,
     im: IterationMatrix,
     method: JacobianMethod,
     stats: Stats,
 }
+
+/// The step-size controller of `rodas.f`: an I controller on the order-3 estimate (α = 1/4, β = 0),
+/// safety 0.9, step ratio in [0.2, 6], no growth right after a rejection. (Hairer's optional predictive
+/// Gustafsson variant is not used.)
+pub const RODAS_CONTROLLER: ControllerParams = ControllerParams::hairer(4, 0.0, 0.2, 6.0);
 
 impl Rosenbrock {
     /// A solver for `tableau` on problems of dimension `n`, with Jacobians from `method`.
@@ -208,10 +226,25 @@ impl Rosenbrock {
             f0: vec![0.0; n],
             ft: vec![0.0; n],
             err: vec![0.0; n],
+            ynew: vec![0.0; n],
+            y_prev: vec![0.0; n],
+            f_prev: vec![0.0; n],
+            f_end: vec![0.0; n],
+            t_prev: 0.0,
+            has_step: false,
+            dense: DenseOutput::new(n, 3),
+            controller: Controller::new(RODAS_CONTROLLER),
             im: IterationMatrix::new(n, method, 1.0)?,
             method,
             stats: Stats::default(),
         })
+    }
+
+    /// Replaces the step-size controller's constants (default [`RODAS_CONTROLLER`]).
+    pub fn with_controller(mut self, params: ControllerParams) -> Result<Self> {
+        params.validate()?;
+        self.controller = Controller::new(params);
+        Ok(self)
     }
 
     /// y₁ − ŷ₁ of the last step (the local error estimate of the embedded pair).
@@ -224,7 +257,8 @@ impl Rosenbrock {
         &self.tab
     }
 
-    fn attempt<P: Problem + ?Sized>(&mut self, problem: &P, h: f64) -> Result<(), AttemptFailure> {
+    /// Computes `ynew` and `err` for a step of size h from (t, y); the state itself is not changed.
+    fn trial<P: Problem + ?Sized>(&mut self, problem: &P, h: f64) -> Result<(), AttemptFailure> {
         let (n, s, t) = (self.n, self.tab.stages, self.t);
         // The Jacobian of `reset`'s probe serves the first step; every later step needs its own at (t, y).
         if !self.im.jac_fresh {
@@ -271,11 +305,12 @@ impl Rosenbrock {
             self.stats.linear_solves += 1;
         }
         self.err.fill(0.0);
+        self.ynew.copy_from_slice(&self.y);
         for j in 0..s {
             let (m, e) = (self.tab.m[j], self.tab.m[j] - self.tab.m_hat[j]);
             let kj = &self.k[j * n..(j + 1) * n];
             for l in 0..n {
-                self.y[l] += m * kj[l];
+                self.ynew[l] += m * kj[l];
                 self.err[l] += e * kj[l];
             }
         }
@@ -306,13 +341,17 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
         self.t = t0;
         self.y.copy_from_slice(y0);
         self.stats = Stats::default();
+        self.has_step = false;
+        self.dense.invalidate();
+        self.controller.reset();
         self.im.prepare(problem, t0, y0, &mut self.stats)
     }
 
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(self.tab.name, h)?;
-        match self.attempt(problem, h) {
+        match self.trial(problem, h) {
             Ok(()) => {
+                self.y.copy_from_slice(&self.ynew);
                 self.t += h;
                 self.stats.steps += 1;
                 Ok(())
@@ -327,6 +366,154 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
 
     fn y(&self) -> &[f64] {
         &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+/// The weighted RMS norm √(Σ (eᵢ/skᵢ)²/n) with skᵢ = atolᵢ + rtolᵢ max(|yᵢ|, |y₁ᵢ|).
+fn error_norm(tol: &Tolerances, y: &[f64], y1: &[f64], e: &[f64]) -> f64 {
+    let n = y.len();
+    let sum: f64 = (0..n)
+        .map(|i| {
+            let q = e[i] / tol.scale(i, y[i], y1[i]);
+            q * q
+        })
+        .sum();
+    (sum / n.max(1) as f64).sqrt()
+}
+
+/// Adaptive use: the embedded estimate y₁ − ŷ₁ with [`RODAS_CONTROLLER`]. After a rejection the Jacobian at
+/// (t, y) is kept and only I − γhJ is refactored for the smaller step, as `rodas.f` does. Dense output is
+/// the cubic Hermite interpolant (one extra evaluation of f when asked for).
+impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
+    fn name(&self) -> &str {
+        self.tab.name
+    }
+
+    fn order(&self) -> u32 {
+        self.tab.order
+    }
+
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        Stepper::<P>::reset(self, problem, t0, y0)
+    }
+
+    fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
+        check_dim(problem, y, "the restarted state")?;
+        check_finite_state(y)?;
+        self.t = t;
+        self.y.copy_from_slice(y);
+        self.has_step = false;
+        self.dense.invalidate();
+        self.controller.clear_rejection();
+        // The state changed: the old Jacobian is stale.
+        self.im.jac_fresh = false;
+        Ok(())
+    }
+
+    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
+        // Hairer's HINIT, with the order of the embedded estimate.
+        let n = self.n;
+        problem.rhs(self.t, &self.y, &mut self.f0);
+        let (mut dnf, mut dny) = (0.0, 0.0);
+        for i in 0..n {
+            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
+            dnf += (self.f0[i] / sk).powi(2);
+            dny += (self.y[i] / sk).powi(2);
+        }
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h = h.min(h_max);
+        for i in 0..n {
+            self.ytmp[i] = self.y[i] + h * self.f0[i];
+        }
+        problem.rhs(self.t + h, &self.ytmp, &mut self.ft);
+        self.stats.rhs_evals += 2;
+        let mut der2 = 0.0;
+        for i in 0..n {
+            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
+            der2 += ((self.ft[i] - self.f0[i]) / sk).powi(2);
+        }
+        let der12 = (der2.sqrt() / h).max(dnf.sqrt());
+        let h1 = if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(1.0 / f64::from(self.tab.embedded_order + 1))
+        };
+        let h = (100.0 * h).min(h1).min(h_max);
+        if h.is_finite() && h > 0.0 { h } else { 1e-6 }
+    }
+
+    fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
+        check_step(self.tab.name, h)?;
+        self.has_step = false;
+        self.dense.invalidate();
+        let err = match self.trial(problem, h) {
+            Ok(()) => error_norm(tol, &self.y, &self.ynew, &self.err),
+            // A singular iteration matrix at this h: try a smaller step, like an error-test failure.
+            Err(AttemptFailure::Singular) => f64::INFINITY,
+            Err(f) => return Err(failure_error(f, self.stats.steps + 1, self.t, h)),
+        };
+        let (accepted, h_next) = self.controller.decide(h, err, h_max);
+        if accepted {
+            self.y_prev.copy_from_slice(&self.y);
+            self.f_prev.copy_from_slice(&self.f0);
+            self.t_prev = self.t;
+            self.y.copy_from_slice(&self.ynew);
+            self.t += h;
+            self.stats.steps += 1;
+            self.has_step = true;
+            Ok(Attempt::Accepted { h, err, h_next })
+        } else {
+            self.stats.rejected += 1;
+            // Same (t, y): the Jacobian just evaluated there stays valid for the retry.
+            self.im.jac_fresh = self.im.jac_valid;
+            Ok(Attempt::Rejected { h, err, h_next })
+        }
+    }
+
+    fn prepare_dense(&mut self, problem: &P) -> Result<()> {
+        if !self.has_step {
+            return Err(Error::invalid(
+                "dense output requested before an accepted step".to_string(),
+            ));
+        }
+        if !self.dense.is_valid() {
+            problem.rhs(self.t, &self.y, &mut self.f_end);
+            self.stats.rhs_evals += 1;
+            let h = self.t - self.t_prev;
+            self.dense.set_hermite(
+                self.t_prev,
+                h,
+                &self.y_prev,
+                &self.y,
+                &self.f_prev,
+                &self.f_end,
+            );
+        }
+        Ok(())
+    }
+
+    fn dense(&self) -> &DenseOutput {
+        &self.dense
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn last_step(&self) -> Option<f64> {
+        self.has_step.then_some(self.t - self.t_prev)
     }
 
     fn stats(&self) -> &Stats {
