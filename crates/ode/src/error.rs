@@ -41,7 +41,9 @@ pub enum Error {
     },
     /// The Newton iteration of an implicit step failed to converge even with a fresh Jacobian (and after
     /// the halvings the solver was allowed).
-    #[error("Newton iteration did not converge in {iterations} iterations in the step from t = {t} with h = {h}")]
+    #[error(
+        "Newton iteration did not converge in {iterations} iterations in the step from t = {t} with h = {h}"
+    )]
     NewtonDidNotConverge {
         /// Start time of the step.
         t: f64,

@@ -39,6 +39,7 @@ pub mod order_conditions;
 pub mod problem;
 pub mod schemes;
 pub mod solver;
+pub mod sparsity;
 pub mod stability;
 pub mod stats;
 pub mod tableau;

@@ -233,7 +233,11 @@ pub fn get(name: &str) -> Result<ZooEntry> {
             y0: vec![1.0, 0.0, 0.0],
             t_end: 40.0,
             reference: Reference::Values {
-                y: vec![0.715_827_068_719_406_9, 9.185_534_764_557_768e-6, 0.284_163_745_745_831],
+                y: vec![
+                    0.715_827_068_719_406_9,
+                    9.185_534_764_557_768e-6,
+                    0.284_163_745_745_831,
+                ],
                 source: ROBERTSON_SOURCE,
             },
             components: vec!["y1", "y2", "y3"],
@@ -966,7 +970,10 @@ impl StiffLinear {
     pub fn new(lambda: Vec<f64>, v: Vec<f64>) -> Result<Self> {
         let n = lambda.len();
         let nv = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if n == 0 || v.len() != n || !(nv.is_finite() && nv > 0.0) || lambda.iter().any(|l| !l.is_finite())
+        if n == 0
+            || v.len() != n
+            || !(nv.is_finite() && nv > 0.0)
+            || lambda.iter().any(|l| !l.is_finite())
         {
             return Err(Error::invalid(format!(
                 "StiffLinear::new needs n >= 1 finite eigenvalues and a non-zero finite vector v of the same \
@@ -986,7 +993,9 @@ impl StiffLinear {
         let mut a = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
-                a[i * n + j] = (0..n).map(|k| q[i * n + k] * lambda[k] * q[k * n + j]).sum();
+                a[i * n + j] = (0..n)
+                    .map(|k| q[i * n + k] * lambda[k] * q[k * n + j])
+                    .sum();
             }
         }
         Ok(Self { lambda, q, a })

@@ -37,6 +37,7 @@ pub mod force;
 pub mod impulse;
 pub mod pool;
 pub mod scene;
+pub mod spring;
 pub mod world;
 
 pub use collider::{Contact, Shape};
