@@ -557,10 +557,13 @@ impl World {
         if out < self.options.rest_speed {
             after -= out * c.normal;
             out = 0.0;
+            if self.problem.resting[i].len == 0 {
+                // Resting from now on: the friction after the step covers only the rest of it.
+                self.rest_since[i] = self.t;
+            }
             self.problem.resting[i].insert(k);
             self.resting_by_slot[slot] = self.problem.resting[i];
-            // The first half of the friction kick for the rest of this step (see `resting_friction`).
-            self.rest_since[i] = self.t;
+            // The first half of this contact's friction kick for the rest of the step (see `resting_friction`).
             let an = self
                 .problem
                 .free_acceleration(i, self.t, &pi, &after)
