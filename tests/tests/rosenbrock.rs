@@ -234,7 +234,7 @@ fn test_set_robertson_at_1e11() {
     let want = [
         0.2083340149701255e-7,
         0.8333360770334713e-13,
-        0.9999999791665050,
+        0.999_999_979_166_505,
     ];
     let e = zoo::get("robertson").unwrap();
     let atol = Tolerance::PerComponent(vec![1e-14, 1e-20, 1e-14]);
@@ -266,5 +266,25 @@ fn test_set_van_der_pol_mu_1000_at_2000() {
         .map(|(a, b)| ((a - b) / b).abs())
         .collect();
     eprintln!("van der pol: {y:?}, relative errors {rel:?}, {stats:?}");
+    assert!(rel.iter().all(|&r| r < 1e-6), "{rel:?}");
+}
+
+#[test]
+fn test_set_hires_at_321_8122() {
+    let e = zoo::get("hires").unwrap();
+    let want = zoo::HIRES_REFERENCE;
+    let (y, stats) = adaptive(
+        e.problem.as_ref(),
+        &e.y0,
+        e.t_end,
+        1e-8,
+        Tolerance::Scalar(1e-12),
+    );
+    let rel: Vec<f64> = y
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| ((a - b) / b).abs())
+        .collect();
+    eprintln!("hires: relative errors {rel:?}, {stats:?}");
     assert!(rel.iter().all(|&r| r < 1e-6), "{rel:?}");
 }
