@@ -1,4 +1,3 @@
-// TEMPORARY NOTE FOR THE ENGINEERS WORKING NOW (the lead removes it): the shared rules that were missing from your prompt are in /work/notes/common.md. Read them now: commit rules, shared target dir, deadline 08:45 UTC.
 //! The plot layer: a [`Chart`] is plain data (axes, lines, fills, arrows, labels, legend entries) that a study
 //! builds from its results; [`render_svg`] draws it with plotters' SVG backend. Nothing here calls a solver.
 //!
