@@ -339,3 +339,26 @@ fn malformed_command_lines_exit_2() {
         );
     }
 }
+
+#[test]
+fn spring_example_returns_after_one_period() {
+    // user-drag without damping is a harmonic spring: ω = √(κ/m) = 2 rad/s, period π s. Velocity Verlet's
+    // phase error over one period is about ωT·(ωh)²/24 ≈ 1e-6 at h = 1e-3.
+    let d = run_json(&[
+        "scene",
+        "run",
+        scenes().join("spring.json").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(d["collisions"].as_array().unwrap().len(), 0);
+    let starts = [
+        ([1.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
+        ([0.0, 0.5, 0.0], [0.0, 0.0, 1.0]),
+    ];
+    for (p, (x0, v0)) in d["particles"].as_array().unwrap().iter().zip(starts) {
+        for i in 0..3 {
+            assert!((f(&p["position"][i]) - x0[i]).abs() < 1e-5, "{p}");
+            assert!((f(&p["velocity"][i]) - v0[i]).abs() < 1e-5, "{p}");
+        }
+    }
+}
