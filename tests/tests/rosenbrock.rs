@@ -288,3 +288,26 @@ fn test_set_hires_at_321_8122() {
     eprintln!("hires: relative errors {rel:?}, {stats:?}");
     assert!(rel.iter().all(|&r| r < 1e-6), "{rel:?}");
 }
+
+#[test]
+fn robertson_counts_are_pinned() {
+    // Snapshot of the work of adaptive RODAS4 on Robertson to 1e11 (rtol 1e-8, atol 1e-14/1e-20/1e-14,
+    // automatic initial step): a change to the controller or the Jacobian policy shows up here as a
+    // reviewed diff. Per step: 7 RHS evaluations (6 stages less the reused f(t, y), plus ∂f/∂t) and 6
+    // solves; 2 more RHS evaluations for the initial step.
+    let e = zoo::get("robertson").unwrap();
+    let atol = Tolerance::PerComponent(vec![1e-14, 1e-20, 1e-14]);
+    let (_, st) = adaptive(e.problem.as_ref(), &e.y0, 1e11, 1e-8, atol);
+    assert_eq!(
+        (
+            st.steps,
+            st.rejected,
+            st.rhs_evals,
+            st.jac_evals,
+            st.lu_factorizations,
+            st.linear_solves
+        ),
+        (1531, 0, 10719, 1531, 1531, 9186),
+        "{st:?}"
+    );
+}
