@@ -100,6 +100,15 @@ fn fixed_step_orders_of_solutions_and_embedded_solutions() {
     for (case, scheme, p, h, levels) in &rows {
         check_order_of(case, scheme, *p, *h, *levels);
     }
+    // Verner's 7(6): the solution on Kepler (e = 0.2, observed 6.91), the embedded one on u' = sin u.
+    check_order_of(&kepler, &Scheme::Embedded(pair("vern7")), 7.0, 0.4, 4);
+    check_order_of(
+        &Case::from(&sine),
+        &Scheme::ExplicitRk(pair("vern7").embedded_method()),
+        6.0,
+        0.2,
+        4,
+    );
     // DOP853's 8th order: its 9th-order term is large, and between it and the round-off floor lies barely
     // one halving, so no step range shows the slope within ±0.1; the fit is checked within [7.8, 8.9]
     // (observed 8.74 on Kepler e = 0.2 over 20 time units).
@@ -195,6 +204,7 @@ fn dense_output_converges_at_its_stated_order() {
         ("dopri5", 4, [0.4, 0.2, 0.1, 0.05], 0),
         ("tsit5", 4, [0.4, 0.2, 0.1, 0.05], 0),
         ("dop853", 7, [1.6, 0.8, 0.4, 0.2], 4),
+        ("vern7", 3, [0.4, 0.2, 0.1, 0.05], 1),
     ] {
         let tab = pair(name);
         assert_eq!(tab.dense.order, q, "{name}");

@@ -8,7 +8,7 @@
 //! | `yoshida4` | Verlet (composition) | 4 | yes |
 //! | `implicit-euler`, `implicit-midpoint`, `trapezoid` | diagonally implicit Runge–Kutta | 1, 2, 2 | midpoint only |
 //! | `linear-implicit-euler` | Rosenbrock (linearly implicit) | 1 | no |
-//! | `bs3`, `dopri5`, `tsit5`, `dop853` | embedded explicit Runge–Kutta pairs (adaptive) | 3(2), 5(4), 5(4), 8(5,3) | no |
+//! | `bs3`, `dopri5`, `tsit5`, `dop853`, `vern7` | embedded explicit Runge–Kutta pairs (adaptive) | 3(2), 5(4), 5(4), 8(5,3), 7(6) | no |
 
 pub mod bs3;
 pub mod dop853;
@@ -29,6 +29,7 @@ pub mod splitting;
 pub mod symplectic_euler;
 pub mod trapezoid;
 pub mod tsit5;
+pub mod vern7;
 pub mod velocity_verlet;
 pub mod verlet;
 pub mod yoshida4;
@@ -72,7 +73,7 @@ pub enum Scheme {
 }
 
 /// The names of the built-in embedded pairs (the schemes with an error estimate, usable adaptively).
-pub const ADAPTIVE_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853"];
+pub const ADAPTIVE_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853", "vern7"];
 
 /// Every built-in fixed-step scheme's name, in the order `stepwise list` shows them.
 pub const NAMES: &[&str] = &[
@@ -96,6 +97,7 @@ pub const NAMES: &[&str] = &[
     "dopri5",
     "tsit5",
     "dop853",
+    "vern7",
 ];
 
 impl Scheme {
@@ -122,6 +124,7 @@ impl Scheme {
             "dopri5" => Scheme::Embedded(dopri5::TABLEAU),
             "tsit5" => Scheme::Embedded(tsit5::TABLEAU),
             "dop853" => Scheme::Embedded(dop853::TABLEAU),
+            "vern7" => Scheme::Embedded(vern7::TABLEAU),
             _ => {
                 return Err(Error::invalid(format!(
                     "unknown scheme '{name}'; known schemes: {}",
