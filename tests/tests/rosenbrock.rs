@@ -311,3 +311,92 @@ fn robertson_counts_are_pinned() {
         "{st:?}"
     );
 }
+
+mod sparse {
+    use super::*;
+    use proptest::prelude::*;
+    use stepwise_ode::Stats;
+    use stepwise_ode::jacobian::jacobian;
+    use stepwise_ode::solver::AdaptiveStepper;
+    use stepwise_ode::sparsity::{ColoredFd, Pattern};
+    use stepwise_ode::zoo::Brusselator;
+
+    const B: Brusselator = Brusselator { n: 40, alpha: 0.02 };
+
+    #[test]
+    fn declared_brusselator_pattern_is_the_detected_one_and_needs_few_colours() {
+        let y = B.initial_state();
+        let detected = Pattern::detect(&B, 0.0, &y, 2).unwrap();
+        assert_eq!(detected, B.pattern());
+        let cfd = ColoredFd::new(B.pattern(), 1.0).unwrap();
+        // Half-bandwidth 2: at most 2·2 + 1 = 5 colours for 80 columns.
+        assert!(
+            cfd.coloring().count <= 5,
+            "{} colours",
+            cfd.coloring().count
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn coloured_sparse_jacobian_equals_the_dense_one(
+            u in prop::collection::vec(-0.5f64..0.5, 80),
+        ) {
+            let y: Vec<f64> = B.initial_state().iter().zip(&u).map(|(a, b)| a + b).collect();
+            let pat = B.pattern();
+            let mut cfd = ColoredFd::new(pat.clone(), 1.0).unwrap();
+            let mut f0 = vec![0.0; 80];
+            B.rhs(0.0, &y, &mut f0);
+            let mut vals = vec![0.0; pat.nnz()];
+            let mut stats = Stats::default();
+            cfd.jacobian_into(&B, 0.0, &y, &f0, &mut vals, &mut stats).unwrap();
+            prop_assert_eq!(stats.rhs_evals, cfd.coloring().count as u64);
+            let dense_fd = jacobian(&B, JacobianMethod::FiniteDifference, 0.0, &y).unwrap();
+            let exact = jacobian(&B, JacobianMethod::Analytic, 0.0, &y).unwrap();
+            let scale = exact.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let mut k = 0;
+            let mut sparse_dense = vec![0.0; 80 * 80];
+            for j in 0..80 {
+                for &i in pat.col(j) {
+                    sparse_dense[i + 80 * j] = vals[k];
+                    k += 1;
+                }
+            }
+            for idx in 0..80 * 80 {
+                // The same differences, column groups instead of single columns: equal to rounding.
+                prop_assert!((sparse_dense[idx] - dense_fd[idx]).abs() <= 1e-12 * scale, "entry {}", idx);
+                prop_assert!((sparse_dense[idx] - exact[idx]).abs() <= 1e-6 * scale, "entry {}", idx);
+            }
+        }
+    }
+
+    #[test]
+    fn sparse_and_dense_rodas4_agree_on_the_brusselator() {
+        let y0 = B.initial_state();
+        let opts = AdaptiveOptions {
+            rtol: Tolerance::Scalar(1e-6),
+            atol: Tolerance::Scalar(1e-6),
+            ..AdaptiveOptions::default()
+        };
+        let mut dense = Rosenbrock::new(rodas4::TABLEAU, 80, JacobianMethod::Analytic).unwrap();
+        AdaptiveStepper::<Brusselator>::reset(&mut dense, &B, 0.0, &y0).unwrap();
+        let od = integrate_adaptive(&B, &mut dense, 2.0, &opts, |_| {}).unwrap();
+        let mut sparse = Rosenbrock::new_sparse(rodas4::TABLEAU, B.pattern()).unwrap();
+        AdaptiveStepper::<Brusselator>::reset(&mut sparse, &B, 0.0, &y0).unwrap();
+        let os = integrate_adaptive(&B, &mut sparse, 2.0, &opts, |_| {}).unwrap();
+        let (yd, ys) = (
+            AdaptiveStepper::<Brusselator>::y(&dense),
+            AdaptiveStepper::<Brusselator>::y(&sparse),
+        );
+        let diff = max_err(yd, ys);
+        eprintln!(
+            "dense {:?}\nsparse {:?}\nmax difference {diff:e}",
+            od.stats, os.stats
+        );
+        // Finite-difference and analytic Jacobians give slightly different W-matrices; both solutions
+        // are within the tolerance of each other.
+        assert!(diff < 1e-5, "{diff}");
+        // The sparse Jacobian costs one RHS evaluation per colour.
+        assert_eq!(os.stats.jac_evals, os.stats.steps);
+    }
+}

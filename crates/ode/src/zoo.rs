@@ -703,6 +703,105 @@ impl Problem for Lorenz {
     }
 }
 
+/// The 1-D Brusselator with diffusion (Hairer, Nørsett and Wanner I, §I.16; Hairer and Wanner II, §IV.1,
+/// (1.6)): on N interior grid points xᵢ = i/(N + 1),
+///
+/// uᵢ′ = 1 + uᵢ²vᵢ − 4uᵢ + α(N + 1)²(uᵢ₋₁ − 2uᵢ + uᵢ₊₁),  vᵢ′ = 3uᵢ − uᵢ²vᵢ + α(N + 1)²(vᵢ₋₁ − 2vᵢ + vᵢ₊₁),
+///
+/// with u = 1, v = 3 on the boundary, α = 1/50, and uᵢ(0) = 1 + sin(2πxᵢ), vᵢ(0) = 3. The state is
+/// interleaved, (u₁, v₁, u₂, v₂, …), so the Jacobian is banded with half-bandwidth 2: stiff (its largest
+/// eigenvalues grow like −4α(N + 1)²) and sparse (at most 4 non-zeros per row in 2N columns).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Brusselator {
+    /// Number of interior grid points N (the dimension is 2N).
+    pub n: usize,
+    /// Diffusion coefficient α.
+    pub alpha: f64,
+}
+
+impl Brusselator {
+    /// The initial state uᵢ = 1 + sin(2πxᵢ), vᵢ = 3 (interleaved).
+    pub fn initial_state(&self) -> Vec<f64> {
+        let h = 1.0 / (self.n + 1) as f64;
+        (0..self.n)
+            .flat_map(|i| {
+                let x = (i + 1) as f64 * h;
+                [1.0 + (std::f64::consts::TAU * x).sin(), 3.0]
+            })
+            .collect()
+    }
+
+    /// The sparsity pattern of the Jacobian (declared, so no detection is needed).
+    pub fn pattern(&self) -> crate::sparsity::Pattern {
+        let m = 2 * self.n;
+        let mut e = Vec::with_capacity(4 * m);
+        for i in 0..self.n {
+            let (u, v) = (2 * i, 2 * i + 1);
+            e.extend([(u, u), (u, v), (v, u), (v, v)]);
+            if i > 0 {
+                e.extend([(u, u - 2), (v, v - 2)]);
+            }
+            if i + 1 < self.n {
+                e.extend([(u, u + 2), (v, v + 2)]);
+            }
+        }
+        crate::sparsity::Pattern::from_entries(m, &e).expect("indices are in range by construction")
+    }
+}
+
+impl ScalarRhs for Brusselator {
+    fn rhs_generic<S: Scalar>(&self, _t: S, y: &[S], d: &mut [S]) {
+        let n = self.n;
+        let c = self.alpha * ((n + 1) as f64).powi(2);
+        for i in 0..n {
+            let (u, v) = (y[2 * i], y[2 * i + 1]);
+            let (ul, vl) = if i > 0 {
+                (y[2 * i - 2], y[2 * i - 1])
+            } else {
+                (S::cst(1.0), S::cst(3.0))
+            };
+            let (ur, vr) = if i + 1 < n {
+                (y[2 * i + 2], y[2 * i + 3])
+            } else {
+                (S::cst(1.0), S::cst(3.0))
+            };
+            let uuv = u * u * v;
+            d[2 * i] = uuv + 1.0 - u * 4.0 + (ul - u * 2.0 + ur) * c;
+            d[2 * i + 1] = u * 3.0 - uuv + (vl - v * 2.0 + vr) * c;
+        }
+    }
+}
+
+impl Problem for Brusselator {
+    fn dim(&self) -> usize {
+        2 * self.n
+    }
+    scalar_rhs!();
+    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) -> bool {
+        let m = 2 * self.n;
+        let c = self.alpha * ((self.n + 1) as f64).powi(2);
+        j.fill(0.0);
+        for i in 0..self.n {
+            let (iu, iv) = (2 * i, 2 * i + 1);
+            let (u, v) = (y[iu], y[iv]);
+            // Column-major: j[row + m * col].
+            j[iu + m * iu] = 2.0 * u * v - 4.0 - 2.0 * c;
+            j[iu + m * iv] = u * u;
+            j[iv + m * iu] = 3.0 - 2.0 * u * v;
+            j[iv + m * iv] = -u * u - 2.0 * c;
+            if i > 0 {
+                j[iu + m * (iu - 2)] = c;
+                j[iv + m * (iv - 2)] = c;
+            }
+            if i + 1 < self.n {
+                j[iu + m * (iu + 2)] = c;
+                j[iv + m * (iv + 2)] = c;
+            }
+        }
+        true
+    }
+}
+
 /// Lorenz-96 x'ᵢ = (xᵢ₊₁ − xᵢ₋₂) xᵢ₋₁ − xᵢ + F on a ring of n ≥ 4 (the benchmark's large system; no
 /// reference solution, so not in [`NAMES`]).
 #[derive(Debug, Clone, Copy, PartialEq)]

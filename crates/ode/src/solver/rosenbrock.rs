@@ -19,7 +19,9 @@ use super::{Stepper, check_finite_state, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
+use crate::linalg::SparseLu;
 use crate::problem::check_dim;
+use crate::sparsity::{ColoredFd, Pattern};
 use crate::{Error, Problem, Result, Stats};
 use num_complex::Complex64;
 
@@ -202,8 +204,74 @@ pub struct Rosenbrock {
     dense: DenseOutput,
     controller: Controller,
     im: IterationMatrix,
+    /// When set, J comes from compressed finite differences on a sparsity pattern and I − γhJ is
+    /// factored by the sparse LU; the dense `im` is then unused.
+    sparse: Option<Box<SparseIteration>>,
     method: JacobianMethod,
     stats: Stats,
+}
+
+/// The sparse linear algebra of a Rosenbrock step: J on its pattern (values from [`ColoredFd`]) and the
+/// LU of I − γhJ on the pattern with the diagonal, whose symbolic analysis is done once.
+#[derive(Debug)]
+struct SparseIteration {
+    cfd: ColoredFd,
+    jvals: Vec<f64>,
+    /// For entry k of J's pattern, its index in the LU's pattern.
+    map: Vec<usize>,
+    /// Index of (i, i) in the LU's pattern.
+    diag: Vec<usize>,
+    lu: SparseLu,
+    jac_fresh: bool,
+}
+
+impl Clone for SparseIteration {
+    fn clone(&self) -> Self {
+        // The factorization is rebuilt from the pattern; values follow at the next step.
+        let pattern = self.cfd.pattern().clone();
+        let mut c = SparseIteration::new(pattern).expect("the pattern was valid once");
+        c.jvals.copy_from_slice(&self.jvals);
+        c
+    }
+}
+
+impl SparseIteration {
+    fn new(pattern: Pattern) -> Result<Self> {
+        let full = pattern.with_diagonal();
+        let n = pattern.n();
+        let index = |i: usize, j: usize| {
+            let col = full.col(j);
+            full.col_ptr()[j] + col.binary_search(&i).expect("J's pattern is inside I + J's")
+        };
+        let mut map = Vec::with_capacity(pattern.nnz());
+        for j in 0..n {
+            for &i in pattern.col(j) {
+                map.push(index(i, j));
+            }
+        }
+        let diag = (0..n).map(|i| index(i, i)).collect();
+        Ok(Self {
+            jvals: vec![0.0; pattern.nnz()],
+            cfd: ColoredFd::new(pattern, 1.0)?,
+            map,
+            diag,
+            lu: SparseLu::new(&full)?,
+            jac_fresh: false,
+        })
+    }
+
+    fn factor(&mut self, gh: f64, stats: &mut Stats) -> Result<(), AttemptFailure> {
+        let vals = self.lu.values_mut();
+        vals.fill(0.0);
+        for &d in &self.diag {
+            vals[d] = 1.0;
+        }
+        for (&k, &j) in self.map.iter().zip(&self.jvals) {
+            vals[k] -= gh * j;
+        }
+        stats.lu_factorizations += 1;
+        self.lu.factor_in_place().map_err(|_| AttemptFailure::Singular)
+    }
 }
 
 /// The step-size controller of `rodas.f`: an I controller on the order-3 estimate (α = 1/4, β = 0),
@@ -235,9 +303,22 @@ impl Rosenbrock {
             dense: DenseOutput::new(n, 3),
             controller: Controller::new(RODAS_CONTROLLER),
             im: IterationMatrix::new(n, method, 1.0)?,
+            sparse: None,
             method,
             stats: Stats::default(),
         })
+    }
+
+    /// A solver whose Jacobian has the sparsity `pattern` (declared, or from [`Pattern::detect`]): J is
+    /// estimated by compressed forward differences (as many RHS evaluations as the pattern's columns need
+    /// colours) and I − γhJ is factored by the sparse LU, its symbolic analysis done once here.
+    pub fn new_sparse(tableau: RosenbrockTableau, pattern: Pattern) -> Result<Self> {
+        let n = pattern.n();
+        let mut s = Self::new(tableau, n, JacobianMethod::FiniteDifference)?;
+        // The dense iteration matrix is not used: keep it at dimension 0 rather than n².
+        s.im = IterationMatrix::new(0, JacobianMethod::FiniteDifference, 1.0)?;
+        s.sparse = Some(Box::new(SparseIteration::new(pattern)?));
+        Ok(s)
     }
 
     /// Replaces the step-size controller's constants (default [`RODAS_CONTROLLER`]).
@@ -260,18 +341,32 @@ impl Rosenbrock {
     /// Computes `ynew` and `err` for a step of size h from (t, y); the state itself is not changed.
     fn trial<P: Problem + ?Sized>(&mut self, problem: &P, h: f64) -> Result<(), AttemptFailure> {
         let (n, s, t) = (self.n, self.tab.stages, self.t);
-        // The Jacobian of `reset`'s probe serves the first step; every later step needs its own at (t, y).
-        if !self.im.jac_fresh {
-            self.im.refresh(problem, t, &self.y, &mut self.stats)?;
-        }
-        self.im.jac_fresh = false;
         let gh = self.tab.gamma * h;
-        self.im.ensure_lu(gh, 0.0, &mut self.stats)?;
         problem.rhs(t, &self.y, &mut self.f0);
         // ∂f/∂t by a forward difference with Hairer's increment √(ε·max(1e-5, |t|)).
         let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
         problem.rhs(t + delta, &self.y, &mut self.ft);
         self.stats.rhs_evals += 2;
+        if let Some(sp) = self.sparse.as_mut() {
+            if !sp.jac_fresh {
+                sp.cfd
+                    .jacobian_into(problem, t, &self.y, &self.f0, &mut sp.jvals, &mut self.stats)
+                    .map_err(|_| AttemptFailure::Singular)?;
+                if let Some(k) = sp.jvals.iter().position(|v| !v.is_finite()) {
+                    let component = sp.cfd.pattern().row_idx()[k];
+                    return Err(AttemptFailure::NonFiniteJacobian { component });
+                }
+            }
+            sp.jac_fresh = false;
+            sp.factor(gh, &mut self.stats)?;
+        } else {
+            // The Jacobian of `reset`'s probe serves the first step; every later step needs its own.
+            if !self.im.jac_fresh {
+                self.im.refresh(problem, t, &self.y, &mut self.stats)?;
+            }
+            self.im.jac_fresh = false;
+            self.im.ensure_lu(gh, 0.0, &mut self.stats)?;
+        }
         for (d, f) in self.ft.iter_mut().zip(&self.f0) {
             *d = (*d - f) / delta;
         }
@@ -301,7 +396,13 @@ impl Rosenbrock {
                 }
                 *kl = gh * v;
             }
-            self.im.lu.solve_in_place(ki);
+            match self.sparse.as_mut() {
+                Some(sp) => sp
+                    .lu
+                    .solve_in_place(ki)
+                    .map_err(|_| AttemptFailure::Singular)?,
+                None => self.im.lu.solve_in_place(ki),
+            }
             self.stats.linear_solves += 1;
         }
         self.err.fill(0.0);
@@ -336,6 +437,15 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
             )));
         }
         if self.n != y0.len() {
+            if self.sparse.is_some() {
+                return Err(Error::invalid(format!(
+                    "{}: the sparsity pattern is {}×{}, the initial state has {} components",
+                    self.tab.name,
+                    self.n,
+                    self.n,
+                    y0.len()
+                )));
+            }
             *self = Rosenbrock::new(self.tab, y0.len(), self.method)?;
         }
         self.t = t0;
@@ -344,7 +454,13 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
         self.has_step = false;
         self.dense.invalidate();
         self.controller.reset();
-        self.im.prepare(problem, t0, y0, &mut self.stats)
+        match self.sparse.as_mut() {
+            Some(sp) => {
+                sp.jac_fresh = false;
+                Ok(())
+            }
+            None => self.im.prepare(problem, t0, y0, &mut self.stats),
+        }
     }
 
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
@@ -411,6 +527,9 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
         self.controller.clear_rejection();
         // The state changed: the old Jacobian is stale.
         self.im.jac_fresh = false;
+        if let Some(sp) = self.sparse.as_mut() {
+            sp.jac_fresh = false;
+        }
         Ok(())
     }
 
@@ -474,6 +593,9 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
             self.stats.rejected += 1;
             // Same (t, y): the Jacobian just evaluated there stays valid for the retry.
             self.im.jac_fresh = self.im.jac_valid;
+            if let Some(sp) = self.sparse.as_mut() {
+                sp.jac_fresh = true;
+            }
             Ok(Attempt::Rejected { h, err, h_next })
         }
     }
