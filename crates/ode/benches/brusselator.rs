@@ -27,13 +27,21 @@ fn solve(mut s: Rosenbrock, opts: &AdaptiveOptions) -> (f64, Stats, Vec<f64>) {
     AdaptiveStepper::<Brusselator>::reset(&mut s, &B, 0.0, &y0).unwrap();
     let out = integrate_adaptive(&B, &mut s, 2.0, opts, |_| {}).unwrap();
     let secs = start.elapsed().as_secs_f64();
-    (secs, out.stats, AdaptiveStepper::<Brusselator>::y(&s).to_vec())
+    (
+        secs,
+        out.stats,
+        AdaptiveStepper::<Brusselator>::y(&s).to_vec(),
+    )
 }
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     let m = v.len() / 2;
-    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
 }
 
 fn main() {
@@ -65,7 +73,9 @@ fn main() {
         .zip(&ys)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
-    println!("brusselator N = 500 (dim 1000), RODAS4, rtol = atol = 1e-6, t in [0, 2]; {rounds} interleaved rounds");
+    println!(
+        "brusselator N = 500 (dim 1000), RODAS4, rtol = atol = 1e-6, t in [0, 2]; {rounds} interleaved rounds"
+    );
     println!(
         "  dense  (analytic J, dense LU):  median {:.4} s  min {:.4} s  steps {} rejected {} rhs {} LU {}",
         median(&mut td.clone()),

@@ -241,7 +241,10 @@ impl SparseIteration {
         let n = pattern.n();
         let index = |i: usize, j: usize| {
             let col = full.col(j);
-            full.col_ptr()[j] + col.binary_search(&i).expect("J's pattern is inside I + J's")
+            full.col_ptr()[j]
+                + col
+                    .binary_search(&i)
+                    .expect("J's pattern is inside I + J's")
         };
         let mut map = Vec::with_capacity(pattern.nnz());
         for j in 0..n {
@@ -270,7 +273,9 @@ impl SparseIteration {
             vals[k] -= gh * j;
         }
         stats.lu_factorizations += 1;
-        self.lu.factor_in_place().map_err(|_| AttemptFailure::Singular)
+        self.lu
+            .factor_in_place()
+            .map_err(|_| AttemptFailure::Singular)
     }
 }
 
@@ -350,7 +355,14 @@ impl Rosenbrock {
         if let Some(sp) = self.sparse.as_mut() {
             if !sp.jac_fresh {
                 sp.cfd
-                    .jacobian_into(problem, t, &self.y, &self.f0, &mut sp.jvals, &mut self.stats)
+                    .jacobian_into(
+                        problem,
+                        t,
+                        &self.y,
+                        &self.f0,
+                        &mut sp.jvals,
+                        &mut self.stats,
+                    )
                     .map_err(|_| AttemptFailure::Singular)?;
                 if let Some(k) = sp.jvals.iter().position(|v| !v.is_finite()) {
                     let component = sp.cfd.pattern().row_idx()[k];
