@@ -5,9 +5,9 @@ use crate::{Error, Result, fmt};
 use exmex::prelude::*;
 use serde::Serialize;
 use std::cell::RefCell;
-use stepwise_ode::driver_adaptive::adaptive_solver;
+use stepwise_ode::driver_adaptive::adaptive_stepper;
 use stepwise_ode::jacobian::JacobianMethod;
-use stepwise_ode::solver::{AdaptiveStepper, ExplicitRk, ImplicitOptions, Stepper};
+use stepwise_ode::solver::{ExplicitRk, ImplicitOptions, Stepper};
 use stepwise_ode::{
     AdaptiveOptions, FixedOptions, Problem, Sample, Scheme, Stats, integrate_adaptive,
     integrate_fixed, zoo,
@@ -725,10 +725,10 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         };
         Error::arg(flag, e.to_string())
     })?;
-    let mut solver = adaptive_solver(s.scheme, p, s.t0, s.y0, None)?;
+    let mut solver = adaptive_stepper(s.scheme, p, s.t0, s.y0, None)?;
     let mut traj = Vec::new();
     let dense_only = !opts.t_eval.is_empty();
-    let out = integrate_adaptive(p, &mut solver, s.t_end, &opts, |sample| match sample {
+    let out = integrate_adaptive(p, solver.as_mut(), s.t_end, &opts, |sample| match sample {
         Sample::Start { t, y } | Sample::Step { t, y } if !dense_only => {
             traj.push(TrajectoryPoint { t, y: y.to_vec() })
         }
@@ -739,7 +739,7 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         jacobian: None,
         trajectory: traj,
         t: out.t,
-        y: AdaptiveStepper::<P>::y(&solver).to_vec(),
+        y: solver.y().to_vec(),
         stats: out.stats,
         trace: None,
     })

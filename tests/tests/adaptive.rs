@@ -5,7 +5,7 @@
 use stepwise_ode::controller::{ControllerParams, Tolerances};
 use stepwise_ode::driver_adaptive::adaptive_solver;
 use stepwise_ode::order_conditions::satisfied_order;
-use stepwise_ode::schemes::ADAPTIVE_NAMES;
+use stepwise_ode::schemes::EMBEDDED_NAMES;
 use stepwise_ode::solver::{AdaptiveRk, AdaptiveStepper, Attempt, Stepper};
 use stepwise_ode::tableau_embedded::{EmbeddedTableau, ErrorEstimate};
 use stepwise_ode::{AdaptiveOptions, ButcherTableau, Problem, Scheme, integrate_adaptive, zoo};
@@ -132,7 +132,7 @@ fn fixed_step_orders_of_solutions_and_embedded_solutions() {
 /// DOP853's third-order weights; every pair passes its own consistency check.
 #[test]
 fn tableau_consistency_and_order_conditions() {
-    for name in ADAPTIVE_NAMES {
+    for name in EMBEDDED_NAMES {
         let p = pair(name);
         p.check().unwrap_or_else(|e| panic!("{name}: {e}"));
         let s = p.stages();
@@ -273,7 +273,7 @@ fn tolerance_proportionality_on_arenstorf_and_kepler() {
     let mut bad = Vec::new();
     for prob in ["arenstorf", "kepler"] {
         let e = zoo::get(prob).unwrap();
-        for name in ADAPTIVE_NAMES {
+        for name in EMBEDDED_NAMES {
             let errs: Vec<f64> = tols.iter().map(|&t| adaptive_error(name, &e, t)).collect();
             let slope = loglog_slope(&tols, &errs);
             report += &format!("{prob} {name}: slope {slope:.3}, errors {errs:?}\n");

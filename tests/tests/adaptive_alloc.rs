@@ -6,7 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use stepwise_ode::controller::Tolerances;
 use stepwise_ode::driver_adaptive::adaptive_solver;
-use stepwise_ode::schemes::ADAPTIVE_NAMES;
+use stepwise_ode::schemes::EMBEDDED_NAMES;
 use stepwise_ode::solver::AdaptiveStepper;
 use stepwise_ode::{
     AdaptiveOptions, Direction, Event, EventWorkspace, FixedOptions, Problem, Scheme, Status,
@@ -80,7 +80,7 @@ fn attempts_and_dense_output_allocate_nothing() {
         rtol: 1e-7.into(),
         atol: 1e-7.into(),
     };
-    for name in ADAPTIVE_NAMES {
+    for name in EMBEDDED_NAMES {
         let sch = Scheme::by_name(name).unwrap();
         let mut s = adaptive_solver(&sch, &p, 0.0, &zoo::Arenstorf::Y0, None).unwrap();
         let mut out = [0.0; 4];
@@ -125,7 +125,7 @@ fn adaptive_runs_with_dense_output_and_events_allocate_nothing() {
     let opts = AdaptiveOptions::new(1e-8, 1e-8)
         .unwrap()
         .with_t_eval(t_eval);
-    for name in ADAPTIVE_NAMES {
+    for name in EMBEDDED_NAMES {
         let sch = Scheme::by_name(name).unwrap();
         let mut s = adaptive_solver(&sch, &p, 0.0, &zoo::Arenstorf::Y0, None).unwrap();
         let mut ws = EventWorkspace::new(4);
@@ -190,5 +190,86 @@ fn fixed_step_runs_with_events_allocate_nothing() {
         });
         assert!(ev[0].count() >= 5, "{name}: {} crossings", ev[0].count());
         assert_eq!(n, 0, "{name}: {n} allocations");
+    }
+}
+
+/// The same for the adaptive Rosenbrock method (dense and sparse linear algebra) on stiff problems:
+/// Jacobians, LU factorizations, attempts (accepted and rejected) and dense output allocate nothing.
+#[test]
+fn rosenbrock_attempts_allocate_nothing() {
+    use stepwise_ode::jacobian::JacobianMethod;
+    use stepwise_ode::schemes::rodas4;
+    use stepwise_ode::solver::Rosenbrock;
+    let tol = Tolerances {
+        rtol: 1e-6.into(),
+        atol: 1e-6.into(),
+    };
+    let vdp = zoo::get("van-der-pol").unwrap();
+    let p = vdp.problem.as_ref();
+    let b = zoo::Brusselator { n: 30, alpha: 0.02 };
+    let solvers: Vec<(Rosenbrock, &dyn stepwise_ode::Problem, Vec<f64>)> = vec![
+        (
+            Rosenbrock::new(rodas4::TABLEAU, 2, JacobianMethod::Analytic).unwrap(),
+            p,
+            vdp.y0.clone(),
+        ),
+        (
+            Rosenbrock::new_sparse(rodas4::TABLEAU, b.pattern()).unwrap(),
+            &b,
+            b.initial_state(),
+        ),
+    ];
+    for (k, (mut s, p, y0)) in solvers.into_iter().enumerate() {
+        AdaptiveStepper::<dyn stepwise_ode::Problem>::reset(&mut s, p, 0.0, &y0).unwrap();
+        let mut out = vec![0.0; y0.len()];
+        let mut rejected = 0;
+        let mut h = 0.5; // far too large at the start: rejections
+        if k == 1 {
+            // faer's numeric sparse LU keeps its factor storage and grows it to the largest fill that
+            // partial pivoting has produced so far; a warm-up run lets it reach that size.
+            let warm = allocations_in(|| {
+                for _ in 0..100 {
+                    let a = AdaptiveStepper::<dyn stepwise_ode::Problem>::attempt(
+                        &mut s, p, h, &tol, 10.0,
+                    );
+                    h = match a.unwrap() {
+                        stepwise_ode::solver::Attempt::Accepted { h_next, .. }
+                        | stepwise_ode::solver::Attempt::Rejected { h_next, .. } => h_next,
+                    };
+                }
+            });
+            eprintln!("sparse warm-up: {warm} allocations in 100 attempts");
+            AdaptiveStepper::<dyn stepwise_ode::Problem>::reset(&mut s, p, 0.0, &y0).unwrap();
+            h = 0.5;
+        }
+        let n = allocations_in(|| {
+            for _ in 0..200 {
+                match AdaptiveStepper::<dyn stepwise_ode::Problem>::attempt(
+                    &mut s, p, h, &tol, 10.0,
+                )
+                .unwrap()
+                {
+                    stepwise_ode::solver::Attempt::Accepted { h_next, .. } => {
+                        AdaptiveStepper::<dyn stepwise_ode::Problem>::prepare_dense(&mut s, p)
+                            .unwrap();
+                        let d = AdaptiveStepper::<dyn stepwise_ode::Problem>::dense(&s);
+                        d.eval_into(0.5 * (d.t_start() + d.t_end()), &mut out);
+                        h = h_next;
+                    }
+                    stepwise_ode::solver::Attempt::Rejected { h_next, .. } => {
+                        rejected += 1;
+                        h = h_next;
+                    }
+                }
+            }
+        });
+        assert!(rejected > 0, "the run should include rejected attempts");
+        assert!(out.iter().all(|x| x.is_finite()));
+        assert_eq!(
+            n,
+            0,
+            "{n} allocations in 200 Rosenbrock attempts (dim {})",
+            y0.len()
+        );
     }
 }

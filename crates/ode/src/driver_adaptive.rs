@@ -463,10 +463,11 @@ pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
     opts: &AdaptiveOptions,
     events: &mut [Event<'_>],
 ) -> Result<Solution> {
-    let mut solver = adaptive_solver(scheme, problem, t0, y0, opts.controller)?;
+    let mut solver = adaptive_stepper(scheme, problem, t0, y0, opts.controller)?;
     let mut c = Collector::new(y0.len(), !opts.t_eval.is_empty());
-    let out =
-        integrate_adaptive_with_events(problem, &mut solver, t_end, opts, events, |s| c.push(s))?;
+    let out = integrate_adaptive_with_events(problem, solver.as_mut(), t_end, opts, events, |s| {
+        c.push(s)
+    })?;
     c.tr.stats = out.stats;
     Ok(Solution {
         trajectory: c.tr,
@@ -484,6 +485,12 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
     y0: &[f64],
     controller: Option<ControllerParams>,
 ) -> Result<AdaptiveRk> {
+    if matches!(scheme, Scheme::Rosenbrock(_)) {
+        return Err(Error::invalid(format!(
+            "scheme {} is a Rosenbrock method, not an embedded pair: build it with adaptive_stepper",
+            scheme.name()
+        )));
+    }
     let Some(tableau) = scheme.embedded() else {
         return Err(Error::invalid(format!(
             "scheme {} has no error estimator, so it cannot adapt its step; use fixed steps or an \
@@ -496,4 +503,32 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
     let mut s = AdaptiveRk::with_controller(tableau.clone(), problem.dim(), params)?;
     AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
     Ok(s)
+}
+
+/// The adaptive solver of any scheme with an error estimate — an embedded pair or a Rosenbrock method —
+/// started at (t0, y0), with its own controller or `controller` (allocates); `InvalidInput` for schemes
+/// without an estimate. Rosenbrock methods use the problem's analytic Jacobian when it has one, else finite
+/// differences.
+pub fn adaptive_stepper<P: Problem + ?Sized>(
+    scheme: &Scheme,
+    problem: &P,
+    t0: f64,
+    y0: &[f64],
+    controller: Option<ControllerParams>,
+) -> Result<Box<dyn AdaptiveStepper<P>>> {
+    if let Scheme::Rosenbrock(t) = scheme {
+        let mut s = crate::solver::Rosenbrock::new(
+            *t,
+            problem.dim(),
+            crate::jacobian::JacobianMethod::Auto,
+        )?;
+        if let Some(params) = controller {
+            s = s.with_controller(params)?;
+        }
+        AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
+        return Ok(Box::new(s));
+    }
+    Ok(Box::new(adaptive_solver(
+        scheme, problem, t0, y0, controller,
+    )?))
 }

@@ -194,11 +194,15 @@ pub fn oscillator_interval(scheme: &Scheme) -> Interval {
 pub fn scheme_stability_function(
     scheme: &Scheme,
 ) -> Option<impl Fn(Complex64) -> Option<Complex64> + '_> {
-    let t: &ButcherTableau = match scheme {
-        Scheme::ExplicitRk(t) | Scheme::Implicit(t) => t,
+    let t: ButcherTableau = match scheme {
+        Scheme::ExplicitRk(t) | Scheme::Implicit(t) => t.clone(),
         // On y' = λy the single linear solve is exact: the step is backward Euler's.
-        Scheme::LinearImplicitEuler => &crate::schemes::linear_implicit_euler::STABILITY_TABLEAU,
+        Scheme::LinearImplicitEuler => {
+            crate::schemes::linear_implicit_euler::STABILITY_TABLEAU.clone()
+        }
+        // A Rosenbrock method's R(z) is that of the Runge–Kutta tableau (α + Γ, b).
+        Scheme::Rosenbrock(r) => r.stability_tableau().ok()?,
         _ => return None,
     };
-    Some(move |z| rk_stability_function(t, z))
+    Some(move |z| rk_stability_function(&t, z))
 }

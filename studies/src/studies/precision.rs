@@ -8,7 +8,7 @@ use crate::fmt;
 use crate::plot::{Axis, Chart, Item, color};
 use serde::Serialize;
 use std::time::Instant;
-use stepwise_ode::driver_adaptive::adaptive_solver;
+use stepwise_ode::driver_adaptive::adaptive_stepper;
 use stepwise_ode::{
     AdaptiveOptions, FixedOptions, Scheme, Stats, integrate_adaptive, integrate_fixed, zoo,
 };
@@ -168,13 +168,9 @@ pub fn run_with(
             let (res, seconds, seconds_min) = if sch.is_adaptive() {
                 let opts = AdaptiveOptions::new(tol, tol).map_err(bad)?;
                 timed(cfg.runs, || -> stepwise_ode::Result<(Vec<f64>, Stats)> {
-                    let mut s = adaptive_solver(&sch, p, e.t0, &e.y0, None)?;
-                    let out = integrate_adaptive(p, &mut s, e.t_end, &opts, |_| {})?;
-                    use stepwise_ode::solver::AdaptiveStepper;
-                    Ok((
-                        AdaptiveStepper::<dyn stepwise_ode::Problem>::y(&s).to_vec(),
-                        out.stats,
-                    ))
+                    let mut s = adaptive_stepper(&sch, p, e.t0, &e.y0, None)?;
+                    let out = integrate_adaptive(p, s.as_mut(), e.t_end, &opts, |_| {})?;
+                    Ok((s.y().to_vec(), out.stats))
                 })
             } else {
                 let h = e.h_max * 8.0 / (1u64 << k) as f64;

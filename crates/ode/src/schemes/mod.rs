@@ -8,6 +8,7 @@
 //! | `yoshida4` | Verlet (composition) | 4 | yes |
 //! | `implicit-euler`, `implicit-midpoint`, `trapezoid` | diagonally implicit Runge–Kutta | 1, 2, 2 | midpoint only |
 //! | `linear-implicit-euler` | Rosenbrock (linearly implicit) | 1 | no |
+//! | `rodas4` | Rosenbrock (linearly implicit), adaptive | 4(3) | no |
 //! | `bs3`, `dopri5`, `tsit5`, `dop853`, `vern7` | embedded explicit Runge–Kutta pairs (adaptive) | 3(2), 5(4), 5(4), 8(5,3), 7(6) | no |
 
 pub mod bs3;
@@ -29,9 +30,9 @@ pub mod splitting;
 pub mod symplectic_euler;
 pub mod trapezoid;
 pub mod tsit5;
-pub mod vern7;
 pub mod velocity_verlet;
 pub mod verlet;
+pub mod vern7;
 pub mod yoshida4;
 
 use crate::solver::{ExplicitRk, SplittingSolver, Stepper, StormerVerlet, VelocityVerlet};
@@ -70,10 +71,16 @@ pub enum Scheme {
     /// An embedded explicit Runge–Kutta pair: adaptive with [`crate::solve_adaptive`], or its main method
     /// at fixed steps (FSAL reused).
     Embedded(crate::tableau_embedded::EmbeddedTableau),
+    /// A Rosenbrock method with an embedded estimate (RODAS4): adaptive, or at fixed steps.
+    Rosenbrock(crate::solver::RosenbrockTableau),
 }
 
-/// The names of the built-in embedded pairs (the schemes with an error estimate, usable adaptively).
-pub const ADAPTIVE_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853", "vern7"];
+/// The names of the built-in embedded explicit pairs.
+pub const EMBEDDED_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853", "vern7"];
+
+/// The names of every built-in scheme with an error estimate (usable adaptively): the embedded pairs and the
+/// Rosenbrock method.
+pub const ADAPTIVE_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853", "vern7", "rodas4"];
 
 /// Every built-in fixed-step scheme's name, in the order `stepwise list` shows them.
 pub const NAMES: &[&str] = &[
@@ -98,6 +105,7 @@ pub const NAMES: &[&str] = &[
     "tsit5",
     "dop853",
     "vern7",
+    "rodas4",
 ];
 
 impl Scheme {
@@ -125,6 +133,7 @@ impl Scheme {
             "tsit5" => Scheme::Embedded(tsit5::TABLEAU),
             "dop853" => Scheme::Embedded(dop853::TABLEAU),
             "vern7" => Scheme::Embedded(vern7::TABLEAU),
+            "rodas4" => Scheme::Rosenbrock(rodas4::TABLEAU),
             _ => {
                 return Err(Error::invalid(format!(
                     "unknown scheme '{name}'; known schemes: {}",
@@ -152,6 +161,7 @@ impl Scheme {
             Scheme::Implicit(t) => &t.name,
             Scheme::LinearImplicitEuler => linear_implicit_euler::NAME,
             Scheme::Embedded(t) => t.name(),
+            Scheme::Rosenbrock(t) => t.name,
         }
     }
 
@@ -165,6 +175,7 @@ impl Scheme {
             Scheme::Implicit(t) => t.order,
             Scheme::LinearImplicitEuler => linear_implicit_euler::ORDER,
             Scheme::Embedded(t) => t.method.order,
+            Scheme::Rosenbrock(t) => t.order,
         }
     }
 
@@ -173,7 +184,7 @@ impl Scheme {
         match self {
             Scheme::ExplicitRk(_) | Scheme::Embedded(_) => Family::ExplicitRungeKutta,
             Scheme::Implicit(_) => Family::ImplicitRungeKutta,
-            Scheme::LinearImplicitEuler => Family::Rosenbrock,
+            Scheme::LinearImplicitEuler | Scheme::Rosenbrock(_) => Family::Rosenbrock,
             _ => Family::Verlet,
         }
     }
@@ -216,6 +227,8 @@ impl Scheme {
             Scheme::LinearImplicitEuler => 1,
             // FSAL pairs reuse their last stage.
             Scheme::Embedded(t) => t.stages() - usize::from(t.fsal),
+            // s − 1 stages after f(t, y), plus f(t, y) and one evaluation for ∂f/∂t.
+            Scheme::Rosenbrock(t) => t.stages + 1,
         }
     }
 
@@ -235,6 +248,11 @@ impl Scheme {
             Scheme::Implicit(t) => Box::new(ImplicitRk::new(t.clone(), n)?),
             Scheme::LinearImplicitEuler => Box::new(LinearImplicitEuler::new(n)?),
             Scheme::Embedded(t) => Box::new(crate::solver::AdaptiveRk::new(t.clone(), n)?),
+            Scheme::Rosenbrock(t) => Box::new(crate::solver::Rosenbrock::new(
+                *t,
+                n,
+                crate::jacobian::JacobianMethod::Auto,
+            )?),
         };
         s.reset(problem, t0, y0)?;
         Ok(s)
@@ -250,7 +268,7 @@ impl Scheme {
 
     /// `true` when the scheme can adapt its step (it has an error estimate).
     pub fn is_adaptive(&self) -> bool {
-        self.embedded().is_some()
+        self.embedded().is_some() || matches!(self, Scheme::Rosenbrock(_))
     }
 
     /// Like [`solver`](Scheme::solver), with the options of the implicit schemes (Jacobian method, Newton
@@ -267,6 +285,9 @@ impl Scheme {
             Scheme::Implicit(t) => Box::new(ImplicitRk::with_options(t.clone(), n, *options)?),
             Scheme::LinearImplicitEuler => {
                 Box::new(LinearImplicitEuler::with_options(n, *options)?)
+            }
+            Scheme::Rosenbrock(t) => {
+                Box::new(crate::solver::Rosenbrock::new(*t, n, options.jacobian)?)
             }
             _ => return self.solver(problem, t0, y0),
         };

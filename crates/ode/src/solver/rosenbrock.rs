@@ -148,6 +148,18 @@ impl RosenbrockTableau {
         Some(Complex64::new(1.0, 0.0) + w.iter().zip(&u).map(|(&m, &x)| m * x).sum::<Complex64>())
     }
 
+    /// The Runge–Kutta tableau (A = α + Γ, b, c = row sums of A) with the same stability function:
+    /// on y′ = λy a Rosenbrock step is R(hλ)y with R(z) = 1 + z bᵀ(I − z(α + Γ))⁻¹𝟙 (allocates).
+    pub fn stability_tableau(&self) -> Result<crate::ButcherTableau> {
+        let (g, alpha, b) = self.untransformed();
+        let s = self.stages;
+        let a: Vec<Vec<f64>> = (0..s)
+            .map(|i| (0..s).map(|j| alpha[i * s + j] + g[i * s + j]).collect())
+            .collect();
+        let c: Vec<f64> = a.iter().map(|row| row.iter().sum()).collect();
+        crate::ButcherTableau::new(self.name, self.order, a, b, c)
+    }
+
     /// The untransformed coefficient matrices (Γ, α, b) with Γ = (diag(1/γ) − C)⁻¹, α = AΓ, bᵀ = mᵀΓ,
     /// row-major (for documentation, comparison with published tables, and the tests).
     pub fn untransformed(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -316,7 +328,10 @@ impl Rosenbrock {
 
     /// A solver whose Jacobian has the sparsity `pattern` (declared, or from [`Pattern::detect`]): J is
     /// estimated by compressed forward differences (as many RHS evaluations as the pattern's columns need
-    /// colours) and I − γhJ is factored by the sparse LU, its symbolic analysis done once here.
+    /// colours) and I − γhJ is factored by the sparse LU, its symbolic analysis done once here. faer's
+    /// numeric factorization keeps its storage and grows it to the largest fill partial pivoting has
+    /// produced, so the first steps may allocate (measured: 32 allocations in the first 100 attempts on the
+    /// Brusselator with N = 30, none afterwards; `tests/tests/adaptive_alloc.rs`).
     pub fn new_sparse(tableau: RosenbrockTableau, pattern: Pattern) -> Result<Self> {
         let n = pattern.n();
         let mut s = Self::new(tableau, n, JacobianMethod::FiniteDifference)?;
