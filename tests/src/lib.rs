@@ -370,3 +370,57 @@ pub mod strategies {
         (-2.0..2.0f64, -0.5..0.5f64).prop_map(|(q, v)| [q, v])
     }
 }
+
+/// A counting global allocator for the allocation tests. Each test binary that checks "allocates nothing"
+/// installs it with `#[global_allocator] static GLOBAL: Counting = Counting;` and measures with
+/// [`allocations_in`](alloc_counter::allocations_in). Counting is per thread, so the test harness's other
+/// threads do not interfere.
+#[allow(unsafe_code)]
+pub mod alloc_counter {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+
+    thread_local! {
+        // A const-initialised Cell without destructor: reading it never allocates and never recurses.
+        static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+    }
+
+    /// Forwards to the system allocator and counts allocations of the current thread.
+    pub struct Counting;
+
+    fn count() {
+        // `try_with` so an allocation during thread teardown does not panic inside the allocator.
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+    }
+
+    // SAFETY: forwards every call unchanged to the system allocator; the only addition is a thread-local
+    // counter increment, which neither allocates nor unwinds.
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            count();
+            // SAFETY: same contract as the caller's.
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+            count();
+            // SAFETY: same contract as the caller's.
+            unsafe { System.alloc_zeroed(layout) }
+        }
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            count();
+            // SAFETY: same contract as the caller's.
+            unsafe { System.realloc(ptr, layout, new_size) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            // SAFETY: same contract as the caller's.
+            unsafe { System.dealloc(ptr, layout) }
+        }
+    }
+
+    /// Allocations made by this thread while running `f` (0 unless [`Counting`] is the global allocator).
+    pub fn allocations_in(f: impl FnOnce()) -> u64 {
+        let before = ALLOCATIONS.with(Cell::get);
+        f();
+        ALLOCATIONS.with(Cell::get) - before
+    }
+}

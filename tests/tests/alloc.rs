@@ -1,57 +1,13 @@
 //! `step()` never allocates: a counting global allocator (counting per thread, so the test harness's other
 //! threads do not interfere) around every built-in scheme's solver, after construction.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use stepwise_ode::schemes::{Family, NAMES};
 use stepwise_ode::{FixedOptions, Problem, Scheme, integrate_fixed, zoo};
 
-thread_local! {
-    // A const-initialised Cell without destructor: reading it never allocates and never recurses.
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-struct Counting;
-
-fn count() {
-    // `try_with` so an allocation during thread teardown does not panic inside the allocator.
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: forwards every call unchanged to the system allocator; the only addition is a thread-local
-// counter increment, which neither allocates nor unwinds.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use stepwise_tests::alloc_counter::{Counting, allocations_in};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// Allocations made by this thread while running `f`.
-fn allocations_in(f: impl FnOnce()) -> u64 {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
 
 /// The counter works: a Vec allocates, arithmetic does not.
 #[test]

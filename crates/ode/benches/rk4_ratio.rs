@@ -12,51 +12,9 @@ use stepwise_ode::schemes::rk4;
 use stepwise_ode::solver::{ExplicitRk, Stepper};
 use stepwise_ode::{Problem, Scheme, zoo};
 
-/// The textbook RK4 written out for one problem type (the same as in `benches/rk4.rs`).
-struct HandRk4 {
-    t: f64,
-    y: Vec<f64>,
-    k: [Vec<f64>; 4],
-    tmp: Vec<f64>,
-}
-
-impl HandRk4 {
-    fn new(y0: &[f64]) -> Self {
-        let n = y0.len();
-        Self {
-            t: 0.0,
-            y: y0.to_vec(),
-            k: std::array::from_fn(|_| vec![0.0; n]),
-            tmp: vec![0.0; n],
-        }
-    }
-
-    #[inline(never)]
-    fn step<P: Problem>(&mut self, p: &P, h: f64) {
-        let n = self.y.len();
-        let (y, tmp) = (&mut self.y, &mut self.tmp);
-        let [k1, k2, k3, k4] = &mut self.k;
-        let h2 = 0.5 * h;
-        p.rhs(self.t, y, k1);
-        for i in 0..n {
-            tmp[i] = y[i] + h2 * k1[i];
-        }
-        p.rhs(self.t + h2, tmp, k2);
-        for i in 0..n {
-            tmp[i] = y[i] + h2 * k2[i];
-        }
-        p.rhs(self.t + h2, tmp, k3);
-        for i in 0..n {
-            tmp[i] = y[i] + h * k3[i];
-        }
-        p.rhs(self.t + h, tmp, k4);
-        let h6 = h / 6.0;
-        for i in 0..n {
-            y[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        self.t += h;
-    }
-}
+#[path = "common/hand_rk4.rs"]
+mod hand_rk4;
+use hand_rk4::HandRk4;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
