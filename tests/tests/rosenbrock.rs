@@ -350,7 +350,7 @@ mod sparse {
             let mut vals = vec![0.0; pat.nnz()];
             let mut stats = Stats::default();
             cfd.jacobian_into(&B, 0.0, &y, &f0, &mut vals, &mut stats).unwrap();
-            prop_assert_eq!(stats.rhs_evals, cfd.coloring().count as u64);
+            prop_assert_eq!(stats.jac_rhs_evals, cfd.coloring().count as u64);
             let dense_fd = jacobian(&B, JacobianMethod::FiniteDifference, 0.0, &y).unwrap();
             let exact = jacobian(&B, JacobianMethod::Analytic, 0.0, &y).unwrap();
             let scale = exact.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -396,7 +396,8 @@ mod sparse {
         // Finite-difference and analytic Jacobians give slightly different W-matrices; both solutions
         // are within the tolerance of each other.
         assert!(diff < 1e-5, "{diff}");
-        // The sparse Jacobian costs one RHS evaluation per colour.
-        assert_eq!(os.stats.jac_evals, os.stats.steps);
+        // The same steps; the sparse Jacobian costs one RHS evaluation per colour (4 here), counted apart.
+        assert_eq!(os.stats.rhs_evals, od.stats.rhs_evals);
+        assert_eq!(os.stats.jac_rhs_evals, 4 * os.stats.jac_evals);
     }
 }

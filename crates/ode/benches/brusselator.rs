@@ -77,21 +77,23 @@ fn main() {
         "brusselator N = 500 (dim 1000), RODAS4, rtol = atol = 1e-6, t in [0, 2]; {rounds} interleaved rounds"
     );
     println!(
-        "  dense  (analytic J, dense LU):  median {:.4} s  min {:.4} s  steps {} rejected {} rhs {} LU {}",
+        "  dense  (analytic J, dense LU):  median {:.4} s  min {:.4} s  steps {} rejected {} rhs {} (+{} for J) LU {}",
         median(&mut td.clone()),
         td.iter().cloned().fold(f64::INFINITY, f64::min),
         sd.steps,
         sd.rejected,
         sd.rhs_evals,
+        sd.jac_rhs_evals,
         sd.lu_factorizations
     );
     println!(
-        "  sparse (coloured FD, sparse LU): median {:.4} s  min {:.4} s  steps {} rejected {} rhs {} LU {}",
+        "  sparse (coloured FD, sparse LU): median {:.4} s  min {:.4} s  steps {} rejected {} rhs {} (+{} for J) LU {}",
         median(&mut ts.clone()),
         ts.iter().cloned().fold(f64::INFINITY, f64::min),
         ss.steps,
         ss.rejected,
         ss.rhs_evals,
+        ss.jac_rhs_evals,
         ss.lu_factorizations
     );
     println!(

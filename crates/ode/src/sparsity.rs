@@ -260,7 +260,7 @@ impl ColoredFd {
     }
 
     /// Writes the Jacobian's values, in the pattern's CSC order, into `values` (length `nnz`), given
-    /// `f0` = f(t, y). Costs `coloring().count` evaluations of f, counted in `stats`.
+    /// `f0` = f(t, y). Costs `coloring().count` evaluations of f, counted in `stats.jac_rhs_evals`.
     pub fn jacobian_into<P: Problem + ?Sized>(
         &mut self,
         problem: &P,
@@ -291,7 +291,8 @@ impl ColoredFd {
                 self.delta[j] = self.y_pert[j] - y[j];
             }
             problem.rhs(t, &self.y_pert, &mut self.f1);
-            stats.rhs_evals += 1;
+            // Evaluations for Jacobians are counted apart from the solver's own (as `jacobian.rs` does).
+            stats.jac_rhs_evals += 1;
             for &j in cols {
                 let (lo, hi) = (self.pattern.col_ptr[j], self.pattern.col_ptr[j + 1]);
                 for k in lo..hi {
@@ -356,7 +357,7 @@ mod tests {
         let mut stats = Stats::default();
         cfd.jacobian_into(&p, 0.0, &y, &f0, &mut vals, &mut stats)
             .unwrap();
-        assert_eq!(stats.rhs_evals, 3);
+        assert_eq!((stats.rhs_evals, stats.jac_rhs_evals), (0, 3));
         // Against the analytic derivative: −2 − 3yᵢ² on the diagonal, 1 off it.
         for j in 0..n {
             for (k, &i) in pat.col(j).iter().enumerate() {
