@@ -489,7 +489,9 @@ pub fn chart_subset(
         label: None,
     });
     c.notes.push(if verlet.is_empty() {
-        "Intervals are [lo, hi] of hλ on each axis; ∞ marks an unbounded end.".into()
+        "Intervals are [lo, hi] of hλ on each axis; ∞ marks an unbounded end. Smaller regions are drawn \
+         over larger ones: a region continues under the ones on top of it, up to its own outline."
+            .into()
     } else {
         "Intervals are [lo, hi] of hλ on each axis; bars beside the imaginary axis are the Verlet family's."
             .into()
