@@ -21,6 +21,7 @@ pub mod implicit_midpoint;
 pub mod leapfrog;
 pub mod linear_implicit_euler;
 pub mod midpoint;
+pub mod radau5;
 pub mod ralston;
 pub mod rk3;
 pub mod rk38;
