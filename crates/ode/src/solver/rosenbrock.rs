@@ -415,13 +415,23 @@ impl Rosenbrock {
                 problem.rhs(t + self.tab.nodes[i] * h, &self.ytmp, ki);
                 self.stats.rhs_evals += 1;
             }
+            // rhs = f(Yᵢ) + h dᵢ ∂f/∂t + Σⱼ (cᵢⱼ/h) uⱼ, then scaled by γh for the solve with I − γhJ.
             let hd = h * self.tab.d[i];
-            for (l, kl) in ki.iter_mut().enumerate() {
-                let mut v = *kl + hd * self.ft[l];
-                for j in 0..i {
-                    v += self.tab.c[i * s + j] / h * done[j * n + l];
+            if hd != 0.0 {
+                for (kl, &ftl) in ki.iter_mut().zip(&self.ft) {
+                    *kl += hd * ftl;
                 }
-                *kl = gh * v;
+            }
+            for j in 0..i {
+                let cj = self.tab.c[i * s + j] / h;
+                if cj != 0.0 {
+                    for (kl, &u) in ki.iter_mut().zip(&done[j * n..(j + 1) * n]) {
+                        *kl += cj * u;
+                    }
+                }
+            }
+            for kl in ki.iter_mut() {
+                *kl *= gh;
             }
             match self.sparse.as_mut() {
                 Some(sp) => sp
