@@ -46,7 +46,7 @@ pub use force::{Falloff, Force, MagnetSource};
 pub use impulse::Material;
 pub use pool::{ParticleId, ParticleInit, Pool};
 pub use scene::{Scene, SceneResult};
-pub use world::{Collider, CollisionRecord, UserForce, World, WorldOptions, WorldStats};
+pub use world::{Collider, CollisionRecord, UserForce, WhenFull, World, WorldOptions, WorldStats};
 
 /// The 3-vector of positions, velocities and forces.
 pub type Vec3 = nalgebra::Vector3<f64>;

@@ -2,10 +2,11 @@
 //! JSON path, the line and the column. See `docs/scenes.md` for the schema with every default.
 
 use crate::collider::Shape;
+use crate::emit::{Burst, Emitter, EmitterShape, Sample, Schedule};
 use crate::force::{Falloff, Force, MagnetSource};
 use crate::impulse::Material;
 use crate::pool::{ParticleId, ParticleInit};
-use crate::world::{Collider, CollisionRecord, World, WorldOptions};
+use crate::world::{Collider, CollisionRecord, WhenFull, World, WorldOptions, WorldStats};
 use crate::{Error, Vec3};
 use serde::Deserialize;
 use stepwise_ode::Scheme;
@@ -38,6 +39,209 @@ pub struct Scene {
     /// Resting-contact threshold \[m/s\] (default 1e-3).
     #[serde(default = "default_rest_speed")]
     pub rest_speed: f64,
+    /// Particle sources.
+    #[serde(default)]
+    pub emitters: Vec<EmitterSpec>,
+    /// Pool capacity and policy when full.
+    #[serde(default)]
+    pub pool: PoolSpec,
+    /// Collisions between particles with radius > 0 (default off).
+    #[serde(default)]
+    pub particle_collisions: bool,
+    /// Restitution and friction between particles (default e = 0.5, μ = 0).
+    #[serde(default)]
+    pub particle_material: Option<MaterialSpec>,
+}
+
+/// Pool capacity used when a scene with emitters gives none.
+pub const DEFAULT_CAPACITY: usize = 10_000;
+
+/// `pool`: `{capacity, when_full}`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoolSpec {
+    /// Slots (default: the initial particles, plus [`DEFAULT_CAPACITY`] if the scene has emitters).
+    #[serde(default)]
+    pub capacity: Option<usize>,
+    /// Policy when full (default drop-newest).
+    #[serde(default)]
+    pub when_full: WhenFullSpec,
+}
+
+/// `pool.when_full`: `"drop-newest"` or `"replace-oldest"`.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum WhenFullSpec {
+    /// The newborn is dropped.
+    #[default]
+    DropNewest,
+    /// The oldest living particle makes room.
+    ReplaceOldest,
+}
+
+/// `particle_material`: `{restitution, friction}`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// e ∈ [0, 1] (default 0.5).
+    #[serde(default = "half")]
+    pub restitution: f64,
+    /// μ ≥ 0 (default 0).
+    #[serde(default)]
+    pub friction: f64,
+}
+
+/// An emitter's `shape`, tagged by `type`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum EmitterShapeSpec {
+    /// `{"type":"point","at":[..]}`.
+    Point {
+        /// \[m\].
+        at: [f64; 3],
+    },
+    /// `{"type":"sphere","center":[..],"radius":r,"surface":false}`.
+    Sphere {
+        /// \[m\].
+        center: [f64; 3],
+        /// \[m\] > 0.
+        radius: f64,
+        /// On the surface only (default false: the volume).
+        #[serde(default)]
+        surface: bool,
+    },
+    /// `{"type":"box","min":[..],"max":[..]}`.
+    Box {
+        /// \[m\].
+        min: [f64; 3],
+        /// \[m\] ≥ min.
+        max: [f64; 3],
+    },
+    /// `{"type":"cone","apex":[..],"axis":[..],"half_angle":a}`.
+    Cone {
+        /// \[m\].
+        apex: [f64; 3],
+        /// Direction (normalised on load).
+        axis: [f64; 3],
+        /// \[rad\] in [0, π].
+        half_angle: f64,
+    },
+    /// `{"type":"disc","center":[..],"normal":[..],"radius":r}`.
+    Disc {
+        /// \[m\].
+        center: [f64; 3],
+        /// Normal (normalised on load).
+        normal: [f64; 3],
+        /// \[m\] > 0.
+        radius: f64,
+    },
+}
+
+/// One entry of `emitters`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmitterSpec {
+    /// Where particles are born.
+    pub shape: EmitterShapeSpec,
+    /// Mean initial direction (default \[0, 1, 0\]; a cone uses its axis).
+    #[serde(default = "up")]
+    pub direction: [f64; 3],
+    /// Half-angle of the direction spread \[rad\] (default 0).
+    #[serde(default)]
+    pub spread: f64,
+    /// \[m/s\] (default 0).
+    #[serde(default = "zero_sample")]
+    pub speed: Sample,
+    /// \[kg\] (default 1).
+    #[serde(default = "one_sample")]
+    pub mass: Sample,
+    /// \[m\] (default 0).
+    #[serde(default = "zero_sample")]
+    pub radius: Sample,
+    /// \[s\] (default: infinite).
+    #[serde(default = "infinite_sample")]
+    pub lifetime: Sample,
+    /// Particles per second (default 0).
+    #[serde(default)]
+    pub rate: f64,
+    /// Bursts.
+    #[serde(default)]
+    pub bursts: Vec<Burst>,
+    /// Positions tried before a particle born inside an obstacle is dropped (default 16).
+    #[serde(default = "default_max_tries")]
+    pub max_tries: u32,
+}
+
+fn up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+fn zero_sample() -> Sample {
+    Sample::Const(0.0)
+}
+
+fn one_sample() -> Sample {
+    Sample::Const(1.0)
+}
+
+fn infinite_sample() -> Sample {
+    Sample::Const(f64::INFINITY)
+}
+
+fn default_max_tries() -> u32 {
+    16
+}
+
+impl EmitterSpec {
+    /// The validated emitter; `path` is its JSON path.
+    fn build(&self, path: &str) -> Result<Emitter, Error> {
+        let shape = match self.shape {
+            EmitterShapeSpec::Point { at } => EmitterShape::Point { at: vec(at) },
+            EmitterShapeSpec::Sphere {
+                center,
+                radius,
+                surface,
+            } => EmitterShape::Sphere {
+                center: vec(center),
+                radius,
+                surface,
+            },
+            EmitterShapeSpec::Box { min, max } => EmitterShape::Box {
+                min: vec(min),
+                max: vec(max),
+            },
+            EmitterShapeSpec::Cone {
+                apex,
+                axis,
+                half_angle,
+            } => EmitterShape::Cone {
+                apex: vec(apex),
+                axis: vec(axis),
+                half_angle,
+            },
+            EmitterShapeSpec::Disc {
+                center,
+                normal,
+                radius,
+            } => EmitterShape::Disc {
+                center: vec(center),
+                normal: vec(normal),
+                radius,
+            },
+        };
+        Emitter {
+            shape,
+            direction: vec(self.direction),
+            spread: self.spread,
+            speed: self.speed,
+            mass: self.mass,
+            radius: self.radius,
+            lifetime: self.lifetime,
+            schedule: Schedule::new(self.rate, self.bursts.clone(), path)?,
+            max_tries: self.max_tries,
+        }
+        .validated(path)
+    }
 }
 
 fn default_rest_speed() -> f64 {
@@ -354,7 +558,47 @@ impl Scene {
             ));
         }
         non_negative("duration", self.duration)?;
-        self.build_parts().map(|_| ())
+        self.build_parts()?;
+        self.emitter_parts().map(|_| ())
+    }
+
+    /// The validated emitters, pool capacity and policy, and particle material (if particles collide).
+    fn emitter_parts(&self) -> Result<(Vec<Emitter>, usize, WhenFull, Option<Material>), Error> {
+        let emitters = self
+            .emitters
+            .iter()
+            .enumerate()
+            .map(|(i, e)| e.build(&format!("emitters[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let capacity = match self.pool.capacity {
+            Some(c) if c < self.particles.len() => {
+                return Err(Error::invalid(
+                    "pool.capacity",
+                    format!(
+                        "must hold the {} initial particles, got {c}",
+                        self.particles.len()
+                    ),
+                ));
+            }
+            Some(c) => c,
+            None if emitters.is_empty() => self.particles.len(),
+            None => self.particles.len() + DEFAULT_CAPACITY,
+        };
+        let when_full = match self.pool.when_full {
+            WhenFullSpec::DropNewest => WhenFull::DropNewest,
+            WhenFullSpec::ReplaceOldest => WhenFull::ReplaceOldest,
+        };
+        let m = self.particle_material.unwrap_or(MaterialSpec {
+            restitution: 0.5,
+            friction: 0.0,
+        });
+        let material = material("particle_material", m.restitution, m.friction)?;
+        Ok((
+            emitters,
+            capacity,
+            when_full,
+            self.particle_collisions.then_some(material),
+        ))
     }
 
     /// The scheme, options, particles, forces and colliders, validated.
@@ -585,10 +829,13 @@ impl Scene {
     /// Builds the world at t = 0 with the scene's particles (allocates).
     pub fn build(&self) -> Result<World, Error> {
         let (scheme, options, particles, forces, colliders) = self.build_parts()?;
-        let mut world = World::new(scheme, options, particles.len(), forces, colliders)?;
+        let (emitters, capacity, when_full, pair_material) = self.emitter_parts()?;
+        let mut world = World::new(scheme, options, capacity, forces, colliders)?;
         for p in &particles {
             world.spawn(p);
         }
+        world.set_emitters(emitters, self.seed, when_full);
+        world.set_particle_collisions(pair_material);
         Ok(world)
     }
 
@@ -630,6 +877,7 @@ impl Scene {
                 })
                 .collect(),
             hash: world.state_hash(),
+            stats: world.stats,
         })
     }
 }
@@ -660,6 +908,8 @@ pub struct SceneResult {
     pub particles: Vec<ParticleState>,
     /// [`World::state_hash`] at the end.
     pub hash: u64,
+    /// The world's work and emission counters at the end.
+    pub stats: WorldStats,
 }
 
 /// The 1-based (line, column) of the value at the JSON path `path` (`a.b[2].c`) in the valid JSON `text`, or

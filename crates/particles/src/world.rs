@@ -11,8 +11,9 @@
 //! the step is integrated (and searched) again.
 
 use crate::collider::Shape;
+use crate::emit::{Draw, Emitter, SplitMix64};
 use crate::force::Force;
-use crate::impulse::{Material, obstacle_response};
+use crate::impulse::{Material, obstacle_response, pair_response};
 use crate::pool::{ParticleId, ParticleInit, Pool};
 use crate::{Error, Vec3};
 use stepwise_ode::problem::second_order_rhs;
@@ -56,6 +57,26 @@ pub struct WorldStats {
     pub rhs_evals: u64,
     /// Swept-path searches of a (particle, collider) pair: zero in a scene without colliders.
     pub pair_tests: u64,
+    /// Particles born from emitters.
+    pub emitted: u64,
+    /// Emitter particles dropped because every position tried was inside an obstacle.
+    pub dropped_inside: u64,
+    /// Emitter particles dropped because the pool was full (policy `DropNewest`).
+    pub dropped_full: u64,
+    /// Living particles killed to make room for a newborn (policy `ReplaceOldest`).
+    pub replaced: u64,
+    /// Particle–particle impacts resolved.
+    pub pair_collisions: u64,
+}
+
+/// What an emitter does when the pool is full.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum WhenFull {
+    /// The newborn is dropped (and counted in [`WorldStats::dropped_full`]).
+    #[default]
+    DropNewest,
+    /// The oldest living particle (lowest id) is killed and its slot given to the newborn.
+    ReplaceOldest,
 }
 
 /// Options of a world.
@@ -262,6 +283,13 @@ pub struct World {
     resting_by_slot: Vec<Resting>,
     /// The packed state no longer matches the stepper's (births, deaths, impulses).
     dirty: bool,
+    emitters: Vec<Emitter>,
+    rng: SplitMix64,
+    when_full: WhenFull,
+    /// Restitution and friction between particles; `None`: particles pass through each other.
+    particle_material: Option<Material>,
+    /// Broad-phase workspace: (cell key, pool slot), sorted by key.
+    cells: Vec<(u64, usize)>,
 }
 
 impl World {
@@ -342,7 +370,82 @@ impl World {
             y_work: Vec::new(),
             resting_by_slot: vec![Resting::default(); capacity],
             dirty: true,
+            emitters: Vec::new(),
+            rng: SplitMix64::new(0),
+            when_full: WhenFull::default(),
+            particle_material: None,
+            cells: Vec::with_capacity(capacity),
         })
+    }
+
+    /// Installs emitters (replacing any previous ones) drawing from one SplitMix64 seeded with `seed`, and
+    /// the policy when the pool is full. Their schedules count from absolute time, starting at 0.
+    pub fn set_emitters(&mut self, emitters: Vec<Emitter>, seed: u64, when_full: WhenFull) {
+        self.emitters = emitters;
+        self.rng = SplitMix64::new(seed);
+        self.when_full = when_full;
+    }
+
+    /// Switches particle–particle collisions on (with this material between particles) or off (`None`).
+    pub fn set_particle_collisions(&mut self, material: Option<Material>) {
+        self.particle_material = material;
+    }
+
+    /// Births every emitter particle due by the current time `t` (idempotent at a fixed time; `step` calls it
+    /// at the start of each frame step). Emitters draw in their order from the one generator; a particle
+    /// whose every tried position is inside an obstacle (radius included) is dropped and counted.
+    pub fn emit(&mut self) -> Result<(), Error> {
+        let mut emitters = std::mem::take(&mut self.emitters);
+        let result = self.emit_from(&mut emitters);
+        self.emitters = emitters;
+        result
+    }
+
+    fn emit_from(&mut self, emitters: &mut [Emitter]) -> Result<(), Error> {
+        for e in emitters.iter_mut() {
+            let due = e.schedule.advance_to(self.t)?;
+            for _ in 0..due {
+                let shapes = &self.problem.shapes;
+                let draw = e.draw(&mut self.rng, |p, r| {
+                    shapes.iter().any(|s| s.contact(&p).distance - r < 0.0)
+                });
+                let Draw::Born(b) = draw else {
+                    self.stats.dropped_inside += 1;
+                    continue;
+                };
+                let init = ParticleInit {
+                    position: b.position,
+                    velocity: b.velocity,
+                    mass: b.mass,
+                    radius: b.radius,
+                    lifetime: b.lifetime,
+                };
+                if self.pool.len() == self.pool.capacity() {
+                    match self.when_full {
+                        WhenFull::DropNewest => {
+                            self.stats.dropped_full += 1;
+                            continue;
+                        }
+                        WhenFull::ReplaceOldest => {
+                            // Ids grow with birth order, so the lowest living id is the oldest.
+                            let Some(oldest) =
+                                self.pool.alive_slots().min_by_key(|&s| self.pool.id[s])
+                            else {
+                                // A pool of capacity 0 has nothing to replace.
+                                self.stats.dropped_full += 1;
+                                continue;
+                            };
+                            self.pool.kill(oldest);
+                            self.stats.replaced += 1;
+                        }
+                    }
+                }
+                if self.spawn(&init).is_some() {
+                    self.stats.emitted += 1;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Adds a particle; `None` when the pool is full.
@@ -466,6 +569,9 @@ impl World {
                 format!("the step must be positive and finite, got {h}"),
             ));
         }
+        if !self.emitters.is_empty() {
+            self.emit()?;
+        }
         if self.dirty {
             self.pack()?;
         }
@@ -523,11 +629,89 @@ impl World {
             self.dirty = true;
         }
         self.rest_since = since;
+        self.collide_particles();
         self.stats.steps += 1;
         if self.pool.age_by(h) > 0 {
             self.dirty = true;
         }
         Ok(())
+    }
+
+    /// Particle–particle contacts at the end of the step (when switched on): a uniform grid of cells as wide
+    /// as the largest diameter finds the candidate pairs (each particle meets only its own and the 26
+    /// neighbouring cells); every overlapping pair is pushed apart along the line of centres (by inverse
+    /// mass, so the centre of mass stays put) and, if approaching, gets the momentum-conserving impulse of
+    /// [`pair_response`]. Pairs are resolved in a fixed order (by cell, then slot), so runs are reproducible.
+    fn collide_particles(&mut self) {
+        let Some(mat) = self.particle_material else {
+            return;
+        };
+        let pool = &mut self.pool;
+        let diameter = pool
+            .alive_slots()
+            .map(|s| 2.0 * pool.radius[s])
+            .fold(0.0, f64::max);
+        if !(diameter > 0.0 && diameter.is_finite()) {
+            return;
+        }
+        let cell_of =
+            |p: &Vec3| [p.x, p.y, p.z].map(|x| (x / diameter).floor().clamp(-1e15, 1e15) as i64);
+        // 21 bits per axis: distinct for the 27 neighbours of any cell; far cells that alias only add
+        // candidates that fail the overlap test.
+        let key = |c: [i64; 3]| {
+            c.iter()
+                .fold(0u64, |k, &x| (k << 21) | (x as u64 & ((1 << 21) - 1)))
+        };
+        self.cells.clear();
+        for s in 0..pool.capacity() {
+            if pool.alive[s] && pool.radius[s] > 0.0 {
+                self.cells.push((key(cell_of(&pool.position[s])), s));
+            }
+        }
+        self.cells.sort_unstable();
+        let mut hits = 0;
+        for ia in 0..self.cells.len() {
+            let a = self.cells[ia].1;
+            let ca = cell_of(&pool.position[a]);
+            for off in 0..27 {
+                let c = [
+                    ca[0] + off % 3 - 1,
+                    ca[1] + off / 3 % 3 - 1,
+                    ca[2] + off / 9 - 1,
+                ];
+                let k = key(c);
+                let lo = self.cells.partition_point(|e| e.0 < k);
+                for &(kb, b) in &self.cells[lo..] {
+                    if kb != k {
+                        break;
+                    }
+                    // Each unordered pair once.
+                    if b <= a {
+                        continue;
+                    }
+                    let d = pool.position[a] - pool.position[b];
+                    let dist = d.norm();
+                    let reach = pool.radius[a] + pool.radius[b];
+                    if dist >= reach || dist == 0.0 {
+                        continue;
+                    }
+                    let n = d / dist;
+                    let (wa, wb) = (1.0 / pool.mass[a], 1.0 / pool.mass[b]);
+                    let push = (reach - dist) / (wa + wb);
+                    pool.position[a] += wa * push * n;
+                    pool.position[b] -= wb * push * n;
+                    let (dva, dvb) =
+                        pair_response(&pool.velocity[a], &pool.velocity[b], &n, &mat, wa, wb);
+                    if dva != Vec3::zeros() {
+                        pool.velocity[a] += dva;
+                        pool.velocity[b] += dvb;
+                        hits += 1;
+                    }
+                    self.dirty = true;
+                }
+            }
+        }
+        self.stats.pair_collisions += hits;
     }
 
     /// Applies the impulse of particle `i` (packed index) on collider `k` to `y_work`.
