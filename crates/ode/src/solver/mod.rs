@@ -4,6 +4,7 @@ mod adaptive;
 mod explicit_rk;
 mod implicit;
 mod linear_implicit;
+mod radau5;
 mod rosenbrock;
 mod second_order;
 
@@ -11,6 +12,7 @@ pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;
+pub use radau5::Radau5;
 pub use rosenbrock::{RODAS_CONTROLLER, Rosenbrock, RosenbrockTableau};
 pub use second_order::{SplittingSolver, StormerVerlet, VelocityVerlet};
 
