@@ -59,6 +59,17 @@ struct RunOut {
     particles: Vec<ParticleOut>,
     /// FNV-1a hash of the final ids, positions and velocities (bits), as 16 hex digits.
     state_hash: String,
+    /// Emitter and particle–particle counters.
+    emission: EmissionOut,
+}
+
+#[derive(Serialize)]
+struct EmissionOut {
+    emitted: u64,
+    dropped_inside: u64,
+    dropped_full: u64,
+    replaced: u64,
+    pair_collisions: u64,
 }
 
 fn report(file: &str, scene: &Scene, r: &SceneResult) -> RunOut {
@@ -91,6 +102,13 @@ fn report(file: &str, scene: &Scene, r: &SceneResult) -> RunOut {
             })
             .collect(),
         state_hash: format!("{:016x}", r.hash),
+        emission: EmissionOut {
+            emitted: r.stats.emitted,
+            dropped_inside: r.stats.dropped_inside,
+            dropped_full: r.stats.dropped_full,
+            replaced: r.stats.replaced,
+            pair_collisions: r.stats.pair_collisions,
+        },
     }
 }
 
@@ -104,6 +122,13 @@ fn table(o: &RunOut) -> String {
         num(o.t),
         o.collisions.len()
     );
+    let e = &o.emission;
+    if e.emitted + e.dropped_inside + e.dropped_full + e.pair_collisions > 0 {
+        s.push_str(&format!(
+            "emitted {}, dropped inside obstacles {}, dropped with the pool full {}, replaced {}, particle-particle impacts {}\n",
+            e.emitted, e.dropped_inside, e.dropped_full, e.replaced, e.pair_collisions
+        ));
+    }
     if !o.collisions.is_empty() {
         let rows: Vec<Vec<String>> = o
             .collisions

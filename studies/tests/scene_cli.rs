@@ -312,6 +312,68 @@ fn bad_scenes_exit_1_naming_the_field() {
 }
 
 #[test]
+fn fountain_example_emits_and_collides_with_the_ground() {
+    let p = scenes().join("fountain.json");
+    let d = run_json(&["scene", "run", p.to_str().unwrap(), "--json"]);
+    assert_eq!(d["steps"], 150);
+    let e = &d["emission"];
+    // Births at the starts of frames 0..149: ⌊100 · 149 · dt + 1e-9⌋ + a burst of 20.
+    assert_eq!(
+        e["emitted"],
+        (100.0f64 * 149.0 * 0.0166667 + 1e-9).floor() as u64 + 20
+    );
+    assert_eq!(e["dropped_full"], 0);
+    let particles = d["particles"].as_array().unwrap();
+    assert!(!particles.is_empty() && particles.len() <= 400);
+    assert!(
+        particles
+            .iter()
+            .all(|q| f(&q["position"][1]) >= 0.02 - 1e-9)
+    );
+    assert!(!d["collisions"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn bad_emitters_exit_1_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(scenes().join("fountain.json")).unwrap();
+    let cases = [
+        (
+            "rate",
+            base.replace("\"rate\": 100", "\"rate\": -100"),
+            "emitters[0].rate",
+        ),
+        (
+            "range",
+            base.replace(
+                "{\"min\": 4.0, \"max\": 5.0}",
+                "{\"min\": 5.0, \"max\": 4.0}",
+            ),
+            "emitters[0].speed",
+        ),
+        (
+            "angle",
+            base.replace("\"half_angle\": 0.25", "\"half_angle\": 3.5"),
+            "emitters[0].shape.half_angle",
+        ),
+        (
+            "policy",
+            base.replace("drop-newest", "drop-none"),
+            "pool.when_full",
+        ),
+    ];
+    for (name, text, field) in cases {
+        assert_ne!(text, base, "{name}: the replacement did not apply");
+        let file = write(dir.path(), &format!("{name}.json"), &text);
+        let o = stepwise(&["scene", "run", &file, "--json"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(field) && err.contains("line"), "{name}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+}
+
+#[test]
 fn unwritable_trajectory_exits_1_and_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let file = write(dir.path(), "s.json", MINIMAL);
