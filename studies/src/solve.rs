@@ -734,6 +734,17 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         }
         Sample::Dense { t, y } if dense_only => traj.push(TrajectoryPoint { t, y: y.to_vec() }),
         _ => {}
+    })
+    .map_err(|e| match e {
+        // The scheme is the wrong choice, not the solver broken: say which problem and what to use.
+        stepwise_ode::Error::Stiff { .. } => Error::arg(
+            "--scheme",
+            format!(
+                "{}: {e} (--scheme rodas4 or implicit-euler)",
+                s.spec.problem.as_deref().unwrap_or("the --rhs system")
+            ),
+        ),
+        e => e.into(),
     })?;
     Ok(Run {
         jacobian: None,
@@ -1043,6 +1054,19 @@ pub fn csv(o: &SolveOutput) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stiff_problem_with_an_explicit_pair_is_a_clear_error() {
+        let spec = SolveSpec {
+            problem: Some("van-der-pol".into()),
+            scheme: "dopri5".into(),
+            ..SolveSpec::default()
+        };
+        let msg = solve(&spec).unwrap_err().to_string();
+        for part in ["--scheme", "van-der-pol", "stiff", "dopri5", "rodas4"] {
+            assert!(msg.contains(part), "{part} missing in: {msg}");
+        }
+    }
 
     #[test]
     fn syntax_errors_point_at_the_character() {

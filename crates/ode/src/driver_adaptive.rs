@@ -32,7 +32,15 @@ pub struct AdaptiveOptions {
     /// Times at which to report the interpolated solution (non-decreasing, within [t0, t_end]); empty for
     /// none. Steps are never shortened to hit them.
     pub t_eval: Vec<f64>,
+    /// Hairer's stiffness test (NSTIFF) for the explicit pairs that have one (DOPRI5, DOP853): h·|λ| is
+    /// estimated after every `n`-th accepted step, and after every step while a test is positive; 15
+    /// positive tests before 6 negative ones in a row end the run with [`Error::Stiff`]. `None` disables it.
+    /// It costs no RHS evaluation and never changes the steps.
+    pub stiffness_check: Option<u64>,
 }
+
+/// Hairer's default NSTIFF: the stiffness test runs every 1000 accepted steps.
+pub const DEFAULT_STIFFNESS_CHECK: u64 = 1000;
 
 impl Default for AdaptiveOptions {
     /// rtol = 1e-6, atol = 1e-9, automatic initial step, Hairer's budget and the scheme's controller.
@@ -45,6 +53,7 @@ impl Default for AdaptiveOptions {
             max_steps: DEFAULT_MAX_STEPS,
             controller: None,
             t_eval: Vec::new(),
+            stiffness_check: Some(DEFAULT_STIFFNESS_CHECK),
         }
     }
 }
@@ -114,6 +123,11 @@ impl AdaptiveOptions {
         }
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps must be at least 1"));
+        }
+        if self.stiffness_check == Some(0) {
+            return Err(Error::invalid(
+                "stiffness_check must be at least 1 (steps between tests), or None to disable it",
+            ));
         }
         if let Some(c) = &self.controller {
             c.validate()?;
@@ -298,6 +312,10 @@ where
     };
     let mut attempts: u64 = 0;
     let watch_dense = !events.is_empty();
+    let stiff_every = opts
+        .stiffness_check
+        .filter(|_| solver.stiffness_bound().is_some());
+    let (mut accepted, mut positive, mut negative) = (0u64, 0u32, 0u32);
     loop {
         let t = solver.t();
         if attempts >= opts.max_steps {
@@ -319,8 +337,39 @@ where
             Attempt::Rejected { h_next, .. } => {
                 h = h_next;
             }
-            Attempt::Accepted { h_next, .. } => {
+            Attempt::Accepted {
+                h_next, h: h_done, ..
+            } => {
                 let t_new = solver.t();
+                accepted += 1;
+                if let Some(every) = stiff_every {
+                    // dopri5.f / dop853.f: IASTI positive tests, reset by NONSTI = 6 negative ones.
+                    if (accepted % every == 0 || positive > 0) && !last {
+                        if let (Some(hl), Some(bound)) =
+                            (solver.h_lambda(), solver.stiffness_bound())
+                        {
+                            if hl > bound {
+                                negative = 0;
+                                positive += 1;
+                                if positive == 15 {
+                                    return Err(Error::Stiff {
+                                        t: t_new,
+                                        h: h_done,
+                                        h_lambda: hl,
+                                        bound,
+                                        scheme: solver.name().to_string(),
+                                        steps: solver.stats().steps,
+                                    });
+                                }
+                            } else {
+                                negative += 1;
+                                if negative == 6 {
+                                    positive = 0;
+                                }
+                            }
+                        }
+                    }
+                }
                 let wants_dense =
                     watch_dense || opts.t_eval.get(te_idx).is_some_and(|&te| te <= t_new);
                 let mut end = StepEnd::Continue;
@@ -485,9 +534,9 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
     y0: &[f64],
     controller: Option<ControllerParams>,
 ) -> Result<AdaptiveRk> {
-    if matches!(scheme, Scheme::Rosenbrock(_)) {
+    if matches!(scheme, Scheme::Rosenbrock(_) | Scheme::Radau5) {
         return Err(Error::invalid(format!(
-            "scheme {} is a Rosenbrock method, not an embedded pair: build it with adaptive_stepper",
+            "scheme {} is an implicit method, not an embedded pair: build it with adaptive_stepper",
             scheme.name()
         )));
     }
@@ -525,6 +574,19 @@ pub fn adaptive_stepper<P: Problem + ?Sized>(
         if let Some(params) = controller {
             s = s.with_controller(params)?;
         }
+        AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
+        return Ok(Box::new(s));
+    }
+    if let Scheme::Radau5 = scheme {
+        if controller.is_some() {
+            return Err(Error::invalid(
+                "scheme radau5 uses its own predictive (Gustafsson) step-size controller; \
+                 a custom controller is not supported"
+                    .to_string(),
+            ));
+        }
+        let mut s =
+            crate::solver::Radau5::new(problem.dim(), crate::jacobian::JacobianMethod::Auto)?;
         AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
         return Ok(Box::new(s));
     }

@@ -60,6 +60,28 @@ pub enum Error {
         /// The budget.
         max_steps: u64,
     },
+    /// Hairer's stiffness test of an explicit solver fired: h·|λ| stayed above the stability boundary of
+    /// the scheme in 15 tests (counted until 6 negative tests in a row reset them), so the step is limited by
+    /// stability, not accuracy, and an implicit scheme will be far cheaper.
+    #[error(
+        "the problem appears to be stiff at t = {t}: {scheme}'s step h = {h:e} is limited by stability \
+         (h*|lambda| = {h_lambda:.3} > {bound} in 15 tests, after {steps} accepted steps); use an \
+         implicit scheme such as rodas4"
+    )]
+    Stiff {
+        /// Time reached (end of the step of the 15th positive test).
+        t: f64,
+        /// That step.
+        h: f64,
+        /// Its estimate h·|λ|.
+        h_lambda: f64,
+        /// The scheme's boundary.
+        bound: f64,
+        /// The explicit scheme.
+        scheme: String,
+        /// Accepted steps so far.
+        steps: u64,
+    },
 }
 
 impl Error {

@@ -64,6 +64,17 @@ pub trait AdaptiveStepper<P: Problem + ?Sized> {
     fn last_step(&self) -> Option<f64>;
     /// Work done since the last reset.
     fn stats(&self) -> &Stats;
+    /// The boundary of the stability region on the negative real axis that Hairer's stiffness test
+    /// compares h·|λ| with (DOPRI5 3.25, DOP853 6.1); `None` (the default) if the solver has no test.
+    fn stiffness_bound(&self) -> Option<f64> {
+        None
+    }
+    /// Hairer's estimate h·|λ| ≈ h‖f(t + h, y₁) − f(t + h, Y)‖ / ‖y₁ − Y‖ of the last accepted step, from
+    /// two of its own stages at t + h (no extra evaluation); valid right after an accepted attempt, `None`
+    /// if unavailable.
+    fn h_lambda(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Where f(t, y) at the current point is.
@@ -93,6 +104,9 @@ pub struct AdaptiveRk {
     err_terms: Vec<(usize, f64)>,
     /// Non-zero b̃ᵢ of DOP853's 3rd-order solution.
     tilde_terms: Vec<(usize, f64)>,
+    /// Stiffness test: the stage m at t + h compared with the end slope, the non-zero (j, bⱼ − aₘⱼ) so
+    /// that y₁ − Yₘ = h Σ (bⱼ − aₘⱼ) kⱼ, and the pair's boundary; `None` if the pair has no test.
+    stiff: Option<StiffnessTest>,
     dense_terms: Vec<Vec<(usize, f64)>>,
     end: usize,
     n: usize,
@@ -111,6 +125,9 @@ pub struct AdaptiveRk {
     last_step: Option<f64>,
     stats: Stats,
 }
+
+/// The stage m at t + h, the terms (j, bⱼ − aₘⱼ) of y₁ − Yₘ, and the boundary.
+type StiffnessTest = (usize, Vec<(usize, f64)>, f64);
 
 fn nonzero(v: impl IntoIterator<Item = f64>) -> Vec<(usize, f64)> {
     v.into_iter()
@@ -168,6 +185,17 @@ fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64]
     }
 }
 
+/// Hairer's boundary for the stiffness test of the built-in pairs: a little inside the real stability
+/// interval (DOPRI5 [−3.31, 0], DOP853 [−6.2, 0]); other pairs have no test (their constants are not
+/// Hairer's, and we have not calibrated any).
+fn stiffness_bound(name: &str) -> Option<f64> {
+    match name {
+        "dopri5" => Some(3.25),
+        "dop853" => Some(6.1),
+        _ => None,
+    }
+}
+
 /// Σ aⱼ kⱼ[l] for one component, left to right.
 #[inline]
 fn dot_at(terms: &[(usize, f64)], k: &[f64], n: usize, l: usize) -> f64 {
@@ -207,6 +235,16 @@ impl AdaptiveRk {
             ErrorEstimate::Blended { b_tilde, .. } => nonzero(b_tilde.iter().copied()),
             ErrorEstimate::Difference => Vec::new(),
         };
+        let stiff = stiffness_bound(tableau.name()).and_then(|bound| {
+            // dopri5.f compares f(Y₆) with f(y₁) (FSAL stage 7), dop853.f f(Y₁₂) with f(t + h, y₁).
+            let st = if tableau.fsal {
+                s.checked_sub(2)?
+            } else {
+                s.checked_sub(1)?
+            };
+            ((parts.c[st] - 1.0).abs() < 1e-14)
+                .then(|| (st, nonzero((0..s).map(|j| b[j] - a[st * m + j])), bound))
+        });
         let (degree, r) = (parts.degree, &parts.r);
         let dense_terms = (0..degree)
             .map(|p| nonzero((0..m).map(|i| r[i * degree + p])))
@@ -217,6 +255,7 @@ impl AdaptiveRk {
             weights,
             err_terms,
             tilde_terms,
+            stiff,
             dense_terms,
             end: tableau.end_stage(),
             n,
@@ -241,6 +280,33 @@ impl AdaptiveRk {
     /// The pair.
     pub fn tableau(&self) -> &EmbeddedTableau {
         &self.tableau
+    }
+
+    /// See [`AdaptiveStepper::stiffness_bound`].
+    pub fn stiffness_bound(&self) -> Option<f64> {
+        self.stiff.as_ref().map(|s| s.2)
+    }
+
+    /// See [`AdaptiveStepper::h_lambda`].
+    pub fn h_lambda(&self) -> Option<f64> {
+        let (m, terms, _) = self.stiff.as_ref()?;
+        if !self.has_step || self.k0 != K0::AtEnd {
+            return None;
+        }
+        let (n, h, k) = (self.n, self.h_old, &self.k);
+        let (end, km) = (&k[self.end * n..(self.end + 1) * n], &k[m * n..(m + 1) * n]);
+        let (mut num, mut den) = (0.0, 0.0);
+        for l in 0..n {
+            num += (end[l] - km[l]) * (end[l] - km[l]);
+            let d = h * dot_at(terms, k, n, l);
+            den += d * d;
+        }
+        // As in dopri5.f: no information when the two points coincide.
+        Some(if den > 0.0 {
+            h.abs() * (num / den).sqrt()
+        } else {
+            0.0
+        })
     }
 
     /// The controller (constants and memory).
@@ -528,6 +594,14 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
 
     fn stats(&self) -> &Stats {
         &self.stats
+    }
+
+    fn stiffness_bound(&self) -> Option<f64> {
+        AdaptiveRk::stiffness_bound(self)
+    }
+
+    fn h_lambda(&self) -> Option<f64> {
+        AdaptiveRk::h_lambda(self)
     }
 }
 
