@@ -12,7 +12,9 @@
 //! - [`World`]: the simulation. Each frame step integrates the whole system with the chosen scheme, then
 //!   searches every (particle, collider) pair along the step's path for the first contact, splits the step
 //!   there and applies the impulse; slow impacts become resting contacts. [`UserForce`] is the per-particle
-//!   force hook of the Rust API.
+//!   force hook of the Rust API. [`World::set_emitters`] adds [`emit`] sources (born at the start of each
+//!   frame step from absolute time, one seeded generator); [`World::set_particle_collisions`] switches on
+//!   particle–particle impulses found through a uniform grid and resolved at step end.
 //! - [`Scene`]: JSON scenes (schema and errors in `docs/scenes.md`), validated with errors that name the file,
 //!   line, column and JSON path.
 //!
