@@ -202,6 +202,7 @@ pub fn scheme_stability_function(
         }
         // A Rosenbrock method's R(z) is that of the Runge–Kutta tableau (α + Γ, b).
         Scheme::Rosenbrock(r) => r.stability_tableau().ok()?,
+        Scheme::Radau5 => crate::schemes::radau5::tableau(),
         _ => return None,
     };
     Some(move |z| rk_stability_function(&t, z))

@@ -9,6 +9,7 @@
 //! | `implicit-euler`, `implicit-midpoint`, `trapezoid` | diagonally implicit Runge–Kutta | 1, 2, 2 | midpoint only |
 //! | `linear-implicit-euler` | Rosenbrock (linearly implicit) | 1 | no |
 //! | `rodas4` | Rosenbrock (linearly implicit), adaptive | 4(3) | no |
+//! | `radau5` | Implicit Runge–Kutta (Radau IIA, 3 stages), adaptive | 5 | no |
 //! | `bs3`, `dopri5`, `tsit5`, `dop853`, `vern7` | embedded explicit Runge–Kutta pairs (adaptive) | 3(2), 5(4), 5(4), 8(5,3), 7(6) | no |
 
 pub mod bs3;
@@ -74,14 +75,18 @@ pub enum Scheme {
     Embedded(crate::tableau_embedded::EmbeddedTableau),
     /// A Rosenbrock method with an embedded estimate (RODAS4): adaptive, or at fixed steps.
     Rosenbrock(crate::solver::RosenbrockTableau),
+    /// Radau IIA of order 5 ([`crate::solver::Radau5`], Hairer's RADAU5): adaptive, or at fixed steps.
+    Radau5,
 }
 
 /// The names of the built-in embedded explicit pairs.
 pub const EMBEDDED_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853", "vern7"];
 
 /// The names of every built-in scheme with an error estimate (usable adaptively): the embedded pairs and the
-/// Rosenbrock method.
-pub const ADAPTIVE_NAMES: &[&str] = &["bs3", "dopri5", "tsit5", "dop853", "vern7", "rodas4"];
+/// implicit methods (the Rosenbrock method and radau5).
+pub const ADAPTIVE_NAMES: &[&str] = &[
+    "bs3", "dopri5", "tsit5", "dop853", "vern7", "rodas4", "radau5",
+];
 
 /// Every built-in fixed-step scheme's name, in the order `stepwise list` shows them.
 pub const NAMES: &[&str] = &[
@@ -107,6 +112,7 @@ pub const NAMES: &[&str] = &[
     "dop853",
     "vern7",
     "rodas4",
+    "radau5",
 ];
 
 impl Scheme {
@@ -135,6 +141,7 @@ impl Scheme {
             "dop853" => Scheme::Embedded(dop853::TABLEAU),
             "vern7" => Scheme::Embedded(vern7::TABLEAU),
             "rodas4" => Scheme::Rosenbrock(rodas4::TABLEAU),
+            "radau5" => Scheme::Radau5,
             _ => {
                 return Err(Error::invalid(format!(
                     "unknown scheme '{name}'; known schemes: {}",
@@ -163,6 +170,7 @@ impl Scheme {
             Scheme::LinearImplicitEuler => linear_implicit_euler::NAME,
             Scheme::Embedded(t) => t.name(),
             Scheme::Rosenbrock(t) => t.name,
+            Scheme::Radau5 => "radau5",
         }
     }
 
@@ -177,6 +185,7 @@ impl Scheme {
             Scheme::LinearImplicitEuler => linear_implicit_euler::ORDER,
             Scheme::Embedded(t) => t.method.order,
             Scheme::Rosenbrock(t) => t.order,
+            Scheme::Radau5 => 5,
         }
     }
 
@@ -184,7 +193,7 @@ impl Scheme {
     pub fn family(&self) -> Family {
         match self {
             Scheme::ExplicitRk(_) | Scheme::Embedded(_) => Family::ExplicitRungeKutta,
-            Scheme::Implicit(_) => Family::ImplicitRungeKutta,
+            Scheme::Implicit(_) | Scheme::Radau5 => Family::ImplicitRungeKutta,
             Scheme::LinearImplicitEuler | Scheme::Rosenbrock(_) => Family::Rosenbrock,
             _ => Family::Verlet,
         }
@@ -230,6 +239,8 @@ impl Scheme {
             Scheme::Embedded(t) => t.stages() - usize::from(t.fsal),
             // s − 1 stages after f(t, y), plus f(t, y) and one evaluation for ∂f/∂t.
             Scheme::Rosenbrock(t) => t.stages + 1,
+            // One simplified Newton iteration evaluates the three stages: a lower bound, as above.
+            Scheme::Radau5 => 3,
         }
     }
 
@@ -254,6 +265,10 @@ impl Scheme {
                 n,
                 crate::jacobian::JacobianMethod::Auto,
             )?),
+            Scheme::Radau5 => Box::new(crate::solver::Radau5::new(
+                n,
+                crate::jacobian::JacobianMethod::Auto,
+            )?),
         };
         s.reset(problem, t0, y0)?;
         Ok(s)
@@ -269,7 +284,7 @@ impl Scheme {
 
     /// `true` when the scheme can adapt its step (it has an error estimate).
     pub fn is_adaptive(&self) -> bool {
-        self.embedded().is_some() || matches!(self, Scheme::Rosenbrock(_))
+        self.embedded().is_some() || matches!(self, Scheme::Rosenbrock(_) | Scheme::Radau5)
     }
 
     /// Like [`solver`](Scheme::solver), with the options of the implicit schemes (Jacobian method, Newton
@@ -290,6 +305,7 @@ impl Scheme {
             Scheme::Rosenbrock(t) => {
                 Box::new(crate::solver::Rosenbrock::new(*t, n, options.jacobian)?)
             }
+            Scheme::Radau5 => Box::new(crate::solver::Radau5::new(n, options.jacobian)?),
             _ => return self.solver(problem, t0, y0),
         };
         s.reset(problem, t0, y0)?;
