@@ -492,6 +492,8 @@ pub struct StatsOut {
     pub newton_failures: u64,
     /// Step halvings after Newton failures.
     pub step_halvings: u64,
+    /// Attempts rejected for a Newton failure or a singular matrix (not the error test).
+    pub rejected_newton: u64,
 }
 
 impl From<Stats> for StatsOut {
@@ -507,6 +509,7 @@ impl From<Stats> for StatsOut {
             linear_solves: s.linear_solves,
             newton_failures: s.newton_failures,
             step_halvings: s.step_halvings,
+            rejected_newton: s.rejected_newton,
         }
     }
 }
@@ -1022,6 +1025,7 @@ pub fn table(o: &SolveOutput, stats: bool) -> String {
             ("linear solves", st.linear_solves),
             ("newton failures", st.newton_failures),
             ("step halvings", st.step_halvings),
+            ("rejected for newton/singular", st.rejected_newton),
         ]
         .iter()
         .map(|(k, v)| vec![k.to_string(), v.to_string()])
@@ -1054,6 +1058,22 @@ pub fn csv(o: &SolveOutput) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Implicit Euler on Robertson at h = 0.1 halves 9 steps after Newton failures (measured); each halving
+    /// is an attempt rejected for Newton, none for the error test (fixed steps have none).
+    #[test]
+    fn newton_rejections_are_counted_apart() {
+        let spec = SolveSpec {
+            problem: Some("robertson".into()),
+            scheme: "implicit-euler".into(),
+            ..SolveSpec::default()
+        };
+        let st = solve(&spec).unwrap().stats;
+        assert_eq!(st.rejected_newton, 9);
+        assert_eq!(st.rejected_newton, st.step_halvings);
+        assert_eq!(st.rejected, 0);
+        assert!(table(&solve(&spec).unwrap(), true).contains("rejected for newton/singular"));
+    }
 
     #[test]
     fn stiff_problem_with_an_explicit_pair_is_a_clear_error() {

@@ -28,6 +28,10 @@ pub struct Stats {
     pub lu_reuses: u64,
     /// Step halvings an implicit solver made because Newton failed at the full step.
     pub step_halvings: u64,
+    /// Step attempts rejected because Newton failed or the iteration matrix was singular, not for the error
+    /// test: an implicit solver's step halvings, and a Rosenbrock method's singular matrices (which are
+    /// also counted in `rejected`; the error-test rejections are the rest of it).
+    pub rejected_newton: u64,
     /// Evaluations of event functions g(t, y) (sampling and root finding).
     pub event_evals: u64,
 }

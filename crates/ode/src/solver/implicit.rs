@@ -258,6 +258,7 @@ pub(crate) fn with_halving<P: ?Sized, S: StepAttempt<P>>(
                 }
                 halvings += 1;
                 solver.stats_mut().step_halvings += 1;
+                solver.stats_mut().rejected_newton += 1;
                 sub = 0.5 * this;
             }
         }

@@ -613,7 +613,10 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
         let err = match self.trial(problem, h) {
             Ok(()) => error_norm(tol, &self.y, &self.ynew, &self.err),
             // A singular iteration matrix at this h: try a smaller step, like an error-test failure.
-            Err(AttemptFailure::Singular) => f64::INFINITY,
+            Err(AttemptFailure::Singular) => {
+                self.stats.rejected_newton += 1;
+                f64::INFINITY
+            }
             Err(f) => return Err(failure_error(f, self.stats.steps + 1, self.t, h)),
         };
         let (accepted, h_next) = self.controller.decide(h, err, h_max);
