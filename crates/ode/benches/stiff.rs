@@ -1,4 +1,4 @@
-//! Time to solution of the stiff solvers on Robertson (to 1e11), Van der Pol (μ = 1000, to 2000) and HIRES
+//! Time to solution of the stiff solvers (RODAS4 and radau5) on Robertson (to 1e11), Van der Pol (μ = 1000, to 2000) and HIRES
 //! (to 321.8122) at rtol = 1e-6 and 1e-10, with the analytic Jacobians; error = max relative error against
 //! the Test Set reference. Median of 5 runs after a warm-up. `docs/scripts/stiff_scipy.py` runs SciPy's
 //! Radau, BDF and LSODA on the same problems and tolerances; the figures are in `docs/performance.md`.
@@ -8,7 +8,7 @@ use std::time::Instant;
 use stepwise_ode::controller::Tolerance;
 use stepwise_ode::jacobian::JacobianMethod;
 use stepwise_ode::schemes::rodas4;
-use stepwise_ode::solver::{AdaptiveStepper, Rosenbrock};
+use stepwise_ode::solver::{AdaptiveStepper, Radau5, Rosenbrock};
 use stepwise_ode::{AdaptiveOptions, Problem, Stats, integrate_adaptive, zoo};
 
 struct Case {
@@ -56,7 +56,7 @@ fn cases() -> Vec<Case> {
     ]
 }
 
-fn run(c: &Case, tol: f64) -> (f64, f64, Stats) {
+fn run(c: &Case, tol: f64, method: &str) -> (f64, f64, Stats) {
     let p = c.problem.as_ref();
     let opts = AdaptiveOptions {
         rtol: Tolerance::Scalar(tol),
@@ -65,11 +65,15 @@ fn run(c: &Case, tol: f64) -> (f64, f64, Stats) {
         ..AdaptiveOptions::default()
     };
     let start = Instant::now();
-    let mut s = Rosenbrock::new(rodas4::TABLEAU, c.y0.len(), JacobianMethod::Analytic).unwrap();
-    AdaptiveStepper::<dyn Problem>::reset(&mut s, p, 0.0, &c.y0).unwrap();
-    let out = integrate_adaptive(p, &mut s, c.t_end, &opts, |_| {}).unwrap();
+    let mut s: Box<dyn AdaptiveStepper<dyn Problem>> = if method == "radau5" {
+        Box::new(Radau5::new(c.y0.len(), JacobianMethod::Analytic).unwrap())
+    } else {
+        Box::new(Rosenbrock::new(rodas4::TABLEAU, c.y0.len(), JacobianMethod::Analytic).unwrap())
+    };
+    s.reset(p, 0.0, &c.y0).unwrap();
+    let out = integrate_adaptive(p, s.as_mut(), c.t_end, &opts, |_| {}).unwrap();
     let secs = start.elapsed().as_secs_f64();
-    let y = AdaptiveStepper::<dyn Problem>::y(&s);
+    let y = s.y();
     let err = y
         .iter()
         .zip(&c.reference)
@@ -81,19 +85,22 @@ fn run(c: &Case, tol: f64) -> (f64, f64, Stats) {
 fn main() {
     println!("problem      rtol   method  median_s  min_s     nfev   njev  nlu   max_rel_err");
     for c in cases() {
-        for tol in [1e-6, 1e-10] {
-            let _ = run(&c, tol); // warm-up
+        for (tol, method) in [1e-6, 1e-10]
+            .into_iter()
+            .flat_map(|t| [(t, "rodas4"), (t, "radau5")])
+        {
+            let _ = run(&c, tol, method); // warm-up
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..5 {
-                let (t, e, s) = run(&c, tol);
+                let (t, e, s) = run(&c, tol, method);
                 times.push(t);
                 last = Some((e, s));
             }
             let (err, st) = last.unwrap();
             times.sort_by(f64::total_cmp);
             println!(
-                "{:12} {tol:.0e} rodas4 {:9.4} {:8.4} {:8} {:6} {:5}   {err:.2e}",
+                "{:12} {tol:.0e} {method} {:9.4} {:8.4} {:8} {:6} {:5}   {err:.2e}",
                 c.name, times[2], times[0], st.rhs_evals, st.jac_evals, st.lu_factorizations
             );
         }
