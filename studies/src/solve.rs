@@ -743,7 +743,7 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         stepwise_ode::Error::Stiff { .. } => Error::arg(
             "--scheme",
             format!(
-                "{}: {e} (--scheme rodas4 or implicit-euler)",
+                "{}: {e} (--scheme radau5, rodas4 or implicit-euler)",
                 s.spec.problem.as_deref().unwrap_or("the --rhs system")
             ),
         ),

@@ -66,7 +66,7 @@ pub enum Error {
     #[error(
         "the problem appears to be stiff at t = {t}: {scheme}'s step h = {h:e} is limited by stability \
          (h*|lambda| = {h_lambda:.3} > {bound} in 15 tests, after {steps} accepted steps); use an \
-         implicit scheme such as rodas4"
+         implicit scheme such as radau5 or rodas4"
     )]
     Stiff {
         /// Time reached (end of the step of the 15th positive test).
