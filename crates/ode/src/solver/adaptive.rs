@@ -1,10 +1,9 @@
 //! The one generic adaptive loop for embedded explicit Runge–Kutta pairs ([`EmbeddedTableau`]), with
 //! Hairer's error norm, controller and initial step, FSAL reuse and lazy dense output.
 
-use super::{Stepper, check_finite_state, check_step};
+use super::{Stepper, check_start, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
-use crate::problem::check_dim;
 use crate::tableau_embedded::{EmbeddedTableau, ErrorEstimate};
 use crate::{Error, Problem, Result, Stats};
 
@@ -315,13 +314,7 @@ impl AdaptiveRk {
     }
 
     fn start<P: Problem + ?Sized>(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        check_dim(problem, y0, "the initial state")?;
-        check_finite_state(y0)?;
-        if !t0.is_finite() {
-            return Err(Error::invalid(format!(
-                "the start time must be finite, got t0 = {t0}"
-            )));
-        }
+        check_start(problem, t0, y0)?;
         if self.n != y0.len() {
             let params = *self.controller.params();
             *self = AdaptiveRk::with_controller(self.tableau.clone(), y0.len(), params)?;

@@ -1,7 +1,6 @@
 //! The one generic explicit Runge–Kutta loop, over any [`ButcherTableau`].
 
-use super::{Stepper, check_finite_state, check_step};
-use crate::problem::check_dim;
+use super::{Stepper, check_start, check_step};
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
 /// Explicit Runge–Kutta solver for any strictly lower-triangular tableau.
@@ -194,13 +193,7 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
     }
 
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        check_dim(problem, y0, "the initial state")?;
-        check_finite_state(y0)?;
-        if !t0.is_finite() {
-            return Err(Error::invalid(format!(
-                "the start time must be finite, got t0 = {t0}"
-            )));
-        }
+        check_start(problem, t0, y0)?;
         if self.n != y0.len() {
             let fresh = ExplicitRk::new(self.tableau.clone(), y0.len())?;
             let trace = self.stage_states.is_some();

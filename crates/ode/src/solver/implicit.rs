@@ -16,10 +16,9 @@
 //! η‖ΔZₖ‖ ≤ 1 in the weighted norm max |x_l|/(atol + rtol·|y_l|); the first iteration uses the previous
 //! solve's η^0.8. A failed solve is retried with a fresh Jacobian, then with halved steps.
 
-use super::{Stepper, check_finite_state, check_step};
+use super::{Stepper, check_start, check_step};
 use crate::jacobian::{JacobianEvaluator, JacobianMethod};
 use crate::linalg::DenseLu;
-use crate::problem::check_dim;
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
 /// Options of the implicit solvers. Build with `Default` and adjust fields, then
@@ -550,13 +549,7 @@ impl<P: Problem + ?Sized> Stepper<P> for ImplicitRk {
     }
 
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        check_dim(problem, y0, "the initial state")?;
-        check_finite_state(y0)?;
-        if !t0.is_finite() {
-            return Err(Error::invalid(format!(
-                "the start time must be finite, got t0 = {t0}"
-            )));
-        }
+        check_start(problem, t0, y0)?;
         if self.n != y0.len() {
             *self = ImplicitRk::with_options(self.tableau.clone(), y0.len(), self.opts)?;
         }

@@ -3,11 +3,10 @@
 use super::implicit::{
     AttemptFailure, ImplicitOptions, IterationMatrix, StepAttempt, failure_error, with_halving,
 };
-use super::{Stepper, check_finite_state, check_step};
+use super::{Stepper, check_start, check_step};
 use crate::jacobian::JacobianMethod;
-use crate::problem::check_dim;
 use crate::schemes::linear_implicit_euler::{NAME, ORDER};
-use crate::{Error, Problem, Result, Stats};
+use crate::{Problem, Result, Stats};
 
 /// yₙ₊₁ = yₙ + h (I − hJ)⁻¹ f(tₙ, yₙ) with J = ∂f/∂y(tₙ, yₙ): the seed's implicit Euler, which is one
 /// Newton step of backward Euler started at yₙ (with f taken at tₙ instead of tₙ₊₁).
@@ -93,13 +92,7 @@ impl<P: Problem + ?Sized> Stepper<P> for LinearImplicitEuler {
     }
 
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        check_dim(problem, y0, "the initial state")?;
-        check_finite_state(y0)?;
-        if !t0.is_finite() {
-            return Err(Error::invalid(format!(
-                "the start time must be finite, got t0 = {t0}"
-            )));
-        }
+        check_start(problem, t0, y0)?;
         if self.n != y0.len() {
             *self = LinearImplicitEuler::with_options(y0.len(), self.opts)?;
         }

@@ -57,6 +57,18 @@ fn bad_step(scheme: &str, h: f64) -> Error {
     ))
 }
 
+/// The checks every solver's `reset` makes: `y0` has the problem's dimension and is finite, `t0` is finite.
+pub(crate) fn check_start<P: Problem + ?Sized>(problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+    crate::problem::check_dim(problem, y0, "the initial state")?;
+    check_finite_state(y0)?;
+    if !t0.is_finite() {
+        return Err(Error::invalid(format!(
+            "the start time must be finite, got t0 = {t0}"
+        )));
+    }
+    Ok(())
+}
+
 /// Checks that a state vector is finite before a solve starts.
 pub(crate) fn check_finite_state(y0: &[f64]) -> Result<()> {
     if let Some(i) = y0.iter().position(|x| !x.is_finite()) {

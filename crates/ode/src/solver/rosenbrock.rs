@@ -15,7 +15,7 @@
 
 use super::adaptive::{AdaptiveStepper, Attempt};
 use super::implicit::{AttemptFailure, IterationMatrix, failure_error};
-use super::{Stepper, check_finite_state, check_step};
+use super::{Stepper, check_finite_state, check_start, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
@@ -466,13 +466,7 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
     }
 
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        check_dim(problem, y0, "the initial state")?;
-        check_finite_state(y0)?;
-        if !t0.is_finite() {
-            return Err(Error::invalid(format!(
-                "the start time must be finite, got t0 = {t0}"
-            )));
-        }
+        check_start(problem, t0, y0)?;
         if self.n != y0.len() {
             if self.sparse.is_some() {
                 return Err(Error::invalid(format!(

@@ -1,7 +1,7 @@
 //! The Verlet family: schemes for p'' = a(t, p) on the state `[p; v]`.
 
-use super::{Stepper, check_finite_state, check_step};
-use crate::problem::{SecondOrder, check_dim};
+use super::{Stepper, check_start, check_step};
+use crate::problem::SecondOrder;
 use crate::schemes::splitting::Splitting;
 use crate::schemes::{velocity_verlet, verlet};
 use crate::{Error, Problem, Result, Stats};
@@ -31,17 +31,6 @@ fn second_order_of<'p, P: Problem + ?Sized>(
         )));
     }
     Ok(so)
-}
-
-fn check_start<P: Problem + ?Sized>(problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-    check_dim(problem, y0, "the initial state")?;
-    check_finite_state(y0)?;
-    if !t0.is_finite() {
-        return Err(Error::invalid(format!(
-            "the start time must be finite, got t0 = {t0}"
-        )));
-    }
-    Ok(())
 }
 
 /// Position (Störmer) Verlet with its central-difference velocity; see [`crate::schemes::verlet`].
