@@ -483,43 +483,20 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
     }
 
     fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
-        // Hairer's HINIT (dopri5.f / dop853.f), forward in time; sums of squares, not RMS, as there.
         let n = self.n;
         self.ensure_k0(problem);
         let iord = self.tableau.method.order as f64;
         let (f0, rest) = self.k.split_at_mut(n);
-        let f1 = &mut rest[..n];
-        let (mut dnf, mut dny) = (0.0, 0.0);
-        for i in 0..n {
-            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
-            dnf += (f0[i] / sk) * (f0[i] / sk);
-            dny += (self.y[i] / sk) * (self.y[i] / sk);
-        }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-            1e-6
-        } else {
-            (dny / dnf).sqrt() * 0.01
-        };
-        h = h.min(h_max);
-        for i in 0..n {
-            self.ytmp[i] = self.y[i] + h * f0[i];
-        }
-        problem.rhs(self.t + h, &self.ytmp, f1);
         self.stats.rhs_evals += 1;
-        let mut der2 = 0.0;
-        for i in 0..n {
-            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
-            der2 += ((f1[i] - f0[i]) / sk) * ((f1[i] - f0[i]) / sk);
-        }
-        let der2 = der2.sqrt() / h;
-        let der12 = der2.abs().max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 {
-            (h.abs() * 1e-3).max(1e-6)
-        } else {
-            (0.01 / der12).powf(1.0 / iord)
-        };
-        let h = (100.0 * h.abs()).min(h1).min(h_max);
-        if h.is_finite() && h > 0.0 { h } else { 1e-6 }
+        hairer_initial_step(
+            problem,
+            tol,
+            h_max,
+            iord,
+            (self.t, &self.y, f0),
+            &mut self.ytmp,
+            &mut rest[..n],
+        )
     }
 
     fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
@@ -632,4 +609,50 @@ impl<P: Problem + ?Sized> Stepper<P> for AdaptiveRk {
     fn stats(&self) -> &Stats {
         &self.stats
     }
+}
+
+/// Hairer's HINIT (dopri5.f / dop853.f, also used by the Rosenbrock solver), forward in time, from
+/// (t, y) with f0 = f(t, y) already known: one evaluation of f at an explicit Euler step of the first
+/// guess (into `f1`, with `ytmp` as scratch; the caller counts it). `iord` is the order whose step the
+/// second guess (0.01/max(‖f′‖, ‖f‖))^(1/iord) models. Sums of squares, not RMS, as in Hairer's code.
+pub(crate) fn hairer_initial_step<P: Problem + ?Sized>(
+    problem: &P,
+    tol: &Tolerances,
+    h_max: f64,
+    iord: f64,
+    (t, y, f0): (f64, &[f64], &[f64]),
+    ytmp: &mut [f64],
+    f1: &mut [f64],
+) -> f64 {
+    let n = y.len();
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for i in 0..n {
+        let sk = tol.atol.get(i) + tol.rtol.get(i) * y[i].abs();
+        dnf += (f0[i] / sk) * (f0[i] / sk);
+        dny += (y[i] / sk) * (y[i] / sk);
+    }
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        (dny / dnf).sqrt() * 0.01
+    };
+    h = h.min(h_max);
+    for i in 0..n {
+        ytmp[i] = y[i] + h * f0[i];
+    }
+    problem.rhs(t + h, ytmp, f1);
+    let mut der2 = 0.0;
+    for i in 0..n {
+        let sk = tol.atol.get(i) + tol.rtol.get(i) * y[i].abs();
+        der2 += ((f1[i] - f0[i]) / sk) * ((f1[i] - f0[i]) / sk);
+    }
+    let der2 = der2.sqrt() / h;
+    let der12 = der2.abs().max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 {
+        (h.abs() * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(1.0 / iord)
+    };
+    let h = (100.0 * h.abs()).min(h1).min(h_max);
+    if h.is_finite() && h > 0.0 { h } else { 1e-6 }
 }

@@ -565,39 +565,18 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
     }
 
     fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
-        // Hairer's HINIT, with the order of the embedded estimate.
-        let n = self.n;
+        // Hairer's HINIT, with the order of the embedded estimate: f(t, y) and one more evaluation.
         problem.rhs(self.t, &self.y, &mut self.f0);
-        let (mut dnf, mut dny) = (0.0, 0.0);
-        for i in 0..n {
-            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
-            dnf += (self.f0[i] / sk).powi(2);
-            dny += (self.y[i] / sk).powi(2);
-        }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-            1e-6
-        } else {
-            (dny / dnf).sqrt() * 0.01
-        };
-        h = h.min(h_max);
-        for i in 0..n {
-            self.ytmp[i] = self.y[i] + h * self.f0[i];
-        }
-        problem.rhs(self.t + h, &self.ytmp, &mut self.ft);
         self.stats.rhs_evals += 2;
-        let mut der2 = 0.0;
-        for i in 0..n {
-            let sk = tol.atol.get(i) + tol.rtol.get(i) * self.y[i].abs();
-            der2 += ((self.ft[i] - self.f0[i]) / sk).powi(2);
-        }
-        let der12 = (der2.sqrt() / h).max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 {
-            (h * 1e-3).max(1e-6)
-        } else {
-            (0.01 / der12).powf(1.0 / f64::from(self.tab.embedded_order + 1))
-        };
-        let h = (100.0 * h).min(h1).min(h_max);
-        if h.is_finite() && h > 0.0 { h } else { 1e-6 }
+        super::adaptive::hairer_initial_step(
+            problem,
+            tol,
+            h_max,
+            f64::from(self.tab.embedded_order + 1),
+            (self.t, &self.y, &self.f0),
+            &mut self.ytmp,
+            &mut self.ft,
+        )
     }
 
     fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
