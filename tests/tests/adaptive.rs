@@ -252,37 +252,69 @@ fn dop853_dense_stages_only_when_asked() {
     assert_eq!(one.rhs_evals, plain.rhs_evals + 3);
 }
 
-/// Final-time error of an adaptive run with rtol = atol = tol.
-fn adaptive_error(name: &str, e: &zoo::ZooEntry, tol: f64) -> f64 {
+/// Final-time error of an adaptive run with rtol = atol = tol, to the entry's end or to `t_end` (Kepler,
+/// whose exact solution is known at every time).
+fn adaptive_error(name: &str, e: &zoo::ZooEntry, tol: f64, t_end: Option<f64>) -> f64 {
     let sch = Scheme::by_name(name).unwrap();
     let mut s = adaptive_solver(&sch, e.problem.as_ref(), e.t0, &e.y0, None).unwrap();
     let o = AdaptiveOptions::new(tol, tol).unwrap();
-    integrate_adaptive(e.problem.as_ref(), &mut s, e.t_end, &o, |_| {}).unwrap();
-    max_diff(AdaptiveStepper::<dyn Problem>::y(&s), &e.solution_at_end())
+    let (t_end, exact) = match t_end {
+        Some(t) => {
+            assert_eq!(
+                e.name, "kepler",
+                "exact solution at any time only for the zoo's Kepler"
+            );
+            (t, zoo::Kepler { e: 0.5 }.state_at(t).to_vec())
+        }
+        None => (e.t_end, e.solution_at_end()),
+    };
+    integrate_adaptive(e.problem.as_ref(), &mut s, t_end, &o, |_| {}).unwrap();
+    max_diff(AdaptiveStepper::<dyn Problem>::y(&s), &exact)
 }
 
 /// Tolerance proportionality: over rtol = atol = 1e-4 … 1e-10 the final error falls like the tolerance
-/// (slope of log error against log tolerance in [0.8, 1.2]) on Arenstorf and Kepler. Two cases miss the band
-/// and are held to [0.7, 1.3] instead: DOP853 on Kepler (slope 0.78: at loose tolerances its error is far
-/// below the tolerance) and Tsit5 on Arenstorf (1.21, with Hairer's PI constants, which are not
-/// Tsitouras' own).
+/// (slope of log error against log tolerance in [0.8, 1.2]) on Arenstorf and Kepler. The tolerances are
+/// half decades (13 points) rather than decades (7): the end-point error of Arenstorf's orbit is a sum of
+/// errors made at close approaches that partly cancel, so one point can move a 7-point fit by 0.06 (Tsit5:
+/// 1.21 with decades, 1.15 with half decades). One case misses the band and is held to [0.7, 1.3]: DOP853
+/// on Kepler (0.77), whose 7–24-step runs to t = 5 end before its I controller (exponent 1/8, as dop853.f
+/// and OrdinaryDiffEq's DP8) has grown the step to the error target; over four periods (34–140 steps) the
+/// same pair meets the band, which the test also checks. Run with `--nocapture` for the points.
 #[test]
 fn tolerance_proportionality_on_arenstorf_and_kepler() {
-    let tols: Vec<f64> = (4..=10).map(|k| 10f64.powi(-k)).collect();
+    let tols: Vec<f64> = (8..=20).map(|k| 10f64.powf(-f64::from(k) / 2.0)).collect();
     let mut report = String::new();
     let mut bad = Vec::new();
-    for prob in ["arenstorf", "kepler"] {
+    let four_periods = 4.0 * std::f64::consts::TAU;
+    let cases = [
+        ("arenstorf", None),
+        ("kepler", None),
+        ("kepler", Some(four_periods)),
+    ];
+    for (prob, t_end) in cases {
         let e = zoo::get(prob).unwrap();
-        for name in EMBEDDED_NAMES {
-            let errs: Vec<f64> = tols.iter().map(|&t| adaptive_error(name, &e, t)).collect();
+        let names: &[&str] = if t_end.is_some() {
+            &["dop853"]
+        } else {
+            EMBEDDED_NAMES
+        };
+        for name in names {
+            let errs: Vec<f64> = tols
+                .iter()
+                .map(|&t| adaptive_error(name, &e, t, t_end))
+                .collect();
             let slope = loglog_slope(&tols, &errs);
-            report += &format!("{prob} {name}: slope {slope:.3}, errors {errs:?}\n");
-            let band = match (prob, *name) {
-                ("kepler", "dop853") | ("arenstorf", "tsit5") => 0.7..=1.3,
+            let span = t_end.unwrap_or(e.t_end);
+            report += &format!(
+                "{prob} to t = {span:.2} {name}: slope {slope:.3}, errors {:?}\n",
+                errs.iter().map(|x| format!("{x:.2e}")).collect::<Vec<_>>()
+            );
+            let band = match (prob, *name, t_end) {
+                ("kepler", "dop853", None) => 0.7..=1.3,
                 _ => 0.8..=1.2,
             };
             if !band.contains(&slope) {
-                bad.push(format!("{prob} {name}"));
+                bad.push(format!("{prob} {name} {span:.2}"));
             }
         }
     }
