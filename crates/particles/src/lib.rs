@@ -32,6 +32,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod cloth;
 pub mod collider;
 pub mod emit;
 pub mod error;
