@@ -1,5 +1,7 @@
-//! Dense linear algebra for the implicit solvers: LU with partial pivoting, in place, with preallocated
-//! scratch.
+//! Linear algebra for the implicit solvers: dense LU with partial pivoting, in place, with preallocated
+//! scratch ([`DenseLu`]); sparse LU ([`SparseLu`]) and sparse Cholesky ([`SparseCholesky`]) with their
+//! symbolic analysis done once; a 3×3-block sparse matrix ([`BlockSparse3`], the matrix of a spring
+//! system's implicit step) and block-Jacobi preconditioned conjugate gradients on it ([`BlockJacobiCg`]).
 //!
 //! This module is the only place in the workspace that names `faer`: its API moves between minor versions,
 //! so everything else talks to [`DenseLu`]. Matrices are plain column-major `f64` slices
@@ -328,6 +330,561 @@ impl SparseLu {
     }
 }
 
+/// The matrix was not (numerically) symmetric positive definite: the Cholesky factorization met a pivot
+/// ≤ 0 at elimination step `pivot` (of faer's fill-reducing order), or a value was not finite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NotPositiveDefinite {
+    /// The elimination step where the factorization failed.
+    pub pivot: usize,
+}
+
+impl std::fmt::Display for NotPositiveDefinite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "matrix is not positive definite (Cholesky pivot {} ≤ 0)",
+            self.pivot
+        )
+    }
+}
+
+impl std::error::Error for NotPositiveDefinite {}
+
+/// A sparse symmetric positive definite n×n Cholesky factorization A = L Lᵀ (faer's simplicial or
+/// supernodal LLᵀ, chosen by faer from the fill) on a fixed pattern.
+///
+/// Only the **lower triangle** (row ≥ column) of the pattern given to `new` is kept: values are written
+/// for it through [`values_mut`](SparseCholesky::values_mut), in the order of
+/// [`pattern`](SparseCholesky::pattern). The symbolic analysis (approximate minimum degree ordering,
+/// elimination tree, supernodes) is done once in `new`, and the factor's storage is allocated there:
+/// [`factor_in_place`](SparseCholesky::factor_in_place) and [`solve_in_place`](SparseCholesky::solve_in_place)
+/// never allocate. Half the flops and memory of [`SparseLu`] and no pivoting, but only for SPD matrices.
+pub struct SparseCholesky {
+    pattern: crate::sparsity::Pattern,
+    values: Vec<f64>,
+    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    scratch: MemBuffer,
+    factored: bool,
+}
+
+impl std::fmt::Debug for SparseCholesky {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseCholesky")
+            .field("n", &self.pattern.n())
+            .field("nnz_lower", &self.values.len())
+            .field("nnz_factor", &self.l_values.len())
+            .field("factored", &self.factored)
+            .finish_non_exhaustive()
+    }
+}
+
+impl SparseCholesky {
+    /// The symbolic factorization of the lower triangle of `pattern` (which must contain the diagonal)
+    /// and storage for its values and factor. Allocates.
+    pub fn new(pattern: &crate::sparsity::Pattern) -> crate::Result<Self> {
+        use faer::sparse::SymbolicSparseColMatRef;
+        use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
+        let n = pattern.n();
+        let mut entries = Vec::with_capacity(pattern.nnz());
+        for j in 0..n {
+            entries.extend(pattern.col(j).iter().filter(|&&i| i >= j).map(|&i| (i, j)));
+        }
+        if let Some(j) = (0..n).find(|&j| !pattern.col(j).contains(&j)) {
+            return Err(crate::Error::invalid(format!(
+                "sparse Cholesky: the pattern has no diagonal entry in column {j}"
+            )));
+        }
+        let lower = crate::sparsity::Pattern::from_entries(n, &entries)?;
+        let sym =
+            SymbolicSparseColMatRef::new_checked(n, n, lower.col_ptr(), None, lower.row_idx());
+        let symbolic = factorize_symbolic_cholesky(
+            sym,
+            faer::Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| {
+            crate::Error::invalid(format!(
+                "sparse Cholesky: symbolic analysis of the {n}×{n} pattern failed: {e:?}"
+            ))
+        })?;
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        Ok(Self {
+            values: vec![0.0; lower.nnz()],
+            l_values: vec![0.0; symbolic.len_val()],
+            pattern: lower,
+            symbolic,
+            scratch: MemBuffer::new(req),
+            factored: false,
+        })
+    }
+
+    /// Dimension n.
+    pub fn dim(&self) -> usize {
+        self.pattern.n()
+    }
+
+    /// The lower-triangle pattern whose values [`values_mut`](SparseCholesky::values_mut) holds.
+    pub fn pattern(&self) -> &crate::sparsity::Pattern {
+        &self.pattern
+    }
+
+    /// Number of stored entries of the factor L (the fill).
+    pub fn factor_nnz(&self) -> usize {
+        self.l_values.len()
+    }
+
+    /// The lower-triangle values in [`pattern`](SparseCholesky::pattern)'s CSC order; writing them
+    /// invalidates the factorization.
+    pub fn values_mut(&mut self) -> &mut [f64] {
+        self.factored = false;
+        &mut self.values
+    }
+
+    /// Factors the current values, reusing the symbolic analysis. Never allocates.
+    pub fn factor_in_place(&mut self) -> Result<(), NotPositiveDefinite> {
+        use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+        self.factored = false;
+        if let Some(k) = self.values.iter().position(|v| !v.is_finite()) {
+            let col = self.pattern.col_ptr().partition_point(|&p| p <= k) - 1;
+            return Err(NotPositiveDefinite { pivot: col });
+        }
+        let n = self.pattern.n();
+        let sym = SymbolicSparseColMatRef::new_checked(
+            n,
+            n,
+            self.pattern.col_ptr(),
+            None,
+            self.pattern.row_idx(),
+        );
+        let a = SparseColMatRef::new(sym, &self.values);
+        let result = self.symbolic.factorize_numeric_llt(
+            &mut self.l_values,
+            a,
+            faer::Side::Lower,
+            Default::default(),
+            Par::Seq,
+            MemStack::new(&mut self.scratch),
+            Default::default(),
+        );
+        match result {
+            Ok(_) => {
+                self.factored = true;
+                Ok(())
+            }
+            Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
+                Err(NotPositiveDefinite { pivot: index })
+            }
+        }
+    }
+
+    /// Overwrites `b` with A⁻¹b. Never allocates. Panics if called before a successful factorization or
+    /// with a `b` of the wrong length (programming errors of the caller).
+    pub fn solve_in_place(&mut self, b: &mut [f64]) {
+        use faer::sparse::linalg::cholesky::LltRef;
+        assert!(
+            self.factored,
+            "SparseCholesky::solve_in_place before factor_in_place"
+        );
+        let n = self.pattern.n();
+        assert_eq!(b.len(), n, "SparseCholesky::solve_in_place: wrong length");
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
+        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+        llt.solve_in_place_with_conj(
+            faer::Conj::No,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut self.scratch),
+        );
+    }
+}
+
+/// A square matrix of 3×3 blocks on a fixed, structurally symmetric block pattern (block (i, j) is present
+/// iff (j, i) is; every diagonal block is), stored by block rows (block CSR, columns sorted), each block
+/// row-major. The matrix of a spring system's implicit step: one block per particle and per spring.
+///
+/// The values need not be symmetric (a non-symmetric Jacobian fits too); the conjugate-gradient solver and
+/// [`SparseCholesky`] assume they are. Assembly is by slots: look up a block's slot once
+/// ([`slot`](BlockSparse3::slot)), then add into [`blocks_mut`](BlockSparse3::blocks_mut)`[slot]` every
+/// step. [`scalar_pattern`](BlockSparse3::scalar_pattern) gives the scalar CSC pattern and a gather map
+/// for the sparse factorizations.
+///
+/// ```
+/// use stepwise_ode::linalg::BlockSparse3;
+/// // Two particles joined by one spring: blocks (0,0), (0,1), (1,0), (1,1).
+/// let mut a = BlockSparse3::new(2, &[(0, 1)])?;
+/// let s = a.slot(0, 1).unwrap();
+/// a.blocks_mut()[s][0] = -1.0;
+/// for i in 0..2 {
+///     let d = a.diag_slot(i);
+///     a.blocks_mut()[d] = [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0];
+/// }
+/// let mut y = [0.0; 6];
+/// a.mul_vec_into(&[1.0, 0.0, 0.0, 1.0, 0.0, 0.0], &mut y);
+/// assert_eq!(y, [1.0, 0.0, 0.0, 2.0, 0.0, 0.0]); // the (1, 0) block is still zero
+/// # Ok::<(), stepwise_ode::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockSparse3 {
+    nb: usize,
+    row_ptr: Vec<usize>,
+    col_idx: Vec<usize>,
+    diag: Vec<usize>,
+    blocks: Vec<[f64; 9]>,
+}
+
+impl BlockSparse3 {
+    /// The pattern with every diagonal block and the blocks (i, j) and (j, i) of each pair, all values
+    /// zero. `InvalidInput` if an index is ≥ `nb`. Allocates.
+    pub fn new(nb: usize, pairs: &[(usize, usize)]) -> crate::Result<Self> {
+        if let Some(&(i, j)) = pairs.iter().find(|&&(i, j)| i >= nb || j >= nb) {
+            return Err(crate::Error::invalid(format!(
+                "block pattern pair ({i}, {j}) is outside the {nb}×{nb} block matrix"
+            )));
+        }
+        let mut rows: Vec<Vec<usize>> = (0..nb).map(|i| vec![i]).collect();
+        for &(i, j) in pairs {
+            rows[i].push(j);
+            rows[j].push(i);
+        }
+        let mut row_ptr = Vec::with_capacity(nb + 1);
+        let mut col_idx = Vec::new();
+        let mut diag = Vec::with_capacity(nb);
+        row_ptr.push(0);
+        for (i, mut r) in rows.into_iter().enumerate() {
+            r.sort_unstable();
+            r.dedup();
+            let start = col_idx.len();
+            diag.push(start + r.binary_search(&i).expect("the diagonal was added"));
+            col_idx.extend(r);
+            row_ptr.push(col_idx.len());
+        }
+        let nnzb = col_idx.len();
+        Ok(Self {
+            nb,
+            row_ptr,
+            col_idx,
+            diag,
+            blocks: vec![[0.0; 9]; nnzb],
+        })
+    }
+
+    /// Number of block rows (the scalar dimension is 3·nb).
+    pub fn block_dim(&self) -> usize {
+        self.nb
+    }
+
+    /// Number of stored blocks.
+    pub fn nnz_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// The slot of block (i, j), if it is in the pattern (binary search in row i).
+    pub fn slot(&self, i: usize, j: usize) -> Option<usize> {
+        let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+        self.col_idx[a..b].binary_search(&j).ok().map(|k| a + k)
+    }
+
+    /// The slot of diagonal block (i, i).
+    pub fn diag_slot(&self, i: usize) -> usize {
+        self.diag[i]
+    }
+
+    /// The blocks, row-major 3×3 each (`b[3 r + c]`), in slot order.
+    pub fn blocks(&self) -> &[[f64; 9]] {
+        &self.blocks
+    }
+
+    /// Mutable blocks, for assembly by slot.
+    pub fn blocks_mut(&mut self) -> &mut [[f64; 9]] {
+        &mut self.blocks
+    }
+
+    /// Sets every block to zero (the pattern stays).
+    pub fn clear(&mut self) {
+        self.blocks.fill([0.0; 9]);
+    }
+
+    /// y = A x (both of length 3·nb). Never allocates.
+    pub fn mul_vec_into(&self, x: &[f64], y: &mut [f64]) {
+        assert!(
+            x.len() == 3 * self.nb && y.len() == 3 * self.nb,
+            "BlockSparse3::mul_vec_into: vectors must have 3·nb entries"
+        );
+        for i in 0..self.nb {
+            let mut acc = [0.0; 3];
+            for s in self.row_ptr[i]..self.row_ptr[i + 1] {
+                let j = self.col_idx[s];
+                let b = &self.blocks[s];
+                let xj = &x[3 * j..3 * j + 3];
+                for r in 0..3 {
+                    acc[r] += b[3 * r] * xj[0] + b[3 * r + 1] * xj[1] + b[3 * r + 2] * xj[2];
+                }
+            }
+            y[3 * i..3 * i + 3].copy_from_slice(&acc);
+        }
+    }
+
+    /// The scalar (3nb × 3nb) CSC pattern of the stored blocks — the whole matrix, or its lower triangle
+    /// (row ≥ column) when `lower` — and, for each of its entries in CSC order, the index into the
+    /// flattened blocks (`slot * 9 + 3 r + c`) that [`gather_into`](BlockSparse3::gather_into) reads.
+    /// Allocates.
+    pub fn scalar_pattern(&self, lower: bool) -> (crate::sparsity::Pattern, Vec<usize>) {
+        let n = 3 * self.nb;
+        let mut entries = Vec::with_capacity(9 * self.blocks.len());
+        for i in 0..self.nb {
+            for s in self.row_ptr[i]..self.row_ptr[i + 1] {
+                let j = self.col_idx[s];
+                for r in 0..3 {
+                    for c in 0..3 {
+                        let (row, col) = (3 * i + r, 3 * j + c);
+                        if !lower || row >= col {
+                            entries.push((row, col));
+                        }
+                    }
+                }
+            }
+        }
+        let pat = crate::sparsity::Pattern::from_entries(n, &entries)
+            .expect("indices are below 3·nb by construction");
+        let mut map = Vec::with_capacity(pat.nnz());
+        for col in 0..n {
+            let (bj, c) = (col / 3, col % 3);
+            for &row in pat.col(col) {
+                let (bi, r) = (row / 3, row % 3);
+                let s = self
+                    .slot(bi, bj)
+                    .expect("the entry came from a stored block");
+                map.push(9 * s + 3 * r + c);
+            }
+        }
+        (pat, map)
+    }
+
+    /// `out[k] = blocks_flat[map[k]]` for a map from [`scalar_pattern`](BlockSparse3::scalar_pattern):
+    /// the values of a sparse factorization's matrix. Never allocates.
+    pub fn gather_into(&self, map: &[usize], out: &mut [f64]) {
+        for (o, &k) in out.iter_mut().zip(map) {
+            *o = self.blocks[k / 9][k % 9];
+        }
+    }
+
+    /// The dense column-major (3nb)² matrix, for tests and small checks. Allocates.
+    pub fn to_dense(&self) -> Vec<f64> {
+        let n = 3 * self.nb;
+        let mut a = vec![0.0; n * n];
+        for i in 0..self.nb {
+            for s in self.row_ptr[i]..self.row_ptr[i + 1] {
+                let j = self.col_idx[s];
+                for r in 0..3 {
+                    for c in 0..3 {
+                        a[(3 * i + r) + (3 * j + c) * n] = self.blocks[s][3 * r + c];
+                    }
+                }
+            }
+        }
+        a
+    }
+}
+
+/// Why [`BlockJacobiCg::solve`] stopped without an answer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CgError {
+    /// A search direction p had pᵀAp ≤ 0: A is not positive definite.
+    NotPositiveDefinite {
+        /// The iteration (from 0) where it happened.
+        iteration: usize,
+    },
+    /// A diagonal block could not be inverted (singular or not finite).
+    SingularPreconditioner {
+        /// The block row.
+        block: usize,
+    },
+    /// The residual did not fall below the tolerance within the iteration limit.
+    DidNotConverge {
+        /// Iterations done.
+        iterations: usize,
+        /// ‖r‖/‖b‖ reached.
+        relative_residual: f64,
+    },
+}
+
+impl std::fmt::Display for CgError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CgError::NotPositiveDefinite { iteration } => write!(
+                f,
+                "conjugate gradients: matrix not positive definite (pᵀAp ≤ 0 at iteration {iteration})"
+            ),
+            CgError::SingularPreconditioner { block } => {
+                write!(f, "conjugate gradients: diagonal block {block} is singular")
+            }
+            CgError::DidNotConverge {
+                iterations,
+                relative_residual,
+            } => write!(
+                f,
+                "conjugate gradients: relative residual {relative_residual:e} after {iterations} iterations"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CgError {}
+
+/// A converged conjugate-gradient solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CgReport {
+    /// Iterations done (matrix–vector products).
+    pub iterations: usize,
+    /// ‖b − Ax‖/‖b‖ of the recurrence residual at the end.
+    pub relative_residual: f64,
+}
+
+/// Preconditioned conjugate gradients on a symmetric positive definite [`BlockSparse3`], with the
+/// block-Jacobi preconditioner (the inverses of the 3×3 diagonal blocks, which capture each particle's
+/// mass and its own springs' stiffness in all three directions). Owns its work vectors: `new` allocates,
+/// [`solve`](BlockJacobiCg::solve) never does.
+#[derive(Debug, Clone)]
+pub struct BlockJacobiCg {
+    r: Vec<f64>,
+    z: Vec<f64>,
+    p: Vec<f64>,
+    q: Vec<f64>,
+    inv_diag: Vec<[f64; 9]>,
+}
+
+/// The inverse of a row-major 3×3 matrix by cofactors, or `None` if it is singular or not finite.
+fn inverse3(m: &[f64; 9]) -> Option<[f64; 9]> {
+    let c = [
+        m[4] * m[8] - m[5] * m[7],
+        m[5] * m[6] - m[3] * m[8],
+        m[3] * m[7] - m[4] * m[6],
+    ];
+    let det = m[0] * c[0] + m[1] * c[1] + m[2] * c[2];
+    let scale = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    if !det.is_finite() || det.abs() <= 1e-14 * scale * scale * scale {
+        return None;
+    }
+    let d = 1.0 / det;
+    Some([
+        c[0] * d,
+        (m[2] * m[7] - m[1] * m[8]) * d,
+        (m[1] * m[5] - m[2] * m[4]) * d,
+        c[1] * d,
+        (m[0] * m[8] - m[2] * m[6]) * d,
+        (m[2] * m[3] - m[0] * m[5]) * d,
+        c[2] * d,
+        (m[1] * m[6] - m[0] * m[7]) * d,
+        (m[0] * m[4] - m[1] * m[3]) * d,
+    ])
+}
+
+impl BlockJacobiCg {
+    /// Work vectors for systems of `nb` blocks (dimension 3·nb). Allocates.
+    pub fn new(nb: usize) -> Self {
+        let n = 3 * nb;
+        Self {
+            r: vec![0.0; n],
+            z: vec![0.0; n],
+            p: vec![0.0; n],
+            q: vec![0.0; n],
+            inv_diag: vec![[0.0; 9]; nb],
+        }
+    }
+
+    fn precondition(inv: &[[f64; 9]], r: &[f64], z: &mut [f64]) {
+        for (i, m) in inv.iter().enumerate() {
+            let ri = &r[3 * i..3 * i + 3];
+            for row in 0..3 {
+                z[3 * i + row] =
+                    m[3 * row] * ri[0] + m[3 * row + 1] * ri[1] + m[3 * row + 2] * ri[2];
+            }
+        }
+    }
+
+    /// Solves A x = b starting from the `x` given (a warm start: the previous step's answer), until
+    /// ‖b − Ax‖ ≤ `rel_tol`·‖b‖ or `max_iter` iterations. Never allocates.
+    ///
+    /// # Panics
+    /// If the dimensions do not match the `nb` of `new` (a programming error).
+    pub fn solve(
+        &mut self,
+        a: &BlockSparse3,
+        b: &[f64],
+        x: &mut [f64],
+        rel_tol: f64,
+        max_iter: usize,
+    ) -> Result<CgReport, CgError> {
+        let nb = a.block_dim();
+        assert!(
+            self.inv_diag.len() == nb && b.len() == 3 * nb && x.len() == 3 * nb,
+            "BlockJacobiCg::solve: dimensions do not match"
+        );
+        for i in 0..nb {
+            self.inv_diag[i] = inverse3(&a.blocks[a.diag[i]])
+                .ok_or(CgError::SingularPreconditioner { block: i })?;
+        }
+        let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+        let bnorm = dot(b, b).sqrt();
+        if bnorm == 0.0 {
+            x.fill(0.0);
+            return Ok(CgReport {
+                iterations: 0,
+                relative_residual: 0.0,
+            });
+        }
+        a.mul_vec_into(x, &mut self.q);
+        for k in 0..b.len() {
+            self.r[k] = b[k] - self.q[k];
+        }
+        Self::precondition(&self.inv_diag, &self.r, &mut self.z);
+        self.p.copy_from_slice(&self.z);
+        let mut rz = dot(&self.r, &self.z);
+        let mut rel = dot(&self.r, &self.r).sqrt() / bnorm;
+        for it in 0..max_iter {
+            if rel <= rel_tol {
+                return Ok(CgReport {
+                    iterations: it,
+                    relative_residual: rel,
+                });
+            }
+            a.mul_vec_into(&self.p, &mut self.q);
+            let pq = dot(&self.p, &self.q);
+            if pq.is_nan() || pq <= 0.0 {
+                return Err(CgError::NotPositiveDefinite { iteration: it });
+            }
+            let alpha = rz / pq;
+            for k in 0..b.len() {
+                x[k] += alpha * self.p[k];
+                self.r[k] -= alpha * self.q[k];
+            }
+            Self::precondition(&self.inv_diag, &self.r, &mut self.z);
+            let rz_new = dot(&self.r, &self.z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for k in 0..b.len() {
+                self.p[k] = self.z[k] + beta * self.p[k];
+            }
+            rel = dot(&self.r, &self.r).sqrt() / bnorm;
+        }
+        if rel <= rel_tol {
+            return Ok(CgReport {
+                iterations: max_iter,
+                relative_residual: rel,
+            });
+        }
+        Err(CgError::DidNotConverge {
+            iterations: max_iter,
+            relative_residual: rel,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -436,5 +993,99 @@ mod tests {
             Ok(()) => sp.solve_in_place(&mut [1.0, 2.0]).is_err(),
         };
         assert!(failed);
+    }
+
+    /// A random-ish SPD block matrix on a chain-plus-skip pattern: M + Σ springs' Laplacian blocks.
+    fn spd_blocks(nb: usize) -> BlockSparse3 {
+        let pairs: Vec<(usize, usize)> = (0..nb - 1)
+            .map(|i| (i, i + 1))
+            .chain((0..nb - 3).map(|i| (i, i + 3)))
+            .collect();
+        let mut a = BlockSparse3::new(nb, &pairs).unwrap();
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            // k uuᵀ for a unit u varying with k: PSD, so the sum plus the diagonal is SPD.
+            let t = k as f64 * 0.7;
+            let u = [t.cos() * 0.6, t.sin() * 0.6, 0.8];
+            let kk = 50.0 + 10.0 * (k % 5) as f64;
+            let mut m = [0.0; 9];
+            for r in 0..3 {
+                for c in 0..3 {
+                    m[3 * r + c] = kk * u[r] * u[c];
+                }
+            }
+            let (sii, sjj) = (a.diag_slot(i), a.diag_slot(j));
+            let (sij, sji) = (a.slot(i, j).unwrap(), a.slot(j, i).unwrap());
+            for e in 0..9 {
+                a.blocks_mut()[sii][e] += m[e];
+                a.blocks_mut()[sjj][e] += m[e];
+                a.blocks_mut()[sij][e] -= m[e];
+                a.blocks_mut()[sji][e] -= m[e];
+            }
+        }
+        for i in 0..nb {
+            let d = a.diag_slot(i);
+            for r in 0..3 {
+                a.blocks_mut()[d][4 * r] += 1.0;
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn cholesky_cg_and_dense_lu_agree_on_a_block_spd_system() {
+        let nb = 40;
+        let a = spd_blocks(nb);
+        let n = 3 * nb;
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7) as f64).sin()).collect();
+        let x_dense = solve(&a.to_dense(), &b).unwrap();
+        // y = A x agrees with the dense product.
+        let mut y = vec![0.0; n];
+        a.mul_vec_into(&x_dense, &mut y);
+        for i in 0..n {
+            assert!((y[i] - b[i]).abs() < 1e-10, "{i}");
+        }
+        let (pat, map) = a.scalar_pattern(true);
+        let mut chol = SparseCholesky::new(&pat).unwrap();
+        a.gather_into(&map, chol.values_mut());
+        chol.factor_in_place().unwrap();
+        let mut x = b.clone();
+        chol.solve_in_place(&mut x);
+        let mut cg = BlockJacobiCg::new(nb);
+        let mut x_cg = vec![0.0; n];
+        let rep = cg.solve(&a, &b, &mut x_cg, 1e-12, 1000).unwrap();
+        assert!(rep.iterations > 0 && rep.relative_residual <= 1e-12);
+        let (fpat, fmap) = a.scalar_pattern(false);
+        let mut lu = SparseLu::new(&fpat).unwrap();
+        a.gather_into(&fmap, lu.values_mut());
+        lu.factor_in_place().unwrap();
+        let mut x_lu = b.clone();
+        lu.solve_in_place(&mut x_lu).unwrap();
+        let scale = x_dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..n {
+            assert!((x[i] - x_dense[i]).abs() < 1e-10 * scale, "cholesky {i}");
+            assert!((x_lu[i] - x_dense[i]).abs() < 1e-10 * scale, "lu {i}");
+            assert!((x_cg[i] - x_dense[i]).abs() < 1e-8 * scale, "cg {i}");
+        }
+    }
+
+    #[test]
+    fn indefinite_matrices_are_reported_by_cholesky_and_cg() {
+        let nb = 10;
+        let mut a = spd_blocks(nb);
+        // Flip one diagonal entry far negative: an indefinite symmetric matrix.
+        let d = a.diag_slot(4);
+        a.blocks_mut()[d][0] = -1e4;
+        let (pat, map) = a.scalar_pattern(true);
+        let mut chol = SparseCholesky::new(&pat).unwrap();
+        a.gather_into(&map, chol.values_mut());
+        assert!(chol.factor_in_place().is_err());
+        let mut cg = BlockJacobiCg::new(nb);
+        let b = vec![1.0; 3 * nb];
+        let mut x = vec![0.0; 3 * nb];
+        assert!(matches!(
+            cg.solve(&a, &b, &mut x, 1e-10, 500),
+            Err(CgError::NotPositiveDefinite { .. })
+        ));
+        assert!(BlockSparse3::new(3, &[(0, 3)]).is_err());
     }
 }
