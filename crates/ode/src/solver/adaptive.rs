@@ -6,6 +6,7 @@ use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
 use crate::tableau_embedded::{EmbeddedTableau, ErrorEstimate};
 use crate::{Error, Problem, Result, Stats};
+use std::sync::{Arc, OnceLock};
 
 /// The outcome of one step attempt: data, not an error.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,23 +97,15 @@ enum K0 {
 #[derive(Debug, Clone)]
 pub struct AdaptiveRk {
     tableau: EmbeddedTableau,
-    /// Non-zero (j, aᵢⱼ) of every extended stage (step stages, end stage, dense stages).
-    rows: Vec<Vec<(usize, f64)>>,
-    c: Vec<f64>,
-    weights: Vec<(usize, f64)>,
-    err_terms: Vec<(usize, f64)>,
-    /// Non-zero b̃ᵢ of DOP853's 3rd-order solution.
-    tilde_terms: Vec<(usize, f64)>,
-    /// Stiffness test: the stage m at t + h compared with the end slope, the non-zero (j, bⱼ − aₘⱼ) so
-    /// that y₁ − Yₘ = h Σ (bⱼ − aₘⱼ) kⱼ, and the pair's boundary; `None` if the pair has no test.
-    stiff: Option<StiffnessTest>,
-    dense_terms: Vec<Vec<(usize, f64)>>,
-    end: usize,
+    /// What the loop needs from the tableau, derived once per built-in pair (shared by every solver).
+    data: Arc<PairData>,
     n: usize,
     t: f64,
     y: Vec<f64>,
     y_new: Vec<f64>,
     ytmp: Vec<f64>,
+    /// Stage sums of the error estimate.
+    scratch: Vec<f64>,
     k: Vec<f64>,
     k0: K0,
     t_old: f64,
@@ -125,6 +118,26 @@ pub struct AdaptiveRk {
     stats: Stats,
 }
 
+/// The coefficients of a checked pair in the form the loop uses: sparse rows, nodes, weights, error terms,
+/// dense weights. Independent of the dimension and of the controller, so a built-in pair's is derived once
+/// per process and shared ([`pair_data`]).
+#[derive(Debug)]
+struct PairData {
+    /// Non-zero (j, aᵢⱼ) of every extended stage (step stages, end stage, dense stages).
+    rows: Vec<Vec<(usize, f64)>>,
+    c: Vec<f64>,
+    weights: Vec<(usize, f64)>,
+    err_terms: Vec<(usize, f64)>,
+    /// Non-zero b̃ᵢ of DOP853's 3rd-order solution.
+    tilde_terms: Vec<(usize, f64)>,
+    /// Stiffness test: the stage m at t + h compared with the end slope, the non-zero (j, bⱼ − aₘⱼ) so
+    /// that y₁ − Yₘ = h Σ (bⱼ − aₘⱼ) kⱼ, and the pair's boundary; `None` if the pair has no test.
+    stiff: Option<StiffnessTest>,
+    dense_terms: Vec<Vec<(usize, f64)>>,
+    degree: usize,
+    end: usize,
+}
+
 /// The stage m at t + h, the terms (j, bⱼ − aₘⱼ) of y₁ − Yₘ, and the boundary.
 type StiffnessTest = (usize, Vec<(usize, f64)>, f64);
 
@@ -135,50 +148,62 @@ fn nonzero(v: impl IntoIterator<Item = f64>) -> Vec<(usize, f64)> {
         .collect()
 }
 
-/// out = y + h Σ aⱼkⱼ, the sum taken left to right before the multiplication by h (as in Hairer's codes).
+/// out[l] = Σⱼ aⱼ kⱼ[l] for every component l, the sum taken left to right over `terms` (as in Hairer's
+/// codes, so every stage is bit-identical to a plain loop). The term count is dispatched to a const-generic
+/// kernel: with T known the inner sum unrolls, the T stage slices are cut once with length n (no bounds
+/// checks inside) and the coefficients sit in registers, which matters for systems of a few components.
+fn lincomb_into(out: &mut [f64], terms: &[(usize, f64)], k: &[f64], n: usize) {
+    let out = &mut out[..n];
+    macro_rules! dispatch {
+        ($($t:literal)*) => {
+            match terms.len() {
+                0 => out.fill(0.0),
+                $($t => lincomb_const::<$t>(out, terms, k, n),)*
+                _ => {
+                    for (l, o) in out.iter_mut().enumerate() {
+                        let mut s = 0.0;
+                        for &(j, a) in terms {
+                            s += a * k[j * n + l];
+                        }
+                        *o = s;
+                    }
+                }
+            }
+        };
+    }
+    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+#[inline(always)]
+fn lincomb_const<const T: usize>(out: &mut [f64], terms: &[(usize, f64)], k: &[f64], n: usize) {
+    let ks: [&[f64]; T] = std::array::from_fn(|i| &k[terms[i].0 * n..][..n]);
+    let a: [f64; T] = std::array::from_fn(|i| terms[i].1);
+    for (l, o) in out.iter_mut().enumerate() {
+        let mut s = a[0] * ks[0][l];
+        for i in 1..T {
+            s += a[i] * ks[i][l];
+        }
+        *o = s;
+    }
+}
+
+/// out = y + h Σ aⱼkⱼ, the sum taken left to right before the multiplication by h (as in Hairer's codes);
+/// a single term is y + (h a) k.
 #[inline]
 fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
-    let kk = |j: usize| &k[j * n..(j + 1) * n];
+    let (out, y) = (&mut out[..n], &y[..n]);
     match *terms {
         [] => out.copy_from_slice(y),
         [(j0, a0)] => {
-            let (k0, ha) = (kk(j0), h * a0);
-            for l in 0..n {
-                out[l] = y[l] + ha * k0[l];
-            }
-        }
-        [(j0, a0), (j1, a1)] => {
-            let (k0, k1) = (kk(j0), kk(j1));
-            for l in 0..n {
-                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l]);
-            }
-        }
-        [(j0, a0), (j1, a1), (j2, a2)] => {
-            let (k0, k1, k2) = (kk(j0), kk(j1), kk(j2));
-            for l in 0..n {
-                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l]);
-            }
-        }
-        [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
-            let (k0, k1, k2, k3) = (kk(j0), kk(j1), kk(j2), kk(j3));
-            for l in 0..n {
-                out[l] = y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l]);
-            }
-        }
-        [(j0, a0), (j1, a1), (j2, a2), (j3, a3), (j4, a4)] => {
-            let (k0, k1, k2, k3, k4) = (kk(j0), kk(j1), kk(j2), kk(j3), kk(j4));
-            for l in 0..n {
-                out[l] =
-                    y[l] + h * (a0 * k0[l] + a1 * k1[l] + a2 * k2[l] + a3 * k3[l] + a4 * k4[l]);
+            let (k0, ha) = (&k[j0 * n..][..n], h * a0);
+            for ((o, &yl), &kl) in out.iter_mut().zip(y).zip(k0) {
+                *o = yl + ha * kl;
             }
         }
         _ => {
-            for l in 0..n {
-                let mut s = 0.0;
-                for &(j, a) in terms {
-                    s += a * k[j * n + l];
-                }
-                out[l] = y[l] + h * s;
+            lincomb_into(out, terms, k, n);
+            for (o, &yl) in out.iter_mut().zip(y) {
+                *o = yl + h * *o;
             }
         }
     }
@@ -195,37 +220,15 @@ fn stiffness_bound(name: &str) -> Option<f64> {
     }
 }
 
-/// Σ aⱼ kⱼ[l] for one component, left to right.
-#[inline]
-fn dot_at(terms: &[(usize, f64)], k: &[f64], n: usize, l: usize) -> f64 {
-    let mut s = 0.0;
-    for &(j, a) in terms {
-        s += a * k[j * n + l];
-    }
-    s
-}
-
-impl AdaptiveRk {
-    /// A solver for `tableau` on a problem of dimension `n` with the pair's own controller constants
-    /// (allocates every buffer); fails if the tableau is inconsistent.
-    pub fn new(tableau: EmbeddedTableau, n: usize) -> Result<Self> {
-        let params = tableau.controller;
-        Self::with_controller(tableau, n, params)
-    }
-
-    /// Like [`new`](Self::new) with other controller constants.
-    pub fn with_controller(
-        tableau: EmbeddedTableau,
-        n: usize,
-        params: ControllerParams,
-    ) -> Result<Self> {
+impl PairData {
+    /// Checks the pair and derives the loop's data (allocates).
+    fn derive(tableau: &EmbeddedTableau) -> Result<Self> {
         let parts = tableau.checked_parts()?;
-        params.validate()?;
         let s = tableau.stages();
         let m = tableau.total_stages();
         let a = &parts.a;
         let rows = (0..m)
-            .map(|i| nonzero((0..i).map(|j| a[i * m + j])).into_iter().collect())
+            .map(|i| nonzero((0..i).map(|j| a[i * m + j])))
             .collect();
         let b = &tableau.method.b;
         let weights = nonzero(b.iter().copied());
@@ -250,28 +253,87 @@ impl AdaptiveRk {
             .collect();
         Ok(Self {
             rows,
-            c: parts.c.clone(),
+            c: parts.c,
             weights,
             err_terms,
             tilde_terms,
             stiff,
             dense_terms,
+            degree,
             end: tableau.end_stage(),
+        })
+    }
+}
+
+/// Equal in everything [`PairData`] depends on (all but the controller constants).
+fn same_coefficients(x: &EmbeddedTableau, y: &EmbeddedTableau) -> bool {
+    x.method == y.method
+        && x.b_hat == y.b_hat
+        && x.embedded_order == y.embedded_order
+        && x.fsal == y.fsal
+        && x.error == y.error
+        && x.dense == y.dense
+}
+
+/// The loop's data for `tableau`: for a pair equal to a built-in one, checked and derived once per process
+/// and shared (a solver's construction then allocates only its state-sized buffers); for any other pair,
+/// checked and derived now.
+fn pair_data(tableau: &EmbeddedTableau) -> Result<Arc<PairData>> {
+    use crate::schemes::{bs3, dop853, dopri5, tsit5, vern7};
+    static BUILT_IN: [(&EmbeddedTableau, OnceLock<Arc<PairData>>); 5] = [
+        (&dopri5::TABLEAU, OnceLock::new()),
+        (&dop853::TABLEAU, OnceLock::new()),
+        (&tsit5::TABLEAU, OnceLock::new()),
+        (&bs3::TABLEAU, OnceLock::new()),
+        (&vern7::TABLEAU, OnceLock::new()),
+    ];
+    for (built_in, cell) in &BUILT_IN {
+        if same_coefficients(tableau, built_in) {
+            if let Some(d) = cell.get() {
+                return Ok(Arc::clone(d));
+            }
+            let d = Arc::new(PairData::derive(tableau)?);
+            return Ok(Arc::clone(cell.get_or_init(|| d)));
+        }
+    }
+    Ok(Arc::new(PairData::derive(tableau)?))
+}
+
+impl AdaptiveRk {
+    /// A solver for `tableau` on a problem of dimension `n` with the pair's own controller constants
+    /// (allocates every buffer); fails if the tableau is inconsistent.
+    pub fn new(tableau: EmbeddedTableau, n: usize) -> Result<Self> {
+        let params = tableau.controller;
+        Self::with_controller(tableau, n, params)
+    }
+
+    /// Like [`new`](Self::new) with other controller constants.
+    pub fn with_controller(
+        tableau: EmbeddedTableau,
+        n: usize,
+        params: ControllerParams,
+    ) -> Result<Self> {
+        params.validate()?;
+        let data = pair_data(&tableau)?;
+        let m = tableau.total_stages();
+        Ok(Self {
             n,
             t: 0.0,
             y: vec![0.0; n],
             y_new: vec![0.0; n],
             ytmp: vec![0.0; n],
+            scratch: vec![0.0; n],
             k: vec![0.0; m * n],
             k0: K0::Missing,
             t_old: 0.0,
             h_old: 0.0,
             y_old: vec![0.0; n],
             has_step: false,
-            dense: DenseOutput::new(n, degree),
+            dense: DenseOutput::new(n, data.degree),
             controller: Controller::new(params),
             last_step: None,
             stats: Stats::default(),
+            data,
             tableau,
         })
     }
@@ -283,21 +345,26 @@ impl AdaptiveRk {
 
     /// See [`AdaptiveStepper::stiffness_bound`].
     pub fn stiffness_bound(&self) -> Option<f64> {
-        self.stiff.as_ref().map(|s| s.2)
+        self.data.stiff.as_ref().map(|s| s.2)
     }
 
     /// See [`AdaptiveStepper::h_lambda`].
     pub fn h_lambda(&self) -> Option<f64> {
-        let (m, terms, _) = self.stiff.as_ref()?;
+        let (m, terms, _) = self.data.stiff.as_ref()?;
         if !self.has_step || self.k0 != K0::AtEnd {
             return None;
         }
         let (n, h, k) = (self.n, self.h_old, &self.k);
-        let (end, km) = (&k[self.end * n..(self.end + 1) * n], &k[m * n..(m + 1) * n]);
+        let end = self.data.end;
+        let (ke, km) = (&k[end * n..][..n], &k[m * n..][..n]);
         let (mut num, mut den) = (0.0, 0.0);
         for l in 0..n {
-            num += (end[l] - km[l]) * (end[l] - km[l]);
-            let d = h * dot_at(terms, k, n, l);
+            num += (ke[l] - km[l]) * (ke[l] - km[l]);
+            let mut s = 0.0;
+            for &(j, a) in terms {
+                s += a * k[j * n + l];
+            }
+            let d = h * s;
             den += d * d;
         }
         // As in dopri5.f: no information when the two points coincide.
@@ -342,7 +409,7 @@ impl AdaptiveRk {
         match self.k0 {
             K0::Valid => {}
             K0::AtEnd => {
-                let (first, rest) = self.k.split_at_mut(self.end * n);
+                let (first, rest) = self.k.split_at_mut(self.data.end * n);
                 first[..n].copy_from_slice(&rest[..n]);
             }
             K0::Missing => {
@@ -358,46 +425,54 @@ impl AdaptiveRk {
         let n = self.n;
         let s = self.tableau.stages();
         let fsal = self.tableau.fsal;
+        let d = &*self.data;
         for i in 1..s {
             let (done, rest) = self.k.split_at_mut(i * n);
             let ki = &mut rest[..n];
-            let ti = self.t + self.c[i] * h;
+            let ti = self.t + d.c[i] * h;
             if fsal && i == s - 1 {
-                combine(&mut self.y_new, &self.y, h, &self.rows[i], done, n);
+                combine(&mut self.y_new, &self.y, h, &d.rows[i], done, n);
                 problem.rhs(ti, &self.y_new, ki);
             } else {
-                combine(&mut self.ytmp, &self.y, h, &self.rows[i], done, n);
+                combine(&mut self.ytmp, &self.y, h, &d.rows[i], done, n);
                 problem.rhs(ti, &self.ytmp, ki);
             }
         }
         self.stats.rhs_evals += (s - 1) as u64;
         if !fsal {
             // As dop853.f: the weighted slope sum first, then y₁ = y + h·sum.
-            for l in 0..n {
-                let bk = dot_at(&self.weights, &self.k, n, l);
-                self.ytmp[l] = bk;
-                self.y_new[l] = self.y[l] + h * bk;
+            lincomb_into(&mut self.ytmp, &d.weights, &self.k, n);
+            for ((yn, &yl), &bk) in self.y_new[..n]
+                .iter_mut()
+                .zip(&self.y[..n])
+                .zip(&self.ytmp[..n])
+            {
+                *yn = yl + h * bk;
             }
         }
     }
 
-    /// The weighted RMS norm of the error estimate of the stages just computed.
-    fn error_norm(&self, h: f64, tol: &Tolerances) -> f64 {
+    /// The weighted RMS norm of the error estimate of the stages just computed (the stage sums go through
+    /// `scratch`).
+    fn error_norm(&mut self, h: f64, tol: &Tolerances) -> f64 {
         let n = self.n;
-        let k = &self.k;
+        let (k, d) = (&self.k, &*self.data);
+        lincomb_into(&mut self.scratch, &d.err_terms, k, n);
+        let (y, y_new, sum) = (&self.y[..n], &self.y_new[..n], &self.scratch[..n]);
+        let scalars = tol.scalars();
         match self.tableau.error {
             ErrorEstimate::Difference => {
                 let mut acc = 0.0;
-                if let Some((rtol, atol)) = tol.scalars() {
-                    for l in 0..n {
-                        let e = dot_at(&self.err_terms, k, n, l) * h;
-                        let sk = atol + rtol * self.y[l].abs().max(self.y_new[l].abs());
+                if let Some((rtol, atol)) = scalars {
+                    for ((&s, &y0), &y1) in sum.iter().zip(y).zip(y_new) {
+                        let e = s * h;
+                        let sk = atol + rtol * y0.abs().max(y1.abs());
                         acc += (e / sk) * (e / sk);
                     }
                 } else {
-                    for l in 0..n {
-                        let e = dot_at(&self.err_terms, k, n, l) * h;
-                        let sk = tol.scale(l, self.y[l], self.y_new[l]);
+                    for (l, ((&s, &y0), &y1)) in sum.iter().zip(y).zip(y_new).enumerate() {
+                        let e = s * h;
+                        let sk = tol.scale(l, y0, y1);
                         acc += (e / sk) * (e / sk);
                     }
                 }
@@ -405,14 +480,20 @@ impl AdaptiveRk {
             }
             ErrorEstimate::Blended { .. } => {
                 let (mut err5, mut err3) = (0.0, 0.0);
+                let ytmp = &self.ytmp[..n];
+                let tilde = &d.tilde_terms;
                 for l in 0..n {
-                    let sk = tol.scale(l, self.y[l], self.y_new[l]);
-                    let mut e3 = self.ytmp[l];
-                    for &(j, a) in &self.tilde_terms {
+                    let sk = match scalars {
+                        Some((rtol, atol)) => atol + rtol * y[l].abs().max(y_new[l].abs()),
+                        None => tol.scale(l, y[l], y_new[l]),
+                    };
+                    // E₃ = Σ bᵢkᵢ − Σ b̃ᵢkᵢ, subtracted term by term as dop853.f does.
+                    let mut e3 = ytmp[l];
+                    for &(j, a) in tilde {
                         e3 -= a * k[j * n + l];
                     }
                     err3 += (e3 / sk) * (e3 / sk);
-                    let e5 = dot_at(&self.err_terms, k, n, l);
+                    let e5 = sum[l];
                     err5 += (e5 / sk) * (e5 / sk);
                 }
                 let mut deno = err5 + 0.01 * err3;
@@ -429,7 +510,7 @@ impl AdaptiveRk {
         let n = self.n;
         if !self.tableau.fsal {
             if eager_end {
-                let e = self.end * n;
+                let e = self.data.end * n;
                 problem.rhs(self.t + h, &self.y_new, &mut self.k[e..e + n]);
                 self.stats.rhs_evals += 1;
                 self.k0 = K0::AtEnd;
@@ -529,20 +610,21 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
         let n = self.n;
         if self.k0 == K0::Missing {
             // The end slope is f at the current point.
-            let e = self.end * n;
+            let e = self.data.end * n;
             problem.rhs(self.t, &self.y, &mut self.k[e..e + n]);
             self.stats.rhs_evals += 1;
             self.k0 = K0::AtEnd;
         }
         let (t0, h) = (self.t_old, self.h_old);
-        for x in self.end + 1..self.rows.len() {
+        let d = &*self.data;
+        for x in d.end + 1..d.rows.len() {
             let (done, rest) = self.k.split_at_mut(x * n);
-            combine(&mut self.ytmp, &self.y_old, h, &self.rows[x], done, n);
-            problem.rhs(t0 + self.c[x] * h, &self.ytmp, &mut rest[..n]);
+            combine(&mut self.ytmp, &self.y_old, h, &d.rows[x], done, n);
+            problem.rhs(t0 + d.c[x] * h, &self.ytmp, &mut rest[..n]);
             self.stats.rhs_evals += 1;
         }
         self.dense
-            .set_from_stages(t0, h, &self.y_old, &self.k, &self.dense_terms);
+            .set_from_stages(t0, h, &self.y_old, &self.k, &d.dense_terms);
         Ok(())
     }
 
