@@ -37,6 +37,7 @@ pub mod collider;
 pub mod emit;
 pub mod error;
 pub mod force;
+pub mod fused;
 pub mod impulse;
 pub mod pool;
 pub mod scene;

@@ -134,19 +134,19 @@ pub const MAX_RESTING: usize = 3;
 
 /// The colliders a particle rests on (a wedge or a corner needs more than one).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-struct Resting {
+pub(crate) struct Resting {
     k: [usize; MAX_RESTING],
-    len: usize,
+    pub(crate) len: usize,
 }
 
 impl Resting {
-    fn iter(self) -> impl Iterator<Item = usize> {
+    pub(crate) fn iter(self) -> impl Iterator<Item = usize> {
         self.k.into_iter().take(self.len)
     }
-    fn contains(&self, k: usize) -> bool {
+    pub(crate) fn contains(&self, k: usize) -> bool {
         self.iter().any(|j| j == k)
     }
-    fn insert(&mut self, k: usize) {
+    pub(crate) fn insert(&mut self, k: usize) {
         if self.contains(k) {
             return;
         }
@@ -158,7 +158,7 @@ impl Resting {
         self.k[self.len] = k;
         self.len += 1;
     }
-    fn remove(&mut self, k: usize) {
+    pub(crate) fn remove(&mut self, k: usize) {
         if let Some(i) = self.iter().position(|j| j == k) {
             self.k.copy_within(i + 1..self.len, i);
             self.len -= 1;
@@ -207,7 +207,7 @@ impl SystemProblem {
 /// Removes the components of `x` that point into the colliders of `rest` at `p`. One pass is exact for one
 /// contact and for orthogonal walls; a pass per contact brings oblique wedges close (the end-of-step
 /// projection corrects the rest).
-fn clamp_inward(mut x: Vec3, p: &Vec3, rest: Resting, shapes: &[Shape]) -> Vec3 {
+pub(crate) fn clamp_inward(mut x: Vec3, p: &Vec3, rest: Resting, shapes: &[Shape]) -> Vec3 {
     for _ in 0..rest.len {
         for k in rest.iter() {
             let n = shapes[k].contact(p).normal;
@@ -501,6 +501,51 @@ impl World {
     /// The colliders.
     pub fn colliders(&self) -> &[Collider] {
         &self.colliders
+    }
+
+    /// This world, before its first step, on the fused per-particle path ([`crate::fused`]): the same
+    /// particles in the same slots, forces, colliders, emitters and generator state. Fails, saying why, where
+    /// the flat path must stay: a user force, particle collisions, a scheme that is not a per-particle map,
+    /// or a world that has already stepped.
+    pub fn to_fused(
+        &self,
+        fused: crate::fused::FusedOptions,
+    ) -> Result<crate::fused::FusedWorld, Error> {
+        let why = if self.problem.user.is_some() {
+            Some("user_force")
+        } else if self.particle_material.is_some() {
+            Some("particle_collisions")
+        } else if self.stats.steps > 0 || self.t != 0.0 {
+            Some("step")
+        } else {
+            None
+        };
+        if let Some(field) = why {
+            return Err(Error::invalid(
+                field,
+                "the fused path takes worlds without user forces or particle collisions, before their first step",
+            ));
+        }
+        let mut f = crate::fused::FusedWorld::new(
+            self.scheme.clone(),
+            self.options,
+            self.pool.capacity(),
+            self.problem.forces.clone(),
+            self.colliders.clone(),
+            fused,
+        )?;
+        // Before the first step no particle has died, so spawning in slot order reproduces slots and ids.
+        for s in self.pool.alive_slots() {
+            f.spawn(&ParticleInit {
+                position: self.pool.position[s],
+                velocity: self.pool.velocity[s],
+                mass: self.pool.mass[s],
+                radius: self.pool.radius[s],
+                lifetime: self.pool.lifetime[s],
+            });
+        }
+        f.set_emitters(self.emitters.clone(), self.rng.clone(), self.when_full);
+        Ok(f)
     }
 
     /// The frame step.
@@ -905,7 +950,7 @@ impl World {
 /// The tangential velocity that Coulomb friction μ removes over `dur` from a particle at velocity `v` pressed
 /// against a surface with normal `n` by the normal acceleration `an` (< 0 when pressing): at most μ|aₙ|·dur,
 /// and never more than the sliding speed, so friction stops but never reverses.
-fn friction_kick(v: &Vec3, n: &Vec3, an: f64, mu: f64, dur: f64) -> Vec3 {
+pub(crate) fn friction_kick(v: &Vec3, n: &Vec3, an: f64, mu: f64, dur: f64) -> Vec3 {
     let vt = v - n.dot(v) * n;
     let vt_len = vt.norm();
     if mu == 0.0 || an >= 0.0 || vt_len == 0.0 || dur <= 0.0 {

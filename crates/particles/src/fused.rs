@@ -1,0 +1,1125 @@
+//! The fused per-particle path: for worlds whose forces are all local (every [`Force`] is — gravity,
+//! drag with wind, user drag, vortex, magnets), each particle's motion depends on its own state only, so a
+//! frame step is one pass over structure-of-arrays storage (x, y, z, vx, vy, vz, mass, radius as separate
+//! `Vec<f64>`) that integrates a chunk of particles in cache-resident buffers, evaluates the forces force by
+//! force over the chunk (loops the compiler vectorises), and tests the chunk's swept paths against the
+//! colliders, all before the chunk leaves the cache. Large pools are split across a rayon thread pool owned by
+//! the world. The flat-vector path of [`World`](crate::World) (one ODE over `[p; v]` plus a contact loop)
+//! streams the state several times per step; it stays for everything coupled.
+//!
+//! **Same trajectories as the flat path.** [`FusedWorld::step`] follows [`World::step`](crate::World::step)
+//! operation for operation: the same scheme arithmetic (a kick–drift splitting's `v += (b h) a`, `p += (a h)
+//! v`; an explicit Runge–Kutta tableau's stage combinations and weights, term by term), the same force sums
+//! f = Σ Fⱼ then a = f / m, and the same contact semantics — the earliest contact of any (particle, collider)
+//! pair along the step's cubic Hermite paths splits the step of the whole system there (the impulse, resting
+//! contact, Coulomb friction kicks and release rules are those of the flat path). The only addition is a cheap
+//! bound that skips the exact path search when it cannot find a contact: the Hermite path lies in the convex
+//! hull of its Bernstein points p₀, p₀ + m₀/3, p₁ − m₁/3, p₁, hence within R = max |bᵢ − p₀| of p₀, and the
+//! signed distance is 1-Lipschitz, so a pair with distance(p₀) − r − R above the search tolerance has none.
+//! Emitters (the same schedules and generator draws), lifetimes, slot reuse and the pool policies behave as in
+//! the flat path, so for the same scene and seed the two paths produce the same particles in the same slots.
+//!
+//! **What falls back to the flat path** ([`World::to_fused`](crate::World::to_fused) says why):
+//! a [`UserForce`](crate::UserForce) (a trait object, not `Sync`), particle–particle collisions (coupled),
+//! schemes that are not one-step per-particle maps (Störmer and velocity Verlet, implicit, Rosenbrock and
+//! Radau methods, embedded pairs) and tableaux with more than [`MAX_STAGES`] stages. One extension: symplectic
+//! Euler accepts velocity-dependent forces (its kick uses a(p, v) at the velocity before the kick, the
+//! semi-implicit Euler of particle systems), which the flat path refuses for the whole Verlet family; every
+//! other splitting refuses them like the flat path.
+//!
+//! ```
+//! use stepwise_particles::fused::{FusedOptions, FusedWorld};
+//! use stepwise_particles::{Force, ParticleInit, Vec3, WorldOptions};
+//! use stepwise_ode::Scheme;
+//! let scheme = Scheme::by_name("symplectic-euler").unwrap();
+//! let gravity = Force::Gravity { g: Vec3::new(0.0, -9.81, 0.0) };
+//! let options = WorldOptions { dt: 0.01, ..Default::default() };
+//! let mut w = FusedWorld::new(scheme, options, 8, vec![gravity], vec![], FusedOptions::serial())?;
+//! w.spawn(&ParticleInit { position: Vec3::new(0.0, 1.0, 0.0), ..Default::default() });
+//! w.step(0.01)?;
+//! // Kick then drift: v = −g h, y = 1 − g h².
+//! assert_eq!(w.position(0).y, 1.0 - 0.01 * (9.81 * 0.01));
+//! # Ok::<(), stepwise_particles::Error>(())
+//! ```
+
+use crate::collider::Shape;
+use crate::emit::{Draw, Emitter, SplitMix64};
+use crate::force::Force;
+use crate::impulse::obstacle_response;
+use crate::pool::{ParticleId, ParticleInit};
+use crate::world::{
+    Collider, CollisionRecord, HermitePath, Resting, WhenFull, WorldOptions, WorldStats,
+    clamp_inward, friction_kick,
+};
+use crate::{Error, Vec3};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use stepwise_ode::Scheme;
+
+/// Particles integrated together in cache-resident buffers (a multiple of every SIMD width).
+const LANES: usize = 64;
+
+/// Most stages of an explicit Runge–Kutta tableau the fused path runs (the stage buffers live on the stack).
+pub const MAX_STAGES: usize = 16;
+
+/// How the fused path uses threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FusedOptions {
+    /// Worker threads of the world's own rayon pool; 1 runs every pass on the calling thread.
+    pub threads: usize,
+    /// Below this many pool slots a pass stays on one thread (forking costs more than it saves).
+    pub parallel_threshold: usize,
+}
+
+impl FusedOptions {
+    /// One thread.
+    pub fn serial() -> Self {
+        Self {
+            threads: 1,
+            ..Self::default()
+        }
+    }
+
+    /// `threads` threads, with the default threshold.
+    pub fn with_threads(threads: usize) -> Self {
+        Self {
+            threads,
+            ..Self::default()
+        }
+    }
+}
+
+impl Default for FusedOptions {
+    /// As many threads as the machine has cores; parallel from 16 384 slots (below that a pass takes
+    /// under ~100 µs and the fork–join overhead of a few µs per task is no longer small).
+    fn default() -> Self {
+        Self {
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            parallel_threshold: 16_384,
+        }
+    }
+}
+
+/// The per-particle map of one step: a kick–drift splitting or an explicit Runge–Kutta tableau, with the
+/// coefficients arranged as the flat-path solvers use them.
+#[derive(Debug, Clone)]
+enum Kernel {
+    Splitting {
+        kicks: Vec<f64>,
+        drifts: Vec<f64>,
+    },
+    Rk {
+        stages: usize,
+        /// Non-zero (j, aᵢⱼ) of row i: `coefs[row_start[i]..row_start[i + 1]]`.
+        coefs: Vec<(usize, f64)>,
+        row_start: Vec<usize>,
+        /// Non-zero (j, bⱼ).
+        weights: Vec<(usize, f64)>,
+    },
+}
+
+impl Kernel {
+    /// The kernel of `scheme`, or why the fused path cannot run it.
+    fn of(scheme: &Scheme, forces: &[Force]) -> Result<Self, Error> {
+        let velocity_dependent = forces.iter().position(Force::velocity_dependent);
+        match scheme {
+            Scheme::Splitting(s) => {
+                let m = s.drifts.len();
+                let sk: f64 = s.kicks.iter().sum();
+                let sd: f64 = s.drifts.iter().sum();
+                if m == 0
+                    || !(s.kicks.len() == m || s.kicks.len() == m + 1)
+                    || (sk - 1.0).abs() > 1e-14
+                    || (sd - 1.0).abs() > 1e-14
+                {
+                    return Err(Error::invalid(
+                        "integrator.scheme",
+                        format!("splitting {} has inconsistent coefficients", s.name),
+                    ));
+                }
+                // Symplectic Euler's single kick reads v before it: explicit and well defined with drag.
+                let one_kick = s.kicks == [1.0] && s.drifts == [1.0];
+                if let (Some(i), false) = (velocity_dependent, one_kick) {
+                    return Err(Error::invalid(
+                        format!("forces[{i}]"),
+                        format!(
+                            "depends on velocity, which scheme {} cannot integrate; use symplectic-euler or a \
+                             Runge-Kutta scheme such as rk4",
+                            s.name
+                        ),
+                    ));
+                }
+                Ok(Kernel::Splitting {
+                    kicks: s.kicks.to_vec(),
+                    drifts: s.drifts.to_vec(),
+                })
+            }
+            Scheme::ExplicitRk(tab) => {
+                tab.check()?;
+                if !tab.is_explicit() || tab.stages > MAX_STAGES {
+                    return Err(Error::invalid(
+                        "integrator.scheme",
+                        format!(
+                            "tableau {} is implicit or has more than {MAX_STAGES} stages; the fused path runs \
+                             explicit tableaux only",
+                            tab.name
+                        ),
+                    ));
+                }
+                let s = tab.stages;
+                let mut coefs = Vec::new();
+                let mut row_start = vec![0];
+                for i in 0..s {
+                    coefs.extend(
+                        (0..i)
+                            .filter(|&j| tab.a(i, j) != 0.0)
+                            .map(|j| (j, tab.a(i, j))),
+                    );
+                    row_start.push(coefs.len());
+                }
+                let weights = (0..s)
+                    .filter(|&j| tab.b[j] != 0.0)
+                    .map(|j| (j, tab.b[j]))
+                    .collect();
+                Ok(Kernel::Rk {
+                    stages: s,
+                    coefs,
+                    row_start,
+                    weights,
+                })
+            }
+            other => Err(Error::invalid(
+                "integrator.scheme",
+                format!(
+                    "scheme {} is not a one-step per-particle map (the fused path runs kick-drift splittings \
+                     and explicit Runge-Kutta tableaux); use the flat path",
+                    other.name()
+                ),
+            )),
+        }
+    }
+
+    /// Acceleration evaluations of the whole system per pass.
+    fn evals(&self) -> u64 {
+        match self {
+            Kernel::Splitting { kicks, .. } => kicks.iter().filter(|&&b| b != 0.0).count() as u64,
+            Kernel::Rk { stages, .. } => *stages as u64,
+        }
+    }
+}
+
+/// One chunk's worth of a 3-vector field.
+type Lanes3 = [[f64; LANES]; 3];
+
+/// Per-task buffers (allocated on the stack once per task, not per chunk).
+struct Scratch {
+    p: Lanes3,
+    v: Lanes3,
+    f: Lanes3,
+    a: Lanes3,
+    /// Runge–Kutta stage derivatives: `k[i][0..3]` velocity, `k[i][3..6]` acceleration.
+    k: [[[f64; LANES]; 6]; MAX_STAGES],
+}
+
+/// Zeroed buffers.
+const SCRATCH: Scratch = Scratch {
+    p: [[0.0; LANES]; 3],
+    v: [[0.0; LANES]; 3],
+    f: [[0.0; LANES]; 3],
+    a: [[0.0; LANES]; 3],
+    k: [[[0.0; LANES]; 6]; MAX_STAGES],
+};
+
+/// What a pass reads: the whole pool, indexed by slot.
+#[derive(Clone, Copy)]
+struct Ctx<'a> {
+    kernel: &'a Kernel,
+    forces: &'a [Force],
+    shapes: &'a [Shape],
+    resting: &'a [Resting],
+    rest_len: &'a [u8],
+    alive: &'a [bool],
+    mass: &'a [f64],
+    radius: &'a [f64],
+    cur: [&'a [f64]; 6],
+    h: f64,
+    search: bool,
+}
+
+/// The earliest contact found (fraction of the step, slot, collider) and the exact searches run.
+type Hit = (Option<(f64, usize, usize)>, u64);
+
+fn earlier(a: Hit, b: Hit) -> Hit {
+    let best = match (a.0, b.0) {
+        (Some(x), Some(y)) => Some(if (y.0, y.1) < (x.0, x.1) { y } else { x }),
+        (x, y) => x.or(y),
+    };
+    (best, a.1 + b.1)
+}
+
+/// Splits six output slices at `mid`.
+fn split6(out: [&mut [f64]; 6], mid: usize) -> ([&mut [f64]; 6], [&mut [f64]; 6]) {
+    let [a, b, c, d, e, f] = out.map(|s| s.split_at_mut(mid));
+    ([a.0, b.0, c.0, d.0, e.0, f.0], [a.1, b.1, c.1, d.1, e.1, f.1])
+}
+
+/// Runs a pass over slots `base..base + out[0].len()`, forking in halves down to `grain` slots.
+fn run(ctx: Ctx<'_>, base: usize, out: [&mut [f64]; 6], grain: usize) -> Hit {
+    let n = out[0].len();
+    if n <= grain {
+        // On the worker's stack (50 kB of its 2 MB): a task allocates nothing.
+        let mut scratch = SCRATCH;
+        return run_serial(ctx, base, out, &mut scratch);
+    }
+    let mid = (n / 2).div_ceil(LANES) * LANES;
+    let (lo, hi) = split6(out, mid);
+    let (a, b) = rayon::join(
+        || run(ctx, base, lo, grain),
+        || run(ctx, base + mid, hi, grain),
+    );
+    earlier(a, b)
+}
+
+fn run_serial(ctx: Ctx<'_>, base: usize, out: [&mut [f64]; 6], sc: &mut Scratch) -> Hit {
+    let n = out[0].len();
+    let mut out = out;
+    let mut hit: Hit = (None, 0);
+    let mut lo = 0;
+    while lo < n {
+        let len = LANES.min(n - lo);
+        let chunk: [&mut [f64]; 6] = std::array::from_fn(|c| {
+            let o: &mut [f64] = std::mem::take(&mut out[c]);
+            let (head, tail) = o.split_at_mut(len);
+            out[c] = tail;
+            head
+        });
+        let h = chunk_pass(ctx, base + lo, len, chunk, sc, hit.0);
+        hit = earlier(hit, h);
+        lo += len;
+    }
+    hit
+}
+
+/// The forces on particles `lo..lo + n` at the states in `sc.p`, `sc.v`, as accelerations in `a`: f = Σ Fⱼ
+/// force by force (each a vectorisable loop for the common laws), then a = f / m, then the resting clamp
+/// for the few particles resting on a collider — the flat path's arithmetic, to the bit.
+fn accelerations(ctx: &Ctx<'_>, lo: usize, n: usize, sc: &mut Scratch) {
+    let m = &ctx.mass[lo..lo + n];
+    let [px, py, pz] = &sc.p;
+    let [vx, vy, vz] = &sc.v;
+    let (px, py, pz) = (&px[..n], &py[..n], &pz[..n]);
+    let (vx, vy, vz) = (&vx[..n], &vy[..n], &vz[..n]);
+    let [fx, fy, fz] = &mut sc.f;
+    let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
+    fx.fill(0.0);
+    fy.fill(0.0);
+    fz.fill(0.0);
+    for force in ctx.forces {
+        match *force {
+            Force::Gravity { g } => {
+                for i in 0..n {
+                    fx[i] += m[i] * g.x;
+                    fy[i] += m[i] * g.y;
+                    fz[i] += m[i] * g.z;
+                }
+            }
+            Force::LinearDrag { k, wind } => {
+                let nk = -k;
+                for i in 0..n {
+                    fx[i] += nk * (vx[i] - wind.x);
+                    fy[i] += nk * (vy[i] - wind.y);
+                    fz[i] += nk * (vz[i] - wind.z);
+                }
+            }
+            ref other => {
+                for i in 0..n {
+                    let f = other.force(
+                        &Vec3::new(px[i], py[i], pz[i]),
+                        &Vec3::new(vx[i], vy[i], vz[i]),
+                        m[i],
+                        ctx.shapes,
+                    );
+                    fx[i] += f.x;
+                    fy[i] += f.y;
+                    fz[i] += f.z;
+                }
+            }
+        }
+    }
+    let [ax, ay, az] = &mut sc.a;
+    let (ax, ay, az) = (&mut ax[..n], &mut ay[..n], &mut az[..n]);
+    for i in 0..n {
+        ax[i] = fx[i] / m[i];
+        ay[i] = fy[i] / m[i];
+        az[i] = fz[i] / m[i];
+    }
+    let rest_len = &ctx.rest_len[lo..lo + n];
+    for i in 0..n {
+        if rest_len[i] > 0 {
+            let p = Vec3::new(px[i], py[i], pz[i]);
+            let a = clamp_inward(
+                Vec3::new(ax[i], ay[i], az[i]),
+                &p,
+                ctx.resting[lo + i],
+                ctx.shapes,
+            );
+            (ax[i], ay[i], az[i]) = (a.x, a.y, a.z);
+        }
+    }
+}
+
+/// Integrates particles `lo..lo + n` (n ≤ LANES) over `ctx.h` into `out`, and, if `ctx.search`, finds
+/// their earliest contact along the step.
+fn chunk_pass(
+    ctx: Ctx<'_>,
+    lo: usize,
+    n: usize,
+    out: [&mut [f64]; 6],
+    sc: &mut Scratch,
+    before: Option<(f64, usize, usize)>,
+) -> Hit {
+    let h = ctx.h;
+    for c in 0..3 {
+        sc.p[c][..n].copy_from_slice(&ctx.cur[c][lo..lo + n]);
+        sc.v[c][..n].copy_from_slice(&ctx.cur[3 + c][lo..lo + n]);
+    }
+    match ctx.kernel {
+        Kernel::Splitting { kicks, drifts } => {
+            let m = drifts.len();
+            for s in 0..=m {
+                let Some(&b) = kicks.get(s) else { break };
+                if b != 0.0 {
+                    accelerations(&ctx, lo, n, sc);
+                    let bh = b * h;
+                    for c in 0..3 {
+                        let (v, a) = (&mut sc.v[c][..n], &sc.a[c][..n]);
+                        for i in 0..n {
+                            v[i] += bh * a[i];
+                        }
+                    }
+                }
+                if s < m {
+                    let ah = drifts[s] * h;
+                    for c in 0..3 {
+                        let (p, v) = (&mut sc.p[c][..n], &sc.v[c][..n]);
+                        for i in 0..n {
+                            p[i] += ah * v[i];
+                        }
+                    }
+                }
+            }
+        }
+        Kernel::Rk {
+            stages,
+            coefs,
+            row_start,
+            weights,
+        } => {
+            for st in 0..*stages {
+                let row = &coefs[row_start[st]..row_start[st + 1]];
+                // Stage state Y = y + h Σ aᵢⱼ kⱼ with the flat path's grouping (`explicit_rk::combine`).
+                for c in 0..6 {
+                    let y = &ctx.cur[c][lo..lo + n];
+                    let mut o = [0.0; LANES];
+                    let o = &mut o[..n];
+                    let k = &sc.k;
+                    match *row {
+                        [] => o.copy_from_slice(y),
+                        [(j0, a0)] => {
+                            let (k0, ha) = (&k[j0][c][..n], h * a0);
+                            for i in 0..n {
+                                o[i] = y[i] + ha * k0[i];
+                            }
+                        }
+                        [(j0, a0), (j1, a1)] => {
+                            let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                            for i in 0..n {
+                                o[i] = y[i] + h * (a0 * k0[i] + a1 * k1[i]);
+                            }
+                        }
+                        [(j0, a0), (j1, a1), (j2, a2)] => {
+                            let (k0, k1, k2) = (&k[j0][c][..n], &k[j1][c][..n], &k[j2][c][..n]);
+                            for i in 0..n {
+                                o[i] = y[i] + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i]);
+                            }
+                        }
+                        [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
+                            let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                            let (k2, k3) = (&k[j2][c][..n], &k[j3][c][..n]);
+                            for i in 0..n {
+                                o[i] = y[i]
+                                    + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
+                            }
+                        }
+                        _ => {
+                            o.copy_from_slice(y);
+                            for &(j, a) in row {
+                                let (kj, ha) = (&k[j][c][..n], h * a);
+                                for i in 0..n {
+                                    o[i] += ha * kj[i];
+                                }
+                            }
+                        }
+                    }
+                    if c < 3 {
+                        sc.p[c][..n].copy_from_slice(o);
+                    } else {
+                        sc.v[c - 3][..n].copy_from_slice(o);
+                    }
+                }
+                accelerations(&ctx, lo, n, sc);
+                for c in 0..3 {
+                    sc.k[st][c] = sc.v[c];
+                    sc.k[st][3 + c] = sc.a[c];
+                }
+            }
+            // y += h Σ bⱼ kⱼ with the grouping of `explicit_rk::accumulate`.
+            for c in 0..6 {
+                let mut y = [0.0; LANES];
+                let y = &mut y[..n];
+                y.copy_from_slice(&ctx.cur[c][lo..lo + n]);
+                let k = &sc.k;
+                match *weights.as_slice() {
+                    [(j0, b0), (j1, b1), (j2, b2), (j3, b3)] => {
+                        let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                        let (k2, k3) = (&k[j2][c][..n], &k[j3][c][..n]);
+                        for i in 0..n {
+                            y[i] += h * (b0 * k0[i] + b1 * k1[i] + b2 * k2[i] + b3 * k3[i]);
+                        }
+                    }
+                    [(j0, b0), (j1, b1), (j2, b2)] => {
+                        let (k0, k1, k2) = (&k[j0][c][..n], &k[j1][c][..n], &k[j2][c][..n]);
+                        for i in 0..n {
+                            y[i] += h * (b0 * k0[i] + b1 * k1[i] + b2 * k2[i]);
+                        }
+                    }
+                    [(j0, b0), (j1, b1)] => {
+                        let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                        for i in 0..n {
+                            y[i] += h * (b0 * k0[i] + b1 * k1[i]);
+                        }
+                    }
+                    _ => {
+                        for &(j, b) in weights {
+                            let (kj, hb) = (&k[j][c][..n], h * b);
+                            for i in 0..n {
+                                y[i] += hb * kj[i];
+                            }
+                        }
+                    }
+                }
+                if c < 3 {
+                    sc.p[c][..n].copy_from_slice(y);
+                } else {
+                    sc.v[c - 3][..n].copy_from_slice(y);
+                }
+            }
+        }
+    }
+    let mut hit: Hit = (None, 0);
+    if ctx.search && !ctx.shapes.is_empty() {
+        hit = chunk_contacts(&ctx, lo, n, sc, before);
+    }
+    let [ox, oy, oz, ovx, ovy, ovz] = out;
+    ox.copy_from_slice(&sc.p[0][..n]);
+    oy.copy_from_slice(&sc.p[1][..n]);
+    oz.copy_from_slice(&sc.p[2][..n]);
+    ovx.copy_from_slice(&sc.v[0][..n]);
+    ovy.copy_from_slice(&sc.v[1][..n]);
+    ovz.copy_from_slice(&sc.v[2][..n]);
+    hit
+}
+
+/// The earliest contact of particles `lo..lo + n` from `ctx.cur` to the integrated `sc.p`, `sc.v` (the flat
+/// path's `earliest_contact`, behind the Bernstein-hull bound of the module docs).
+fn chunk_contacts(
+    ctx: &Ctx<'_>,
+    lo: usize,
+    n: usize,
+    sc: &Scratch,
+    before: Option<(f64, usize, usize)>,
+) -> Hit {
+    let h = ctx.h;
+    let mut best = before;
+    let mut tests = 0;
+    let at = |c: usize, i: usize| ctx.cur[c][lo + i];
+    for i in 0..n {
+        let slot = lo + i;
+        if !ctx.alive[slot] {
+            continue;
+        }
+        let p0 = Vec3::new(at(0, i), at(1, i), at(2, i));
+        let v0 = Vec3::new(at(3, i), at(4, i), at(5, i));
+        let p1 = Vec3::new(sc.p[0][i], sc.p[1][i], sc.p[2][i]);
+        let v1 = Vec3::new(sc.v[0][i], sc.v[1][i], sc.v[2][i]);
+        let (m0, m1) = (h * v0, h * v1);
+        let d = p1 - p0;
+        let reach = (m0.norm_squared() / 9.0)
+            .max((d - m1 / 3.0).norm_squared())
+            .max(d.norm_squared())
+            .sqrt();
+        let radius = ctx.radius[slot];
+        // Ten times the exact search's tolerance (1e-13 of this scale): rounding in the bound cannot matter.
+        let margin = 1e-12 * (1.0 + p0.norm().max(p1.norm()) + radius);
+        let resting = ctx.rest_len[slot] > 0;
+        for (k, shape) in ctx.shapes.iter().enumerate() {
+            if resting && ctx.resting[slot].contains(k) {
+                continue;
+            }
+            if shape.contact(&p0).distance - radius - reach > margin {
+                continue;
+            }
+            tests += 1;
+            let path = HermitePath::new(p0, m0, p1, m1);
+            let limit = best.map_or(1.0, |b| b.0);
+            if let Some(s) = path.first_contact(shape, radius, limit) {
+                if best.is_none_or(|b| s < b.0) {
+                    best = Some((s, slot, k));
+                }
+            }
+        }
+    }
+    (best, tests)
+}
+
+/// A particle world stepped by the fused per-particle path (see the module docs): the same contract as
+/// [`World`](crate::World) for the worlds it accepts.
+pub struct FusedWorld {
+    /// Current time \[s\].
+    pub t: f64,
+    /// Every impact so far, in time order.
+    pub collisions: Vec<CollisionRecord>,
+    /// Work counters; `pair_tests` counts the exact path searches (pairs the hull bound could not clear).
+    pub stats: WorldStats,
+    kernel: Kernel,
+    forces: Vec<Force>,
+    colliders: Vec<Collider>,
+    shapes: Vec<Shape>,
+    options: WorldOptions,
+    /// x, y, z, vx, vy, vz by slot.
+    cur: [Vec<f64>; 6],
+    /// The pass's target; swapped with `cur` when a pass is kept.
+    next: [Vec<f64>; 6],
+    mass: Vec<f64>,
+    radius: Vec<f64>,
+    age: Vec<f64>,
+    lifetime: Vec<f64>,
+    id: Vec<ParticleId>,
+    alive: Vec<bool>,
+    /// Number of colliders each slot rests on (the hot loop reads this byte, not the set).
+    rest_len: Vec<u8>,
+    resting: Vec<Resting>,
+    rest_since: Vec<f64>,
+    free: BinaryHeap<Reverse<usize>>,
+    next_id: ParticleId,
+    /// One past the highest slot ever used: slots are reused lowest first, so the living are packed
+    /// at the front and a pass covers `0..end`.
+    end: usize,
+    emitters: Vec<Emitter>,
+    rng: SplitMix64,
+    when_full: WhenFull,
+    threads: Option<rayon::ThreadPool>,
+    parallel_threshold: usize,
+    /// The serial pass's buffers, allocated once.
+    scratch: Box<Scratch>,
+}
+
+impl FusedWorld {
+    /// A world with room for `capacity` particles. Fails, naming the field, if the scheme is not a
+    /// per-particle map the fused path runs, a force needs what the scheme cannot give, an option is out of
+    /// range, or the thread pool cannot be built.
+    pub fn new(
+        scheme: Scheme,
+        options: WorldOptions,
+        capacity: usize,
+        forces: Vec<Force>,
+        colliders: Vec<Collider>,
+        fused: FusedOptions,
+    ) -> Result<Self, Error> {
+        if !(options.dt.is_finite() && options.dt > 0.0) {
+            return Err(Error::invalid(
+                "integrator.dt",
+                format!("must be a positive number of seconds, got {}", options.dt),
+            ));
+        }
+        if !(options.rest_speed.is_finite() && options.rest_speed >= 0.0) {
+            return Err(Error::invalid(
+                "rest_speed",
+                format!("must be a non-negative speed, got {}", options.rest_speed),
+            ));
+        }
+        for (i, f) in forces.iter().enumerate() {
+            if let Force::Magnet {
+                source: crate::force::MagnetSource::Collider(k),
+                ..
+            } = f
+            {
+                if *k >= colliders.len() {
+                    return Err(Error::invalid(
+                        format!("forces[{i}].collider"),
+                        format!(
+                            "no collider with index {k} (the world has {})",
+                            colliders.len()
+                        ),
+                    ));
+                }
+            }
+        }
+        if fused.threads == 0 {
+            return Err(Error::invalid("threads", "must be at least 1"));
+        }
+        let kernel = Kernel::of(&scheme, &forces)?;
+        let threads = if fused.threads > 1 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(fused.threads)
+                    .build()
+                    .map_err(|e| Error::invalid("threads", format!("no thread pool: {e}")))?,
+            )
+        } else {
+            None
+        };
+        let shapes = colliders.iter().map(|c| c.shape).collect();
+        let zeros = || vec![0.0; capacity];
+        Ok(Self {
+            t: 0.0,
+            collisions: Vec::new(),
+            stats: WorldStats::default(),
+            kernel,
+            forces,
+            colliders,
+            shapes,
+            options,
+            cur: std::array::from_fn(|_| zeros()),
+            next: std::array::from_fn(|_| zeros()),
+            mass: vec![1.0; capacity],
+            radius: zeros(),
+            age: zeros(),
+            lifetime: vec![f64::INFINITY; capacity],
+            id: vec![0; capacity],
+            alive: vec![false; capacity],
+            rest_len: vec![0; capacity],
+            resting: vec![Resting::default(); capacity],
+            rest_since: zeros(),
+            free: (0..capacity).map(Reverse).collect(),
+            next_id: 0,
+            end: 0,
+            emitters: Vec::new(),
+            rng: SplitMix64::new(0),
+            when_full: WhenFull::default(),
+            threads,
+            parallel_threshold: fused.parallel_threshold,
+            scratch: Box::new(SCRATCH),
+        })
+    }
+
+    /// Installs emitters (replacing any previous ones) drawing from `rng`, and the policy when the pool is
+    /// full; as [`World::set_emitters`](crate::World::set_emitters) with `SplitMix64::new(seed)`.
+    pub fn set_emitters(&mut self, emitters: Vec<Emitter>, rng: SplitMix64, when_full: WhenFull) {
+        self.emitters = emitters;
+        self.rng = rng;
+        self.when_full = when_full;
+    }
+
+    /// Capacity (number of slots).
+    pub fn capacity(&self) -> usize {
+        self.alive.len()
+    }
+
+    /// Living particles.
+    pub fn len(&self) -> usize {
+        self.capacity() - self.free.len()
+    }
+
+    /// `true` when no particle is alive.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The frame step.
+    pub fn dt(&self) -> f64 {
+        self.options.dt
+    }
+
+    /// The colliders.
+    pub fn colliders(&self) -> &[Collider] {
+        &self.colliders
+    }
+
+    /// Slots of the living particles, in slot order.
+    pub fn alive_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.end).filter(|&i| self.alive[i])
+    }
+
+    /// Position of slot `slot` (meaningful while it is alive).
+    pub fn position(&self, slot: usize) -> Vec3 {
+        Vec3::new(self.cur[0][slot], self.cur[1][slot], self.cur[2][slot])
+    }
+
+    /// Velocity of slot `slot`.
+    pub fn velocity(&self, slot: usize) -> Vec3 {
+        Vec3::new(self.cur[3][slot], self.cur[4][slot], self.cur[5][slot])
+    }
+
+    /// The arrays x, y, z, vx, vy, vz, indexed by slot (dead slots hold stale values).
+    pub fn state(&self) -> [&[f64]; 6] {
+        self.cur.each_ref().map(Vec::as_slice)
+    }
+
+    /// Unique id of slot `slot`.
+    pub fn id(&self, slot: usize) -> ParticleId {
+        self.id[slot]
+    }
+
+    /// Age of slot `slot` \[s\].
+    pub fn age(&self, slot: usize) -> f64 {
+        self.age[slot]
+    }
+
+    /// Adds a particle in the lowest free slot; `None` when the pool is full.
+    pub fn spawn(&mut self, init: &ParticleInit) -> Option<ParticleId> {
+        let Reverse(slot) = self.free.pop()?;
+        let id = self.next_id;
+        self.next_id += 1;
+        let p = init.position;
+        let v = init.velocity;
+        for (c, x) in [p.x, p.y, p.z, v.x, v.y, v.z].into_iter().enumerate() {
+            self.cur[c][slot] = x;
+        }
+        self.mass[slot] = init.mass;
+        self.radius[slot] = init.radius;
+        self.age[slot] = 0.0;
+        self.lifetime[slot] = init.lifetime;
+        self.id[slot] = id;
+        self.alive[slot] = true;
+        self.resting[slot] = Resting::default();
+        self.rest_len[slot] = 0;
+        self.end = self.end.max(slot + 1);
+        Some(id)
+    }
+
+    fn kill(&mut self, slot: usize) {
+        if self.alive[slot] {
+            self.alive[slot] = false;
+            self.free.push(Reverse(slot));
+        }
+    }
+
+    /// Births every emitter particle due by the current time (as [`World::emit`](crate::World::emit)).
+    pub fn emit(&mut self) -> Result<(), Error> {
+        let mut emitters = std::mem::take(&mut self.emitters);
+        let result = self.emit_from(&mut emitters);
+        self.emitters = emitters;
+        result
+    }
+
+    fn emit_from(&mut self, emitters: &mut [Emitter]) -> Result<(), Error> {
+        for e in emitters.iter_mut() {
+            let due = e.schedule.advance_to(self.t)?;
+            for _ in 0..due {
+                let shapes = &self.shapes;
+                let draw = e.draw(&mut self.rng, |p, r| {
+                    shapes.iter().any(|s| s.contact(&p).distance - r < 0.0)
+                });
+                let Draw::Born(b) = draw else {
+                    self.stats.dropped_inside += 1;
+                    continue;
+                };
+                let init = ParticleInit {
+                    position: b.position,
+                    velocity: b.velocity,
+                    mass: b.mass,
+                    radius: b.radius,
+                    lifetime: b.lifetime,
+                };
+                if self.len() == self.capacity() {
+                    match self.when_full {
+                        WhenFull::DropNewest => {
+                            self.stats.dropped_full += 1;
+                            continue;
+                        }
+                        WhenFull::ReplaceOldest => {
+                            let Some(oldest) = self.alive_slots().min_by_key(|&s| self.id[s])
+                            else {
+                                self.stats.dropped_full += 1;
+                                continue;
+                            };
+                            self.kill(oldest);
+                            self.stats.replaced += 1;
+                        }
+                    }
+                }
+                if self.spawn(&init).is_some() {
+                    self.stats.emitted += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One pass over slots `0..end` from `cur` into `next` over `h`, searching contacts if `search`.
+    fn pass(&mut self, h: f64, search: bool) -> Hit {
+        let end = self.end;
+        let ctx = Ctx {
+            kernel: &self.kernel,
+            forces: &self.forces,
+            shapes: &self.shapes,
+            resting: &self.resting,
+            rest_len: &self.rest_len,
+            alive: &self.alive,
+            mass: &self.mass,
+            radius: &self.radius,
+            cur: self.cur.each_ref().map(Vec::as_slice),
+            h,
+            search,
+        };
+        let out = self.next.each_mut().map(|v| &mut v[..end]);
+        let hit = match &self.threads {
+            Some(pool) if end >= self.parallel_threshold => {
+                // A few tasks per thread so that a slow core (the machine is shared) does not hold up the rest.
+                let grain = (end / (4 * pool.current_num_threads())).max(4 * LANES);
+                pool.install(|| run(ctx, 0, out, grain))
+            }
+            _ => run_serial(ctx, 0, out, &mut self.scratch),
+        };
+        self.stats.rhs_evals += self.kernel.evals();
+        self.stats.substeps += 1;
+        self.stats.pair_tests += hit.1;
+        hit
+    }
+
+    /// Keeps the last pass: its target becomes the state.
+    fn keep(&mut self) {
+        std::mem::swap(&mut self.cur, &mut self.next);
+    }
+
+    fn set_position(&mut self, slot: usize, p: &Vec3) {
+        self.cur[0][slot] = p.x;
+        self.cur[1][slot] = p.y;
+        self.cur[2][slot] = p.z;
+    }
+
+    fn set_velocity(&mut self, slot: usize, v: &Vec3) {
+        self.cur[3][slot] = v.x;
+        self.cur[4][slot] = v.y;
+        self.cur[5][slot] = v.z;
+    }
+
+    /// The unconstrained acceleration of slot `slot` at (p, v), summed as the hot loop sums it.
+    fn free_acceleration(&self, slot: usize, p: &Vec3, v: &Vec3) -> Vec3 {
+        let m = self.mass[slot];
+        let mut f = Vec3::zeros();
+        for force in &self.forces {
+            f += force.force(p, v, m, &self.shapes);
+        }
+        f / m
+    }
+
+    /// Advances by one frame step of `h` (≤ dt), resolving every impact inside it in time order, then ages
+    /// the particles: [`World::step`](crate::World::step) on the fused path.
+    pub fn step(&mut self, h: f64) -> Result<(), Error> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Error::invalid(
+                "step",
+                format!("the step must be positive and finite, got {h}"),
+            ));
+        }
+        if !self.emitters.is_empty() {
+            self.emit()?;
+        }
+        let t_start = self.t;
+        self.resting_friction(|_| 0.5 * h);
+        for s in 0..self.end {
+            if self.rest_len[s] > 0 {
+                self.rest_since[s] = t_start;
+            }
+        }
+        let t_end = self.t + h;
+        let mut impacts = 0;
+        while self.t < t_end && !self.is_empty() {
+            let hh = t_end - self.t;
+            let (hit, _) = self.pass(hh, true);
+            let Some((s, slot, k)) = hit else {
+                self.keep();
+                self.t = t_end;
+                break;
+            };
+            impacts += 1;
+            if impacts > self.options.max_impacts_per_step {
+                return Err(Error::TooManyImpacts {
+                    t: self.t,
+                    count: impacts - 1,
+                });
+            }
+            // The whole system to the contact time (the flat path's semantics), then the impulse there.
+            let hc = s * hh;
+            if hc > 0.0 {
+                self.pass(hc, false);
+                self.keep();
+            }
+            self.t += hc;
+            self.resolve_impact(slot, k, t_end);
+        }
+        self.t = t_end;
+        self.update_resting();
+        self.resting_friction(|since| 0.5 * (t_end - since));
+        self.stats.steps += 1;
+        self.age_by(h);
+        Ok(())
+    }
+
+    fn age_by(&mut self, h: f64) {
+        let mut died = false;
+        let (age, life, alive) = (
+            &mut self.age[..self.end],
+            &self.lifetime[..self.end],
+            &self.alive[..self.end],
+        );
+        for i in 0..age.len() {
+            if alive[i] {
+                age[i] += h;
+                died |= age[i] > life[i];
+            }
+        }
+        if died {
+            for s in 0..self.end {
+                if self.alive[s] && self.age[s] > self.lifetime[s] {
+                    self.kill(s);
+                }
+            }
+            while self.end > 0 && !self.alive[self.end - 1] {
+                self.end -= 1;
+            }
+        }
+    }
+
+    /// The impulse of slot `slot` on collider `k` (the flat path's `resolve_impact`).
+    fn resolve_impact(&mut self, slot: usize, k: usize, t_end: f64) {
+        let radius = self.radius[slot];
+        let mut pi = self.position(slot);
+        let vi = self.velocity(slot);
+        let c = self.colliders[k].shape.contact(&pi);
+        let depth = c.distance - radius;
+        if depth < 0.0 {
+            pi -= depth * c.normal;
+            self.set_position(slot, &pi);
+        }
+        let un = c.normal.dot(&vi);
+        let dv = obstacle_response(
+            &vi,
+            &c.normal,
+            &self.colliders[k].material,
+            1.0 / self.mass[slot],
+        );
+        let mut after = vi + dv;
+        let mut out = c.normal.dot(&after);
+        if out < self.options.rest_speed {
+            after -= out * c.normal;
+            out = 0.0;
+            if self.resting[slot].len == 0 {
+                self.rest_since[slot] = self.t;
+            }
+            self.resting[slot].insert(k);
+            self.rest_len[slot] = self.resting[slot].len as u8;
+            let an = self.free_acceleration(slot, &pi, &after).dot(&c.normal);
+            after -= friction_kick(
+                &after,
+                &c.normal,
+                an,
+                self.colliders[k].material.friction,
+                0.5 * (t_end - self.t),
+            );
+        }
+        let after = clamp_inward(after, &pi, self.resting[slot], &self.shapes);
+        self.set_velocity(slot, &after);
+        self.collisions.push(CollisionRecord {
+            t: self.t,
+            particle: self.id[slot],
+            collider: k,
+            normal_speed: -un,
+            rebound_speed: out,
+        });
+        self.stats.collisions += 1;
+    }
+
+    /// Resting contacts kept on the surface or released (the flat path's `update_resting`).
+    fn update_resting(&mut self) {
+        for s in 0..self.end {
+            if self.rest_len[s] == 0 || !self.alive[s] {
+                continue;
+            }
+            let rest = self.resting[s];
+            let r = self.radius[s];
+            for _ in 0..if rest.len > 1 { 16 } else { 1 } {
+                for k in rest.iter() {
+                    let (mut p, mut v) = (self.position(s), self.velocity(s));
+                    let c = self.colliders[k].shape.contact(&p);
+                    let gap = c.distance - r;
+                    if gap < 0.0 {
+                        p -= gap * c.normal;
+                        let vn = c.normal.dot(&v);
+                        if vn < 0.0 {
+                            v -= vn * c.normal;
+                        }
+                        self.set_position(s, &p);
+                        self.set_velocity(s, &v);
+                    }
+                }
+            }
+            for k in rest.iter() {
+                let (p, v) = (self.position(s), self.velocity(s));
+                let c = self.colliders[k].shape.contact(&p);
+                let gap = c.distance - r;
+                let a = self.free_acceleration(s, &p, &v);
+                let tol = 1e-9 * (1.0 + p.norm());
+                if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed
+                {
+                    self.resting[s].remove(k);
+                    self.rest_len[s] = self.resting[s].len as u8;
+                }
+            }
+        }
+    }
+
+    /// Coulomb friction while resting, as a velocity kick over `dur(rest_since)` (the flat path's
+    /// `resting_friction`).
+    fn resting_friction(&mut self, dur: impl Fn(f64) -> f64) {
+        for s in 0..self.end {
+            if self.rest_len[s] == 0 || !self.alive[s] {
+                continue;
+            }
+            for k in self.resting[s].iter() {
+                let mu = self.colliders[k].material.friction;
+                if mu == 0.0 {
+                    continue;
+                }
+                let (p, v) = (self.position(s), self.velocity(s));
+                let n = self.colliders[k].shape.contact(&p).normal;
+                let an = self.free_acceleration(s, &p, &v).dot(&n);
+                let dv = friction_kick(&v, &n, an, mu, dur(self.rest_since[s]));
+                if dv != Vec3::zeros() {
+                    self.set_velocity(s, &(v - dv));
+                }
+            }
+        }
+    }
+
+    /// The hash of [`World::state_hash`](crate::World::state_hash): equal hashes mean bit-identical ids,
+    /// positions and velocities of the living particles.
+    pub fn state_hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for s in self.alive_slots() {
+            eat(self.id[s]);
+            for c in 0..6 {
+                eat(self.cur[c][s].to_bits());
+            }
+        }
+        h
+    }
+}
