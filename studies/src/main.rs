@@ -46,6 +46,8 @@ enum Command {
     Precision(PrecisionArgs),
     /// Stability regions and intervals, with a chart of the complex plane.
     Stability(StabilityArgs),
+    /// Largest stable step of each scheme against spring stiffness (spring chain and cloth), with bounds.
+    Stiffness(StiffnessArgs),
     /// Write every study's SVG and JSON and an index.html gallery.
     Reproduce(ReproduceArgs),
     /// The schemes and problems this build knows.
@@ -196,6 +198,29 @@ struct StabilityArgs {
     /// Also write the chart to this SVG file.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct StiffnessArgs {
+    /// Comma-separated scheme names (fixed-step schemes).
+    #[arg(
+        long,
+        default_value = "symplectic-euler,velocity-verlet,rk4,euler,implicit-euler"
+    )]
+    schemes: String,
+    /// Comma-separated spring stiffnesses in N/m (default 10 … 1e5 in half decades; 10, 1e3, 1e5 with
+    /// --quick).
+    #[arg(long)]
+    stiffnesses: Option<String>,
+    /// Smaller chain and cloth, fewer stiffnesses.
+    #[arg(long)]
+    quick: bool,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write stiffness.json and one SVG chart per system into this directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -457,6 +482,44 @@ fn run(cli: Cli) -> Result<()> {
                 to_json(&d)
             } else {
                 stability::table(&d)
+            })?;
+        }
+        Command::Stiffness(a) => {
+            use stepwise_studies::studies::stiffness;
+            let size = if a.quick { Size::Quick } else { Size::Full };
+            let mut cfg = stiffness::StiffnessConfig::for_size(size);
+            cfg.schemes = names(&a.schemes);
+            if let Some(t) = &a.stiffnesses {
+                cfg.stiffnesses = names(t)
+                    .iter()
+                    .map(|x| {
+                        x.parse::<f64>().map_err(|_| {
+                            stepwise_studies::Error::arg(
+                                "--stiffnesses",
+                                format!("'{x}' is not a number"),
+                            )
+                        })
+                    })
+                    .collect::<std::result::Result<_, _>>()?;
+            }
+            let b = bar(quiet, 3 * cfg.stiffnesses.len());
+            b.set_prefix("stiffness");
+            let d = stiffness::run_with(&cfg, |sys, k| {
+                b.set_message(format!("{sys} k = {k}"));
+                b.inc(1)
+            })?;
+            b.finish_and_clear();
+            if let Some(dir) = &a.out {
+                stepwise_studies::output::prepare_dir(dir)?;
+                write_atomic(&dir.join("stiffness.json"), to_json(&d).as_bytes())?;
+                for f in stiffness::figures(&d) {
+                    write_svg(&dir.join(format!("{}.svg", f.stem)), &f.chart)?;
+                }
+            }
+            out(&if a.json {
+                to_json(&d)
+            } else {
+                stiffness::table(&d)
             })?;
         }
         Command::Reproduce(a) => {

@@ -11,6 +11,7 @@ pub mod instability;
 pub mod logistic;
 pub mod precision;
 pub mod stability;
+pub mod stiffness;
 
 use crate::plot::Chart;
 
@@ -146,6 +147,14 @@ pub const REGISTRY: &[(&str, Runner)] = &[
             name: "precision-kepler",
             json: json(&d),
             figures: precision::figures(&d),
+        })
+    }),
+    ("stiffness", |s| {
+        let d = stiffness::run(&stiffness::StiffnessConfig::for_size(s))?;
+        Ok(StudyOutput {
+            name: "stiffness",
+            json: json(&d),
+            figures: stiffness::figures(&d),
         })
     }),
     ("stability", |s| {
