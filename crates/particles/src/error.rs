@@ -36,6 +36,19 @@ pub enum Error {
         /// The bound.
         count: usize,
     },
+    /// The linear system of an implicit spring-system step could not be solved (matrix not positive
+    /// definite for Cholesky or conjugate gradients, singular for LU, or CG did not converge).
+    #[error("implicit step from t = {t} with h = {h}: {solver} failed: {reason}")]
+    LinearSolve {
+        /// Start of the step.
+        t: f64,
+        /// Step size.
+        h: f64,
+        /// `cholesky`, `cg` or `lu`.
+        solver: &'static str,
+        /// What the solver reported.
+        reason: String,
+    },
     /// The ODE solver failed.
     #[error(transparent)]
     Ode(#[from] stepwise_ode::Error),

@@ -32,6 +32,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod baraff_witkin;
 pub mod cloth;
 pub mod collider;
 pub mod emit;
