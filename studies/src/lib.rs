@@ -28,6 +28,8 @@ pub mod plot;
 pub mod reproduce;
 pub mod solve;
 pub mod studies;
+pub mod view;
+pub mod view_scene;
 
 /// Errors of the studies: a solver error, bad input from the command line, or an output failure.
 #[derive(Debug, thiserror::Error)]
@@ -52,6 +54,9 @@ pub enum Error {
         /// The cause.
         source: std::io::Error,
     },
+    /// A particle scene is invalid or its run failed.
+    #[error(transparent)]
+    Scene(#[from] stepwise_particles::Error),
     /// A chart could not be drawn.
     #[error("cannot draw chart {name}: {what}")]
     Plot {

@@ -1,13 +1,15 @@
-//! `stepwise scene run FILE [--json] [--trajectory out.csv]`: runs a particle scene (see `docs/scenes.md`)
-//! and reports its steps, every located impact and the final particles.
+//! `stepwise scene run FILE [--json] [--trajectory out.csv] [--out DIR [--frames N]]`: runs a particle scene
+//! (see `docs/scenes.md`) and reports its steps, every located impact and the final particles; with `--out`
+//! also writes SVG views of recorded frames and an HTML player (`stepwise_studies::view_scene`).
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
-use stepwise_particles::{Scene, SceneResult};
+use stepwise_particles::{Scene, SceneResult, WorldStats};
 use stepwise_studies::output::{Csv, num, to_json, write_atomic};
+use stepwise_studies::view_scene::{record, write_views};
 
 /// `stepwise scene ...`.
 #[derive(Subcommand, Debug)]
@@ -28,10 +30,20 @@ pub struct RunArgs {
     /// to this CSV file.
     #[arg(long, value_name = "FILE")]
     trajectory: Option<PathBuf>,
+    /// Write SVG views (side and top) of frames spread over the run, and `<scene>.html` playing them, into
+    /// this directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Number of frames for `--out` (default: the scene's `view.frames`, else 40); at most
+    /// 120 are written, fewer if the frames would exceed 4 MB.
+    #[arg(long, value_name = "N", requires = "out", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    frames: Option<u64>,
 }
 
 #[derive(Serialize)]
 struct CollisionOut {
+    /// The system's name.
+    system: String,
     t: f64,
     particle: u64,
     collider: usize,
@@ -41,6 +53,7 @@ struct CollisionOut {
 
 #[derive(Serialize)]
 struct ParticleOut {
+    system: String,
     id: u64,
     position: [f64; 3],
     velocity: [f64; 3],
@@ -61,6 +74,30 @@ struct RunOut {
     state_hash: String,
     /// Emitter and particle–particle counters.
     emission: EmissionOut,
+    /// Per system: name, living particles at the end, impacts, counters and hash.
+    systems: Vec<SystemOut>,
+    /// What `--out` wrote.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    views: Option<ViewsOut>,
+}
+
+#[derive(Serialize)]
+struct SystemOut {
+    name: String,
+    particles: usize,
+    impacts: u64,
+    emission: EmissionOut,
+    state_hash: String,
+}
+
+#[derive(Serialize)]
+struct ViewsOut {
+    dir: String,
+    html: String,
+    frames: usize,
+    /// Frames recorded but left out to stay within the frame and byte caps.
+    dropped: usize,
+    bytes: usize,
 }
 
 #[derive(Serialize)]
@@ -72,7 +109,18 @@ struct EmissionOut {
     pair_collisions: u64,
 }
 
-fn report(file: &str, scene: &Scene, r: &SceneResult) -> RunOut {
+fn emission(s: &WorldStats) -> EmissionOut {
+    EmissionOut {
+        emitted: s.emitted,
+        dropped_inside: s.dropped_inside,
+        dropped_full: s.dropped_full,
+        replaced: s.replaced,
+        pair_collisions: s.pair_collisions,
+    }
+}
+
+fn report(file: &str, scene: &Scene, r: &SceneResult, views: Option<ViewsOut>) -> RunOut {
+    let name = |k: usize| r.systems[k].name.clone();
     RunOut {
         file: file.to_string(),
         scheme: scene.integrator.scheme.clone(),
@@ -83,7 +131,9 @@ fn report(file: &str, scene: &Scene, r: &SceneResult) -> RunOut {
         collisions: r
             .collisions
             .iter()
-            .map(|c| CollisionOut {
+            .zip(&r.collision_systems)
+            .map(|(c, &k)| CollisionOut {
+                system: name(k),
                 t: c.t,
                 particle: c.particle,
                 collider: c.collider,
@@ -95,6 +145,7 @@ fn report(file: &str, scene: &Scene, r: &SceneResult) -> RunOut {
             .particles
             .iter()
             .map(|p| ParticleOut {
+                system: name(p.system),
                 id: p.id,
                 position: p.position.into(),
                 velocity: p.velocity.into(),
@@ -102,13 +153,19 @@ fn report(file: &str, scene: &Scene, r: &SceneResult) -> RunOut {
             })
             .collect(),
         state_hash: format!("{:016x}", r.hash),
-        emission: EmissionOut {
-            emitted: r.stats.emitted,
-            dropped_inside: r.stats.dropped_inside,
-            dropped_full: r.stats.dropped_full,
-            replaced: r.stats.replaced,
-            pair_collisions: r.stats.pair_collisions,
-        },
+        emission: emission(&r.stats),
+        systems: r
+            .systems
+            .iter()
+            .map(|s| SystemOut {
+                name: s.name.clone(),
+                particles: s.living,
+                impacts: s.stats.collisions,
+                emission: emission(&s.stats),
+                state_hash: format!("{:016x}", s.hash),
+            })
+            .collect(),
+        views,
     }
 }
 
@@ -122,6 +179,27 @@ fn table(o: &RunOut) -> String {
         num(o.t),
         o.collisions.len()
     );
+    if let Some(v) = &o.views {
+        s.push_str(&format!(
+            "views: {} ({} frames, {} kB{})\n",
+            v.html,
+            v.frames,
+            v.bytes.div_ceil(1000),
+            if v.dropped > 0 {
+                format!(", {} frames left out to stay within the caps", v.dropped)
+            } else {
+                String::new()
+            }
+        ));
+    }
+    if o.systems.len() > 1 {
+        for sys in &o.systems {
+            s.push_str(&format!(
+                "system {}: {} particles at the end, {} impacts, emitted {}\n",
+                sys.name, sys.particles, sys.impacts, sys.emission.emitted
+            ));
+        }
+    }
     let e = &o.emission;
     if e.emitted + e.dropped_inside + e.dropped_full + e.pair_collisions > 0 {
         s.push_str(&format!(
@@ -177,33 +255,69 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
             let file = a.file.display().to_string();
             // The particle crate's error already names the file, line, column and JSON path.
             let scene = Scene::from_file(&a.file)?;
-            let mut csv = a
-                .trajectory
-                .as_ref()
-                .map(|_| Csv::new(&["t", "id", "x", "y", "z", "vx", "vy", "vz"]));
-            let result = scene
-                .run(|w| {
-                    if let Some(csv) = csv.as_mut() {
-                        for s in w.pool.alive_slots() {
-                            let (p, v) = (w.pool.position[s], w.pool.velocity[s]);
-                            csv.row(&[
-                                num(w.t),
-                                w.pool.id[s].to_string(),
-                                num(p.x),
-                                num(p.y),
-                                num(p.z),
-                                num(v.x),
-                                num(v.y),
-                                num(v.z),
-                            ]);
+            // Named systems add a `system` column; a scene without them keeps the published columns.
+            let named = !scene.systems.is_empty();
+            let mut header = vec!["t", "id", "x", "y", "z", "vx", "vy", "vz"];
+            if named {
+                header.push("system");
+            }
+            let mut csv = a.trajectory.as_ref().map(|_| Csv::new(&header));
+            let mut rows = |systems: &[stepwise_particles::scene::System], output: bool| {
+                let Some(csv) = csv.as_mut().filter(|_| output) else {
+                    return;
+                };
+                for sys in systems {
+                    let w = &sys.world;
+                    for s in w.pool.alive_slots() {
+                        let (p, v) = (w.pool.position[s], w.pool.velocity[s]);
+                        let mut row = vec![
+                            num(w.t),
+                            w.pool.id[s].to_string(),
+                            num(p.x),
+                            num(p.y),
+                            num(p.z),
+                            num(v.x),
+                            num(v.y),
+                            num(v.z),
+                        ];
+                        if named {
+                            row.push(sys.name.clone());
                         }
+                        csv.row(&row);
                     }
-                })
-                .with_context(|| format!("{file}: the run failed"))?;
+                }
+            };
+            let (result, views) = match &a.out {
+                None => (
+                    scene
+                        .run_systems(&mut rows)
+                        .with_context(|| format!("{file}: the run failed"))?,
+                    None,
+                ),
+                Some(dir) => {
+                    let rec = record(&scene, a.frames.map(|n| n as usize), &mut rows)
+                        .with_context(|| format!("{file}: the run failed"))?;
+                    let stem = a
+                        .file
+                        .file_stem()
+                        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+                    let w = write_views(dir, &stem, &rec, &stem)?;
+                    (
+                        rec.result,
+                        Some(ViewsOut {
+                            dir: dir.display().to_string(),
+                            html: dir.join(&w.html).display().to_string(),
+                            frames: w.frames.len(),
+                            dropped: w.dropped,
+                            bytes: w.bytes,
+                        }),
+                    )
+                }
+            };
             if let (Some(path), Some(csv)) = (&a.trajectory, &csv) {
                 write_atomic(path, csv.as_str().as_bytes())?;
             }
-            let o = report(&file, &scene, &result);
+            let o = report(&file, &scene, &result, views);
             print(&if a.json { to_json(&o) } else { table(&o) })
         }
     }

@@ -38,11 +38,13 @@ pub mod collider;
 pub mod emit;
 pub mod error;
 pub mod force;
+pub mod frames;
 pub mod fused;
 pub mod impulse;
 pub mod pool;
 pub mod scene;
 pub mod spring;
+pub mod visual;
 pub mod world;
 
 pub use collider::{Contact, Shape};

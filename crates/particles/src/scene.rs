@@ -6,6 +6,7 @@ use crate::emit::{Burst, Emitter, EmitterShape, Sample, Schedule};
 use crate::force::{Falloff, Force, MagnetSource};
 use crate::impulse::Material;
 use crate::pool::{ParticleId, ParticleInit};
+use crate::visual::{Rgb, VisualKey, VisualMaterial};
 use crate::world::{Collider, CollisionRecord, WhenFull, World, WorldOptions, WorldStats};
 use crate::{Error, Vec3};
 use serde::Deserialize;
@@ -51,6 +52,164 @@ pub struct Scene {
     /// Restitution and friction between particles (default e = 0.5, μ = 0).
     #[serde(default)]
     pub particle_material: Option<MaterialSpec>,
+    /// The look (colour and size over age) of the top-level system.
+    #[serde(default)]
+    pub material: Option<VisualSpec>,
+    /// Named particle systems, each with its own particles, emitters, pool and look; a scene with
+    /// `systems` keeps none of those at the top level. Without it the top-level keys are one system,
+    /// `"default"`.
+    #[serde(default)]
+    pub systems: Vec<SystemSpec>,
+    /// How views show the scene (frames, trails, up axis, bounds).
+    #[serde(default)]
+    pub view: ViewSpec,
+}
+
+/// One entry of `systems`: a named set of similar particles sharing the scene's integrator, forces and
+/// colliders.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemSpec {
+    /// Unique, non-empty name.
+    pub name: String,
+    /// Seed of this system's generator (default: the scene's `seed` plus the system's index).
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// Initial particles.
+    #[serde(default)]
+    pub particles: Vec<ParticleSpec>,
+    /// Force fields felt by this system only, added to the scene's.
+    #[serde(default)]
+    pub forces: Vec<ForceSpec>,
+    /// Particle sources.
+    #[serde(default)]
+    pub emitters: Vec<EmitterSpec>,
+    /// Pool capacity and policy when full.
+    #[serde(default)]
+    pub pool: PoolSpec,
+    /// Collisions between this system's particles with radius > 0 (default off).
+    #[serde(default)]
+    pub particle_collisions: bool,
+    /// Restitution and friction between its particles.
+    #[serde(default)]
+    pub particle_material: Option<MaterialSpec>,
+    /// Colour and size over age.
+    #[serde(default)]
+    pub material: Option<VisualSpec>,
+}
+
+/// `material`: a constant `{"color", "size"}` or keyframes `{"keys": [{"age", "color", "size"}, …]}`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VisualSpec {
+    /// `#rrggbb` (constant form).
+    #[serde(default)]
+    pub color: Option<String>,
+    /// Drawn radius \[m\] (default: the particle's radius).
+    #[serde(default)]
+    pub size: Option<f64>,
+    /// Keyframes over age, interpolated linearly.
+    #[serde(default)]
+    pub keys: Option<Vec<VisualKeySpec>>,
+}
+
+/// One keyframe of `material.keys`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VisualKeySpec {
+    /// Age \[s\] ≥ 0, increasing from key to key.
+    pub age: f64,
+    /// `#rrggbb`.
+    pub color: String,
+    /// Drawn radius \[m\] (in every key or in none: the particle's radius).
+    #[serde(default)]
+    pub size: Option<f64>,
+}
+
+/// `view`: how `stepwise scene run --out` draws the scene.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewSpec {
+    /// Frames, spread evenly over [0, duration] (default [`DEFAULT_FRAMES`]).
+    #[serde(default)]
+    pub frames: Option<usize>,
+    /// Trail length \[s\] ≥ 0 (default [`DEFAULT_TRAIL`]).
+    #[serde(default)]
+    pub trail: Option<f64>,
+    /// The vertical axis, `"x"`, `"y"` or `"z"` (default: the axis gravity acts along, else y).
+    #[serde(default)]
+    pub up: Option<AxisSpec>,
+    /// Lower corner of the box shown \[m\] (with `max`; default: what the particles and obstacles span).
+    #[serde(default)]
+    pub min: Option<[f64; 3]>,
+    /// Upper corner of the box shown \[m\].
+    #[serde(default)]
+    pub max: Option<[f64; 3]>,
+}
+
+/// A coordinate axis as written.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum AxisSpec {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+/// Frames a view shows when neither the scene nor the command line says.
+pub const DEFAULT_FRAMES: usize = 40;
+/// Trail length \[s\] when the scene gives none.
+pub const DEFAULT_TRAIL: f64 = 0.15;
+
+/// The validated `view`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// Number of frames ≥ 1.
+    pub frames: usize,
+    /// Trail length \[s\].
+    pub trail: f64,
+    /// Index of the vertical axis (0 x, 1 y, 2 z).
+    pub up: usize,
+    /// The box shown, if the scene fixes it.
+    pub bounds: Option<(Vec3, Vec3)>,
+}
+
+/// Colours of systems without a `material`, in system order (Okabe–Ito, colour-blind safe).
+pub const SYSTEM_COLORS: [Rgb; 6] = [
+    Rgb(0, 114, 178),
+    Rgb(213, 94, 0),
+    Rgb(0, 158, 115),
+    Rgb(204, 121, 167),
+    Rgb(230, 159, 0),
+    Rgb(86, 180, 233),
+];
+
+/// A built particle system: its name, its world (pool, emitters, forces, the scene's colliders) and look.
+pub struct System {
+    /// Name (`"default"` for a scene without `systems`).
+    pub name: String,
+    /// The simulation.
+    pub world: World,
+    /// Colour and size over age.
+    pub material: VisualMaterial,
+}
+
+/// One system's view of the scene's top-level keys or of a `systems` entry.
+struct SystemRef<'a> {
+    /// JSON path prefix of its fields: `""` or `"systems[i]."`.
+    prefix: String,
+    name: &'a str,
+    seed: u64,
+    particles: &'a [ParticleSpec],
+    forces: &'a [ForceSpec],
+    emitters: &'a [EmitterSpec],
+    pool: &'a PoolSpec,
+    particle_collisions: bool,
+    particle_material: Option<MaterialSpec>,
+    material: Option<&'a VisualSpec>,
 }
 
 /// Pool capacity used when a scene with emitters gives none.
@@ -558,63 +717,259 @@ impl Scene {
             ));
         }
         non_negative("duration", self.duration)?;
-        self.build_parts()?;
-        self.emitter_parts().map(|_| ())
+        self.view()?;
+        let (scheme, _, forces, colliders) = self.common_parts()?;
+        for r in self.system_refs()? {
+            self.system_parts(&r, &scheme, &forces, &colliders)?;
+        }
+        Ok(())
     }
 
-    /// The validated emitters, pool capacity and policy, and particle material (if particles collide).
-    fn emitter_parts(&self) -> Result<(Vec<Emitter>, usize, WhenFull, Option<Material>), Error> {
-        let emitters = self
+    /// The validated `view` settings.
+    pub fn view(&self) -> Result<View, Error> {
+        let v = &self.view;
+        let frames = match v.frames {
+            Some(0) => return Err(Error::invalid("view.frames", "must be at least 1")),
+            Some(n) => n,
+            None => DEFAULT_FRAMES,
+        };
+        let trail = match v.trail {
+            Some(t) => non_negative("view.trail", t)?,
+            None => DEFAULT_TRAIL,
+        };
+        let up = match v.up {
+            Some(AxisSpec::X) => 0,
+            Some(AxisSpec::Y) => 1,
+            Some(AxisSpec::Z) => 2,
+            // Up is against the strongest gravity component.
+            None => self
+                .forces
+                .iter()
+                .find_map(|f| match f {
+                    ForceSpec::Gravity { g } => (0..3)
+                        .filter(|&k| g[k] != 0.0)
+                        .max_by(|&a, &b| g[a].abs().total_cmp(&g[b].abs())),
+                    _ => None,
+                })
+                .unwrap_or(1),
+        };
+        let bounds = match (v.min, v.max) {
+            (None, None) => None,
+            (Some(lo), Some(hi)) => {
+                let (lo, hi) = (finite3("view.min", lo)?, finite3("view.max", hi)?);
+                if (0..3).any(|k| hi[k] <= lo[k]) {
+                    return Err(Error::invalid(
+                        "view.max",
+                        "must exceed view.min in every coordinate",
+                    ));
+                }
+                Some((lo, hi))
+            }
+            (Some(_), None) => {
+                return Err(Error::invalid("view", "`min` needs `max`"));
+            }
+            (None, Some(_)) => {
+                return Err(Error::invalid("view", "`max` needs `min`"));
+            }
+        };
+        Ok(View {
+            frames,
+            trail,
+            up,
+            bounds,
+        })
+    }
+
+    /// The systems as written: the `systems` entries, or the top-level keys as one system `"default"`.
+    fn system_refs(&self) -> Result<Vec<SystemRef<'_>>, Error> {
+        if self.systems.is_empty() {
+            return Ok(vec![SystemRef {
+                prefix: String::new(),
+                name: "default",
+                seed: self.seed,
+                particles: &self.particles,
+                forces: &[],
+                emitters: &self.emitters,
+                pool: &self.pool,
+                particle_collisions: self.particle_collisions,
+                particle_material: self.particle_material,
+                material: self.material.as_ref(),
+            }]);
+        }
+        let stray = [
+            ("particles", !self.particles.is_empty()),
+            ("emitters", !self.emitters.is_empty()),
+            (
+                "pool",
+                self.pool.capacity.is_some() || self.pool.when_full != WhenFullSpec::default(),
+            ),
+            ("particle_collisions", self.particle_collisions),
+            ("particle_material", self.particle_material.is_some()),
+            ("material", self.material.is_some()),
+        ];
+        if let Some((key, _)) = stray.iter().find(|(_, present)| *present) {
+            return Err(Error::invalid(
+                *key,
+                format!(
+                    "a scene with `systems` takes `{key}` inside each system, not at the top level"
+                ),
+            ));
+        }
+        let mut refs = Vec::with_capacity(self.systems.len());
+        for (i, sys) in self.systems.iter().enumerate() {
+            let path = format!("systems[{i}].name");
+            if sys.name.trim().is_empty() {
+                return Err(Error::invalid(path, "must be a non-empty name"));
+            }
+            if let Some(j) = self.systems[..i].iter().position(|o| o.name == sys.name) {
+                return Err(Error::invalid(
+                    path,
+                    format!("'{}' is already the name of systems[{j}]", sys.name),
+                ));
+            }
+            refs.push(SystemRef {
+                prefix: format!("systems[{i}]."),
+                name: &sys.name,
+                seed: sys.seed.unwrap_or(self.seed.wrapping_add(i as u64)),
+                particles: &sys.particles,
+                forces: &sys.forces,
+                emitters: &sys.emitters,
+                pool: &sys.pool,
+                particle_collisions: sys.particle_collisions,
+                particle_material: sys.particle_material,
+                material: sys.material.as_ref(),
+            });
+        }
+        Ok(refs)
+    }
+
+    /// The validated parts of one system: particles, its forces (the scene's then its own), emitters,
+    /// capacity, policy, particle material (if its particles collide) and look.
+    #[allow(clippy::type_complexity)]
+    fn system_parts(
+        &self,
+        r: &SystemRef<'_>,
+        scheme: &Scheme,
+        scene_forces: &[Force],
+        colliders: &[Collider],
+    ) -> Result<
+        (
+            Vec<ParticleInit>,
+            Vec<Force>,
+            Vec<Emitter>,
+            usize,
+            WhenFull,
+            Option<Material>,
+            VisualMaterial,
+        ),
+        Error,
+    > {
+        let pre = &r.prefix;
+        let mut particles = Vec::with_capacity(r.particles.len());
+        for (i, p) in r.particles.iter().enumerate() {
+            let at = |f: &str| format!("{pre}particles[{i}].{f}");
+            particles.push(ParticleInit {
+                position: finite3(&at("position"), p.position)?,
+                velocity: finite3(&at("velocity"), p.velocity)?,
+                mass: positive(&at("mass"), p.mass, "kilograms")?,
+                radius: non_negative(&at("radius"), p.radius)?,
+                lifetime: match p.lifetime {
+                    Some(l) => positive(&at("lifetime"), l, "seconds")?,
+                    None => f64::INFINITY,
+                },
+            });
+        }
+        for (i, p) in particles.iter().enumerate() {
+            for (k, c) in colliders.iter().enumerate() {
+                let d = c.shape.contact(&p.position).distance - p.radius;
+                // Touching is fine (a ball set down on the floor); starting inside cannot be resolved by an
+                // impact, because no approach was ever seen.
+                if d < -1e-9 * (1.0 + p.position.norm()) {
+                    return Err(Error::invalid(
+                        format!("{pre}particles[{i}].position"),
+                        format!(
+                            "starts inside colliders[{k}] (signed distance {d:e} m, radius included)"
+                        ),
+                    ));
+                }
+            }
+        }
+        let own = build_forces(r.forces, pre, colliders.len())?;
+        if scheme.family() == stepwise_ode::schemes::Family::Verlet {
+            let bad = scene_forces
+                .iter()
+                .position(Force::velocity_dependent)
+                .map(|i| format!("forces[{i}]"))
+                .or_else(|| {
+                    own.iter()
+                        .position(Force::velocity_dependent)
+                        .map(|i| format!("{pre}forces[{i}]"))
+                });
+            if let Some(path) = bad {
+                return Err(Error::invalid(
+                    path,
+                    format!(
+                        "depends on velocity, which integrator.scheme {} cannot integrate (the Verlet family needs \
+                         a(t, p)); use a Runge-Kutta scheme such as rk4",
+                        scheme.name()
+                    ),
+                ));
+            }
+        }
+        let mut forces = scene_forces.to_vec();
+        forces.extend(own);
+        let emitters = r
             .emitters
             .iter()
             .enumerate()
-            .map(|(i, e)| e.build(&format!("emitters[{i}]")))
+            .map(|(i, e)| e.build(&format!("{pre}emitters[{i}]")))
             .collect::<Result<Vec<_>, _>>()?;
-        let capacity = match self.pool.capacity {
-            Some(c) if c < self.particles.len() => {
+        let capacity = match r.pool.capacity {
+            Some(c) if c < r.particles.len() => {
                 return Err(Error::invalid(
-                    "pool.capacity",
+                    format!("{pre}pool.capacity"),
                     format!(
                         "must hold the {} initial particles, got {c}",
-                        self.particles.len()
+                        r.particles.len()
                     ),
                 ));
             }
             Some(c) => c,
-            None if emitters.is_empty() => self.particles.len(),
-            None => self.particles.len() + DEFAULT_CAPACITY,
+            None if emitters.is_empty() => r.particles.len(),
+            None => r.particles.len() + DEFAULT_CAPACITY,
         };
-        let when_full = match self.pool.when_full {
+        let when_full = match r.pool.when_full {
             WhenFullSpec::DropNewest => WhenFull::DropNewest,
             WhenFullSpec::ReplaceOldest => WhenFull::ReplaceOldest,
         };
-        let m = self.particle_material.unwrap_or(MaterialSpec {
+        let m = r.particle_material.unwrap_or(MaterialSpec {
             restitution: 0.5,
             friction: 0.0,
         });
-        let material = material("particle_material", m.restitution, m.friction)?;
+        let pair = material(
+            &format!("{pre}particle_material"),
+            m.restitution,
+            m.friction,
+        )?;
+        let index = self
+            .systems
+            .iter()
+            .position(|s| s.name == r.name)
+            .unwrap_or(0);
+        let look = visual(r.material, &format!("{pre}material"), index)?;
         Ok((
+            particles,
+            forces,
             emitters,
             capacity,
             when_full,
-            self.particle_collisions.then_some(material),
+            r.particle_collisions.then_some(pair),
+            look,
         ))
     }
 
-    /// The scheme, options, particles, forces and colliders, validated.
-    #[allow(clippy::type_complexity)]
-    fn build_parts(
-        &self,
-    ) -> Result<
-        (
-            Scheme,
-            WorldOptions,
-            Vec<ParticleInit>,
-            Vec<Force>,
-            Vec<Collider>,
-        ),
-        Error,
-    > {
+    /// The scheme, options, the scene's forces and the colliders, validated.
+    fn common_parts(&self) -> Result<(Scheme, WorldOptions, Vec<Force>, Vec<Collider>), Error> {
         let scheme = Scheme::by_name(&self.integrator.scheme).map_err(|e| match e {
             stepwise_ode::Error::InvalidInput { what } => Error::invalid("integrator.scheme", what),
             other => Error::Ode(other),
@@ -628,20 +983,6 @@ impl Scene {
             rest_speed: non_negative("rest_speed", self.rest_speed)?,
             ..WorldOptions::default()
         };
-        let mut particles = Vec::with_capacity(self.particles.len());
-        for (i, p) in self.particles.iter().enumerate() {
-            let at = |f: &str| format!("particles[{i}].{f}");
-            particles.push(ParticleInit {
-                position: finite3(&at("position"), p.position)?,
-                velocity: finite3(&at("velocity"), p.velocity)?,
-                mass: positive(&at("mass"), p.mass, "kilograms")?,
-                radius: non_negative(&at("radius"), p.radius)?,
-                lifetime: match p.lifetime {
-                    Some(l) => positive(&at("lifetime"), l, "seconds")?,
-                    None => f64::INFINITY,
-                },
-            });
-        }
         let mut colliders = Vec::with_capacity(self.colliders.len());
         for (i, c) in self.colliders.iter().enumerate() {
             let path = format!("colliders[{i}]");
@@ -713,186 +1054,256 @@ impl Scene {
                 }
             });
         }
-        for (i, p) in particles.iter().enumerate() {
-            for (k, c) in colliders.iter().enumerate() {
-                let d = c.shape.contact(&p.position).distance - p.radius;
-                // Touching is fine (a ball set down on the floor); starting inside cannot be resolved by an
-                // impact, because no approach was ever seen.
-                if d < -1e-9 * (1.0 + p.position.norm()) {
-                    return Err(Error::invalid(
-                        format!("particles[{i}].position"),
-                        format!(
-                            "starts inside colliders[{k}] (signed distance {d:e} m, radius included)"
-                        ),
-                    ));
-                }
-            }
-        }
-        let mut forces = Vec::with_capacity(self.forces.len());
-        for (i, f) in self.forces.iter().enumerate() {
-            let at = |x: &str| format!("forces[{i}].{x}");
-            forces.push(match *f {
-                ForceSpec::Gravity { g } => Force::Gravity {
-                    g: finite3(&at("g"), g)?,
-                },
-                ForceSpec::Drag { k, wind } => Force::LinearDrag {
-                    k: non_negative(&at("k"), k)?,
-                    wind: finite3(&at("wind"), wind)?,
-                },
-                ForceSpec::UserDrag {
-                    point,
-                    stiffness,
-                    damping,
-                } => Force::UserDrag {
-                    point: finite3(&at("point"), point)?,
-                    stiffness: non_negative(&at("stiffness"), stiffness)?,
-                    damping: non_negative(&at("damping"), damping)?,
-                },
-                ForceSpec::Vortex {
-                    center,
-                    axis,
-                    omega,
-                    radius,
-                    k,
-                } => Force::Vortex {
-                    center: finite3(&at("center"), center)?,
-                    axis: unit(&at("axis"), axis)?,
-                    omega: if omega.is_finite() {
-                        omega
-                    } else {
-                        return Err(Error::invalid(at("omega"), "must be finite"));
-                    },
-                    radius: positive(&at("radius"), radius, "metres")?,
-                    k: non_negative(&at("k"), k)?,
-                },
-                ForceSpec::Magnet {
-                    center,
-                    collider,
-                    strength,
-                    falloff,
-                    range,
-                    softening,
-                } => {
-                    let source = match (center, collider) {
-                        (Some(c), None) => MagnetSource::Point(finite3(&at("center"), c)?),
-                        (None, Some(k)) if k < colliders.len() => MagnetSource::Collider(k),
-                        (None, Some(k)) => {
-                            return Err(Error::invalid(
-                                at("collider"),
-                                format!(
-                                    "no collider with index {k} (the scene has {})",
-                                    colliders.len()
-                                ),
-                            ));
-                        }
-                        _ => {
-                            return Err(Error::invalid(
-                                format!("forces[{i}]"),
-                                "a magnet needs exactly one of `center` and `collider`",
-                            ));
-                        }
-                    };
-                    let falloff = match falloff {
-                        FalloffSpec::Inverse => Falloff::Inverse,
-                        FalloffSpec::InverseSquare => Falloff::InverseSquare,
-                        FalloffSpec::Linear => Falloff::Linear {
-                            range: positive(&at("range"), range.unwrap_or(f64::NAN), "metres")?,
-                        },
-                    };
-                    if !strength.is_finite() {
-                        return Err(Error::invalid(at("strength"), "must be finite"));
-                    }
-                    Force::Magnet {
-                        source,
-                        strength,
-                        falloff,
-                        softening: non_negative(&at("softening"), softening)?,
-                    }
-                }
-            });
-        }
-        if scheme.family() == stepwise_ode::schemes::Family::Verlet {
-            if let Some(i) = forces.iter().position(Force::velocity_dependent) {
-                return Err(Error::invalid(
-                    format!("forces[{i}]"),
-                    format!(
-                        "depends on velocity, which integrator.scheme {} cannot integrate (the Verlet family needs \
-                         a(t, p)); use a Runge-Kutta scheme such as rk4",
-                        scheme.name()
-                    ),
-                ));
-            }
-        }
-        Ok((scheme, options, particles, forces, colliders))
+        let forces = build_forces(&self.forces, "", colliders.len())?;
+        Ok((scheme, options, forces, colliders))
     }
 
-    /// Builds the world at t = 0 with the scene's particles (allocates).
-    pub fn build(&self) -> Result<World, Error> {
-        let (scheme, options, particles, forces, colliders) = self.build_parts()?;
-        let (emitters, capacity, when_full, pair_material) = self.emitter_parts()?;
-        let mut world = World::new(scheme, options, capacity, forces, colliders)?;
-        for p in &particles {
-            world.spawn(p);
+    /// Builds every system's world at t = 0 with its particles and emitters (allocates).
+    pub fn build_systems(&self) -> Result<Vec<System>, Error> {
+        let (scheme, options, forces, colliders) = self.common_parts()?;
+        let mut systems = Vec::new();
+        for r in self.system_refs()? {
+            let (particles, forces, emitters, capacity, when_full, pair, look) =
+                self.system_parts(&r, &scheme, &forces, &colliders)?;
+            let mut world =
+                World::new(scheme.clone(), options, capacity, forces, colliders.clone())?;
+            for p in &particles {
+                world.spawn(p);
+            }
+            world.set_emitters(emitters, r.seed, when_full);
+            world.set_particle_collisions(pair);
+            systems.push(System {
+                name: r.name.to_string(),
+                world,
+                material: look,
+            });
         }
-        world.set_emitters(emitters, self.seed, when_full);
-        world.set_particle_collisions(pair_material);
-        Ok(world)
+        Ok(systems)
+    }
+
+    /// Builds the world of the first system at t = 0 (all of a scene without `systems`) (allocates).
+    pub fn build(&self) -> Result<World, Error> {
+        let mut systems = self.build_systems()?;
+        Ok(systems.swap_remove(0).world)
     }
 
     /// Runs the scene to `duration` (the last step shortened to land on it), calling `sample(world)` at t = 0
-    /// and at every output instant.
+    /// and at every output instant, once per system in scene order.
     pub fn run(&self, mut sample: impl FnMut(&World)) -> Result<SceneResult, Error> {
-        let mut world = self.build()?;
-        let dt = world.dt();
+        self.run_systems(|systems, output| {
+            if output {
+                for s in systems {
+                    sample(&s.world);
+                }
+            }
+        })
+    }
+
+    /// Runs the scene to `duration`, every system in step, calling `observe(systems, output)` at t = 0 and
+    /// after every frame step; `output` says whether this is an output instant (`integrator.output_dt`).
+    pub fn run_systems(
+        &self,
+        mut observe: impl FnMut(&[System], bool),
+    ) -> Result<SceneResult, Error> {
+        let mut systems = self.build_systems()?;
+        let dt = systems[0].world.dt();
         let out_dt = self.integrator.output_dt.unwrap_or(dt);
         let n = stepwise_ode::FixedOptions::new(dt, self.duration)
             .map_err(Error::Ode)?
             .steps_from(0.0);
-        sample(&world);
+        observe(&systems, true);
         let mut next_out = out_dt;
         for i in 1..=n {
             let t_next = if i == n { self.duration } else { i as f64 * dt };
-            world.step(t_next - world.t)?;
-            world.t = t_next;
+            for s in &mut systems {
+                let w = &mut s.world;
+                w.step(t_next - w.t)?;
+                w.t = t_next;
+            }
             // Output at the first frame at or after each output instant (to rounding).
-            if world.t >= next_out * (1.0 - 1e-9) || i == n {
-                sample(&world);
-                while next_out <= world.t * (1.0 + 1e-9) {
+            let output = t_next >= next_out * (1.0 - 1e-9) || i == n;
+            if output {
+                while next_out <= t_next * (1.0 + 1e-9) {
                     next_out += out_dt;
                 }
             }
+            observe(&systems, output);
         }
-        Ok(SceneResult {
-            t: world.t,
-            steps: world.stats.steps,
-            collisions: world.collisions.clone(),
-            particles: world
-                .pool
-                .alive_slots()
-                .map(|s| ParticleState {
-                    id: world.pool.id[s],
-                    position: world.pool.position[s],
-                    velocity: world.pool.velocity[s],
-                    age: world.pool.age[s],
-                })
-                .collect(),
-            hash: world.state_hash(),
-            stats: world.stats,
+        Ok(SceneResult::of(&systems))
+    }
+}
+
+/// The forces of `specs`, validated; `prefix` is their JSON path prefix (`""` or `"systems[i]."`).
+fn build_forces(
+    specs: &[ForceSpec],
+    prefix: &str,
+    n_colliders: usize,
+) -> Result<Vec<Force>, Error> {
+    let mut forces = Vec::with_capacity(specs.len());
+    for (i, f) in specs.iter().enumerate() {
+        let at = |x: &str| format!("{prefix}forces[{i}].{x}");
+        forces.push(match *f {
+            ForceSpec::Gravity { g } => Force::Gravity {
+                g: finite3(&at("g"), g)?,
+            },
+            ForceSpec::Drag { k, wind } => Force::LinearDrag {
+                k: non_negative(&at("k"), k)?,
+                wind: finite3(&at("wind"), wind)?,
+            },
+            ForceSpec::UserDrag {
+                point,
+                stiffness,
+                damping,
+            } => Force::UserDrag {
+                point: finite3(&at("point"), point)?,
+                stiffness: non_negative(&at("stiffness"), stiffness)?,
+                damping: non_negative(&at("damping"), damping)?,
+            },
+            ForceSpec::Vortex {
+                center,
+                axis,
+                omega,
+                radius,
+                k,
+            } => Force::Vortex {
+                center: finite3(&at("center"), center)?,
+                axis: unit(&at("axis"), axis)?,
+                omega: if omega.is_finite() {
+                    omega
+                } else {
+                    return Err(Error::invalid(at("omega"), "must be finite"));
+                },
+                radius: positive(&at("radius"), radius, "metres")?,
+                k: non_negative(&at("k"), k)?,
+            },
+            ForceSpec::Magnet {
+                center,
+                collider,
+                strength,
+                falloff,
+                range,
+                softening,
+            } => {
+                let source = match (center, collider) {
+                    (Some(c), None) => MagnetSource::Point(finite3(&at("center"), c)?),
+                    (None, Some(k)) if k < n_colliders => MagnetSource::Collider(k),
+                    (None, Some(k)) => {
+                        return Err(Error::invalid(
+                            at("collider"),
+                            format!("no collider with index {k} (the scene has {n_colliders})"),
+                        ));
+                    }
+                    _ => {
+                        return Err(Error::invalid(
+                            format!("{prefix}forces[{i}]"),
+                            "a magnet needs exactly one of `center` and `collider`",
+                        ));
+                    }
+                };
+                let falloff = match falloff {
+                    FalloffSpec::Inverse => Falloff::Inverse,
+                    FalloffSpec::InverseSquare => Falloff::InverseSquare,
+                    FalloffSpec::Linear => Falloff::Linear {
+                        range: positive(&at("range"), range.unwrap_or(f64::NAN), "metres")?,
+                    },
+                };
+                if !strength.is_finite() {
+                    return Err(Error::invalid(at("strength"), "must be finite"));
+                }
+                Force::Magnet {
+                    source,
+                    strength,
+                    falloff,
+                    softening: non_negative(&at("softening"), softening)?,
+                }
+            }
+        });
+    }
+    Ok(forces)
+}
+
+/// A system's look from its `material` (at `path`), or the palette colour of system `index` at the
+/// particles' own radius.
+fn visual(spec: Option<&VisualSpec>, path: &str, index: usize) -> Result<VisualMaterial, Error> {
+    let Some(v) = spec else {
+        return Ok(VisualMaterial::constant(
+            SYSTEM_COLORS[index % SYSTEM_COLORS.len()],
+            None,
+        ));
+    };
+    let color = |field: String, c: &str| {
+        Rgb::parse(c).ok_or_else(|| {
+            Error::invalid(field, format!("must be a colour \"#rrggbb\", got \"{c}\""))
         })
+    };
+    match (&v.keys, &v.color) {
+        (Some(_), _) if v.color.is_some() || v.size.is_some() => Err(Error::invalid(
+            path,
+            "give either `keys` or `color` and `size`, not both",
+        )),
+        (Some(keys), _) => {
+            let keys = keys
+                .iter()
+                .enumerate()
+                .map(|(i, k)| {
+                    Ok(VisualKey {
+                        age: k.age,
+                        color: color(format!("{path}.keys[{i}].color"), &k.color)?,
+                        size: k.size,
+                    })
+                })
+                .collect::<Result<Vec<_>, Error>>()?;
+            VisualMaterial::new(keys, &format!("{path}.keys"))
+        }
+        (None, Some(c)) => {
+            let c = color(format!("{path}.color"), c)?;
+            VisualMaterial::new(
+                vec![VisualKey {
+                    age: 0.0,
+                    color: c,
+                    size: v.size,
+                }],
+                path,
+            )
+            .map_err(|e| match e {
+                // A constant look has one key: name its own field.
+                Error::InvalidInput { what, .. } => Error::invalid(format!("{path}.size"), what),
+                other => other,
+            })
+        }
+        (None, None) => Err(Error::invalid(
+            path,
+            "needs `color` (and optionally `size`) or `keys`",
+        )),
     }
 }
 
 /// A particle's final state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParticleState {
-    /// Unique id.
+    /// Unique id (within its system).
     pub id: ParticleId,
+    /// The system's index in the scene.
+    pub system: usize,
     /// \[m\].
     pub position: Vec3,
     /// \[m/s\].
     pub velocity: Vec3,
     /// \[s\].
     pub age: f64,
+}
+
+/// One system's share of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SystemSummary {
+    /// Name.
+    pub name: String,
+    /// Its world's counters.
+    pub stats: WorldStats,
+    /// Its world's [`World::state_hash`].
+    pub hash: u64,
+    /// Living particles at the end.
+    pub living: usize,
 }
 
 /// What a scene run produced.
@@ -902,14 +1313,89 @@ pub struct SceneResult {
     pub t: f64,
     /// Frame steps.
     pub steps: u64,
-    /// Every impact, in time order.
+    /// Every impact of every system, in time order (systems in scene order at equal times).
     pub collisions: Vec<CollisionRecord>,
-    /// The living particles at the end.
+    /// The system index of each entry of `collisions`.
+    pub collision_systems: Vec<usize>,
+    /// The living particles at the end, system by system.
     pub particles: Vec<ParticleState>,
-    /// [`World::state_hash`] at the end.
+    /// With one system its [`World::state_hash`]; with several, FNV-1a over their hashes in order.
     pub hash: u64,
-    /// The world's work and emission counters at the end.
+    /// The work and emission counters summed over the systems (`steps` is the common frame count).
     pub stats: WorldStats,
+    /// Per system, in scene order.
+    pub systems: Vec<SystemSummary>,
+}
+
+impl SceneResult {
+    fn of(systems: &[System]) -> Self {
+        let mut tagged: Vec<(usize, CollisionRecord)> = systems
+            .iter()
+            .enumerate()
+            .flat_map(|(k, s)| s.world.collisions.iter().map(move |c| (k, *c)))
+            .collect();
+        // Stable: equal times keep system order.
+        tagged.sort_by(|a, b| a.1.t.total_cmp(&b.1.t));
+        let mut stats = WorldStats::default();
+        for s in systems {
+            let w = &s.world.stats;
+            stats.steps = stats.steps.max(w.steps);
+            stats.substeps += w.substeps;
+            stats.collisions += w.collisions;
+            stats.rhs_evals += w.rhs_evals;
+            stats.pair_tests += w.pair_tests;
+            stats.emitted += w.emitted;
+            stats.dropped_inside += w.dropped_inside;
+            stats.dropped_full += w.dropped_full;
+            stats.replaced += w.replaced;
+            stats.pair_collisions += w.pair_collisions;
+        }
+        let hash = match systems {
+            [one] => one.world.state_hash(),
+            many => {
+                let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+                for s in many {
+                    for b in s.world.state_hash().to_le_bytes() {
+                        h ^= u64::from(b);
+                        h = h.wrapping_mul(0x0100_0000_01b3);
+                    }
+                }
+                h
+            }
+        };
+        let w0 = &systems[0].world;
+        SceneResult {
+            t: w0.t,
+            steps: w0.stats.steps,
+            collisions: tagged.iter().map(|(_, c)| *c).collect(),
+            collision_systems: tagged.iter().map(|(k, _)| *k).collect(),
+            particles: systems
+                .iter()
+                .enumerate()
+                .flat_map(|(k, s)| {
+                    let w = &s.world;
+                    w.pool.alive_slots().map(move |slot| ParticleState {
+                        id: w.pool.id[slot],
+                        system: k,
+                        position: w.pool.position[slot],
+                        velocity: w.pool.velocity[slot],
+                        age: w.pool.age[slot],
+                    })
+                })
+                .collect(),
+            hash,
+            stats,
+            systems: systems
+                .iter()
+                .map(|s| SystemSummary {
+                    name: s.name.clone(),
+                    stats: s.world.stats,
+                    hash: s.world.state_hash(),
+                    living: s.world.pool.len(),
+                })
+                .collect(),
+        }
+    }
 }
 
 /// The 1-based (line, column) of the value at the JSON path `path` (`a.b[2].c`) in the valid JSON `text`, or
