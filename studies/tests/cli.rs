@@ -949,3 +949,37 @@ fn full_size_figures_have_clean_tick_labels() {
         }
     }
 }
+
+#[test]
+fn precision_on_a_stiff_problem_records_the_explicit_pair_as_omitted() {
+    let d = ok_json(&[
+        "precision",
+        "--problem",
+        "van-der-pol",
+        "--schemes",
+        "radau5,dopri5",
+        "--tolerances",
+        "1e-4,1e-7",
+        "--runs",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(d["error_norm"], "max-relative");
+    close(&d["atol_ratio"], 1e-6, 1e-20);
+    let points = d["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2, "{points:?}");
+    for p in points {
+        assert_eq!(p["scheme"], "radau5");
+        // Relative error at t = 500 within a few tolerances.
+        let tol = p["tolerance"].as_f64().unwrap();
+        assert!(p["error"].as_f64().unwrap() < 100.0 * tol, "{p}");
+    }
+    // DOPRI5 stops with the stiffness outcome at both tolerances: omitted, not a crash.
+    let om = d["omitted"].as_array().unwrap();
+    assert_eq!(om.len(), 2, "{om:?}");
+    for o in om {
+        assert_eq!(o["scheme"], "dopri5");
+        assert_eq!(o["cause"], "stiff");
+        assert!(o["message"].as_str().unwrap().contains("radau5"));
+    }
+}

@@ -149,6 +149,14 @@ pub const REGISTRY: &[(&str, Runner)] = &[
             figures: precision::figures(&d),
         })
     }),
+    ("precision-stiff", |s| {
+        let d = precision::run_stiff(s)?;
+        Ok(StudyOutput {
+            name: "precision-stiff",
+            json: json(&d),
+            figures: d.problems.iter().flat_map(precision::figures).collect(),
+        })
+    }),
     ("stiffness", |s| {
         let d = stiffness::run(&stiffness::StiffnessConfig::for_size(s))?;
         Ok(StudyOutput {
