@@ -22,7 +22,8 @@
 //! **What falls back to the flat path** ([`World::to_fused`](crate::World::to_fused) says why):
 //! a [`UserForce`](crate::UserForce) (a trait object, not `Sync`), particle–particle collisions (coupled),
 //! schemes that are not one-step per-particle maps (Störmer and velocity Verlet, implicit, Rosenbrock and
-//! Radau methods, embedded pairs) and tableaux with more than [`MAX_STAGES`] stages. One extension: symplectic
+//! Radau methods, embedded pairs), tableaux with more than [`MAX_STAGES`] stages and more than
+//! [`MAX_COLLIDERS`] colliders. One extension: symplectic
 //! Euler accepts velocity-dependent forces (its kick uses a(p, v) at the velocity before the kick, the
 //! semi-implicit Euler of particle systems), which the flat path refuses for the whole Verlet family; every
 //! other splitting refuses them like the flat path.
@@ -61,6 +62,9 @@ const LANES: usize = 64;
 
 /// Most stages of an explicit Runge–Kutta tableau the fused path runs (the stage buffers live on the stack).
 pub const MAX_STAGES: usize = 16;
+
+/// Most colliders the fused path takes (one bit each in a chunk's candidate masks).
+pub const MAX_COLLIDERS: usize = 64;
 
 /// How the fused path uses threads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -260,7 +264,10 @@ fn earlier(a: Hit, b: Hit) -> Hit {
 /// Splits six output slices at `mid`.
 fn split6(out: [&mut [f64]; 6], mid: usize) -> ([&mut [f64]; 6], [&mut [f64]; 6]) {
     let [a, b, c, d, e, f] = out.map(|s| s.split_at_mut(mid));
-    ([a.0, b.0, c.0, d.0, e.0, f.0], [a.1, b.1, c.1, d.1, e.1, f.1])
+    (
+        [a.0, b.0, c.0, d.0, e.0, f.0],
+        [a.1, b.1, c.1, d.1, e.1, f.1],
+    )
 }
 
 /// Runs a pass over slots `base..base + out[0].len()`, forking in halves down to `grain` slots.
@@ -447,8 +454,8 @@ fn chunk_pass(
                             let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
                             let (k2, k3) = (&k[j2][c][..n], &k[j3][c][..n]);
                             for i in 0..n {
-                                o[i] = y[i]
-                                    + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
+                                o[i] =
+                                    y[i] + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
                             }
                         }
                         _ => {
@@ -531,7 +538,10 @@ fn chunk_pass(
 }
 
 /// The earliest contact of particles `lo..lo + n` from `ctx.cur` to the integrated `sc.p`, `sc.v` (the flat
-/// path's `earliest_contact`, behind the Bernstein-hull bound of the module docs).
+/// path's `earliest_contact`, behind the Bernstein-hull bound of the module docs). The bound is computed for
+/// the whole chunk in straight-line loops, shape by shape, into a bit mask of candidate colliders per
+/// particle; the exact searches then run in the flat path's order (particle, then collider), with its running
+/// limit carried in from `before`, so the contact found is the flat path's to the bit.
 fn chunk_contacts(
     ctx: &Ctx<'_>,
     lo: usize,
@@ -540,39 +550,93 @@ fn chunk_contacts(
     before: Option<(f64, usize, usize)>,
 ) -> Hit {
     let h = ctx.h;
+    let c0 = |c: usize| &ctx.cur[c][lo..lo + n];
+    let (x0, y0, z0) = (c0(0), c0(1), c0(2));
+    let (u0, v0, w0) = (c0(3), c0(4), c0(5));
+    let (x1, y1, z1) = (&sc.p[0][..n], &sc.p[1][..n], &sc.p[2][..n]);
+    let (u1, v1, w1) = (&sc.v[0][..n], &sc.v[1][..n], &sc.v[2][..n]);
+    let radius = &ctx.radius[lo..lo + n];
+    // slack = R + r + margin: a pair whose distance at p0 exceeds it cannot touch during the step. The
+    // margin is ten times the exact search's tolerance 1e-13 (1 + max |p| + r), with 1-norms bounding the
+    // 2-norms, so rounding in the bound cannot hide a contact.
+    let mut slack = [0.0; LANES];
+    let slack = &mut slack[..n];
+    for i in 0..n {
+        let (dx, dy, dz) = (x1[i] - x0[i], y1[i] - y0[i], z1[i] - z0[i]);
+        let (mx, my, mz) = (h * u0[i], h * v0[i], h * w0[i]);
+        let (ex, ey, ez) = (
+            dx - h * u1[i] / 3.0,
+            dy - h * v1[i] / 3.0,
+            dz - h * w1[i] / 3.0,
+        );
+        let reach = ((mx * mx + my * my + mz * mz) / 9.0)
+            .max(ex * ex + ey * ey + ez * ez)
+            .max(dx * dx + dy * dy + dz * dz)
+            .sqrt();
+        let scale = 1.0
+            + x0[i].abs()
+            + y0[i].abs()
+            + z0[i].abs()
+            + x1[i].abs()
+            + y1[i].abs()
+            + z1[i].abs()
+            + radius[i];
+        slack[i] = reach + radius[i] + 1e-12 * scale;
+    }
+    let mut cand = [0u64; LANES];
+    let cand = &mut cand[..n];
+    for (k, shape) in ctx.shapes.iter().enumerate() {
+        let bit = 1u64 << k;
+        match *shape {
+            Shape::Plane { origin, normal } => {
+                for i in 0..n {
+                    let d = normal.x * (x0[i] - origin.x)
+                        + normal.y * (y0[i] - origin.y)
+                        + normal.z * (z0[i] - origin.z);
+                    cand[i] |= if d <= slack[i] { bit } else { 0 };
+                }
+            }
+            Shape::Sphere { center, radius: rs } | Shape::SphereInside { center, radius: rs } => {
+                let inside = matches!(shape, Shape::SphereInside { .. });
+                for i in 0..n {
+                    let (dx, dy, dz) = (x0[i] - center.x, y0[i] - center.y, z0[i] - center.z);
+                    let r = (dx * dx + dy * dy + dz * dz).sqrt();
+                    let d = if inside { rs - r } else { r - rs };
+                    cand[i] |= if d <= slack[i] { bit } else { 0 };
+                }
+            }
+            _ => {
+                for i in 0..n {
+                    let d = shape.contact(&Vec3::new(x0[i], y0[i], z0[i])).distance;
+                    cand[i] |= if d <= slack[i] { bit } else { 0 };
+                }
+            }
+        }
+    }
     let mut best = before;
     let mut tests = 0;
-    let at = |c: usize, i: usize| ctx.cur[c][lo + i];
     for i in 0..n {
         let slot = lo + i;
-        if !ctx.alive[slot] {
+        let mut bits = cand[i];
+        if bits == 0 || !ctx.alive[slot] {
             continue;
         }
-        let p0 = Vec3::new(at(0, i), at(1, i), at(2, i));
-        let v0 = Vec3::new(at(3, i), at(4, i), at(5, i));
-        let p1 = Vec3::new(sc.p[0][i], sc.p[1][i], sc.p[2][i]);
-        let v1 = Vec3::new(sc.v[0][i], sc.v[1][i], sc.v[2][i]);
-        let (m0, m1) = (h * v0, h * v1);
-        let d = p1 - p0;
-        let reach = (m0.norm_squared() / 9.0)
-            .max((d - m1 / 3.0).norm_squared())
-            .max(d.norm_squared())
-            .sqrt();
-        let radius = ctx.radius[slot];
-        // Ten times the exact search's tolerance (1e-13 of this scale): rounding in the bound cannot matter.
-        let margin = 1e-12 * (1.0 + p0.norm().max(p1.norm()) + radius);
-        let resting = ctx.rest_len[slot] > 0;
-        for (k, shape) in ctx.shapes.iter().enumerate() {
-            if resting && ctx.resting[slot].contains(k) {
-                continue;
+        if ctx.rest_len[slot] > 0 {
+            for k in ctx.resting[slot].iter() {
+                bits &= !(1u64 << k);
             }
-            if shape.contact(&p0).distance - radius - reach > margin {
-                continue;
-            }
+        }
+        let p0 = Vec3::new(x0[i], y0[i], z0[i]);
+        let p1 = Vec3::new(x1[i], y1[i], z1[i]);
+        let m0 = h * Vec3::new(u0[i], v0[i], w0[i]);
+        let m1 = h * Vec3::new(u1[i], v1[i], w1[i]);
+        let path = HermitePath::new(p0, m0, p1, m1);
+        while bits != 0 {
+            let k = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
             tests += 1;
-            let path = HermitePath::new(p0, m0, p1, m1);
             let limit = best.map_or(1.0, |b| b.0);
-            if let Some(s) = path.first_contact(shape, radius, limit) {
+            if let Some(s) = path.first_contact(&ctx.shapes[k], radius[i], limit) {
                 if best.is_none_or(|b| s < b.0) {
                     best = Some((s, slot, k));
                 }
@@ -664,6 +728,15 @@ impl FusedWorld {
                     ));
                 }
             }
+        }
+        if colliders.len() > MAX_COLLIDERS {
+            return Err(Error::invalid(
+                "colliders",
+                format!(
+                    "the fused path takes at most {MAX_COLLIDERS} colliders, got {}; use the flat path",
+                    colliders.len()
+                ),
+            ));
         }
         if fused.threads == 0 {
             return Err(Error::invalid("threads", "must be at least 1"));
@@ -975,11 +1048,10 @@ impl FusedWorld {
             &self.lifetime[..self.end],
             &self.alive[..self.end],
         );
+        // Dead slots age too (branch-free; `spawn` resets the age).
         for i in 0..age.len() {
-            if alive[i] {
-                age[i] += h;
-                died |= age[i] > life[i];
-            }
+            age[i] += h;
+            died |= alive[i] & (age[i] > life[i]);
         }
         if died {
             for s in 0..self.end {

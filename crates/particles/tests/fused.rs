@@ -41,7 +41,11 @@ fn compare(flat: &mut World, fused: &mut FusedWorld, steps: usize) -> Agreement 
             out.max_rel = out.max_rel.max(d);
         }
         if flat.collisions.len() != fused.collisions.len() {
-            let k = flat.collisions.iter().zip(&fused.collisions).position(|(a, b)| a != b);
+            let k = flat
+                .collisions
+                .iter()
+                .zip(&fused.collisions)
+                .position(|(a, b)| a != b);
             let k = k.unwrap_or(flat.collisions.len().min(fused.collisions.len()));
             panic!(
                 "impacts differ at step {step}: flat {:?} fused {:?}",
@@ -54,7 +58,11 @@ fn compare(flat: &mut World, fused: &mut FusedWorld, steps: usize) -> Agreement 
             out.identical_steps += 1;
         }
     }
-    assert_eq!(flat.collisions.len(), fused.collisions.len(), "impact counts");
+    assert_eq!(
+        flat.collisions.len(),
+        fused.collisions.len(),
+        "impact counts"
+    );
     for (a, b) in flat.collisions.iter().zip(&fused.collisions) {
         assert_eq!((a.particle, a.collider), (b.particle, b.collider));
         assert!((a.t - b.t).abs() <= 1e-12 * a.t.max(1.0), "{a:?} vs {b:?}");
@@ -71,7 +79,8 @@ fn fountain_fused_and_flat_agree_over_1000_steps() {
     // scenes/fountain.json at a third of its rate (and pool), so that 1000 steps of both paths take well
     // under a second: the flat path re-integrates the whole system at every one of thousands of impacts.
     let mut json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(scene_path("fountain.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(scene_path("fountain.json")).unwrap())
+            .unwrap();
     json["emitters"][0]["rate"] = 30.into();
     json["pool"]["capacity"] = 150.into();
     let sc = Scene::from_json(&json.to_string(), "fountain.json at rate 30").unwrap();
@@ -171,8 +180,13 @@ fn coupled_worlds_and_other_schemes_stay_on_the_flat_path() {
     );
     let mut w = ball_fountain("rk4", true, 50, 60).build().unwrap();
     w.step(0.01).unwrap();
-    assert_eq!(field(w.to_fused(FusedOptions::serial()).err().unwrap()), "step");
-    let w = ball_fountain("velocity-verlet", false, 50, 60).build().unwrap();
+    assert_eq!(
+        field(w.to_fused(FusedOptions::serial()).err().unwrap()),
+        "step"
+    );
+    let w = ball_fountain("velocity-verlet", false, 50, 60)
+        .build()
+        .unwrap();
     assert_eq!(
         field(w.to_fused(FusedOptions::serial()).err().unwrap()),
         "integrator.scheme"
@@ -190,4 +204,3 @@ fn coupled_worlds_and_other_schemes_stay_on_the_flat_path() {
         "threads"
     );
 }
-
