@@ -14,6 +14,7 @@ use criterion::{BenchmarkId, Criterion};
 use ode_solvers::{Dop853, Dopri5, OutputType, System, Vector4};
 use std::hint::black_box;
 use std::time::Instant;
+use stepwise_ode::driver_adaptive::adaptive_solver;
 use stepwise_ode::{AdaptiveOptions, Problem, Scheme, solve_adaptive, zoo};
 
 /// The peer's view of one of our problems (both are 4-dimensional here).
@@ -242,6 +243,41 @@ fn interleaved() {
     }
 }
 
+/// The fixed cost of a solve on our side: building the solver by name and starting it (one RHS evaluation),
+/// then a run of a single accepted step with storage, as medians over many repetitions.
+fn construction() {
+    let k = zoo::get("kepler").unwrap();
+    let p = zoo::Kepler { e: 0.5 };
+    println!("\n## Fixed cost per solve (Kepler, medians of 2001 repetitions)\n");
+    println!(
+        "| solver | Scheme::by_name + adaptive_solver (ns) | solve_adaptive of one step, t_end = 1e-3 (ns) |"
+    );
+    println!("|---|---|---|");
+    for name in ["dopri5", "dop853"] {
+        let mut build = Vec::new();
+        let mut one = Vec::new();
+        let opts = AdaptiveOptions {
+            h0: Some(1e-3),
+            ..AdaptiveOptions::new(1e-8, 1e-8).unwrap()
+        };
+        for _ in 0..2001 {
+            let t = Instant::now();
+            let sch = Scheme::by_name(name).unwrap();
+            black_box(adaptive_solver(&sch, &p, k.t0, &k.y0, None).unwrap());
+            build.push(t.elapsed().as_secs_f64());
+            let t = Instant::now();
+            let sch = Scheme::by_name(name).unwrap();
+            black_box(solve_adaptive(&p, &sch, k.t0, &k.y0, 1e-3, &opts).unwrap());
+            one.push(t.elapsed().as_secs_f64());
+        }
+        println!(
+            "| stepwise {name} | {:.0} | {:.0} |",
+            median(&mut build) * 1e9,
+            median(&mut one) * 1e9
+        );
+    }
+}
+
 fn criterion_groups(c: &mut Criterion) {
     for case in cases() {
         let mut g = c.benchmark_group(format!("peer/{}", case.name));
@@ -261,6 +297,7 @@ fn main() {
         }
     }
     interleaved();
+    construction();
     let mut c = Criterion::default().configure_from_args();
     criterion_groups(&mut c);
     c.final_summary();

@@ -261,7 +261,9 @@ where
     P: Problem + ?Sized,
     S: AdaptiveStepper<P> + ?Sized,
 {
-    let mut ws = EventWorkspace::new(solver.y().len());
+    // Without events or t_eval the workspace is never touched: dimension 0 allocates nothing.
+    let needs_ws = !events.is_empty() || !opts.t_eval.is_empty();
+    let mut ws = EventWorkspace::new(if needs_ws { solver.y().len() } else { 0 });
     integrate_adaptive_in(problem, solver, t_end, opts, events, &mut ws, observer)
 }
 
@@ -286,7 +288,9 @@ where
     opts.validate(n, t0, t_end)?;
     let tol = opts.tolerances();
     let h_max = opts.h_max.unwrap_or(t_end - t0);
-    ws.fit(n);
+    if !events.is_empty() || !opts.t_eval.is_empty() {
+        ws.fit(n);
+    }
     let watcher = &mut ws.watcher;
     let mut extra = Stats::default();
     watcher.begin(events, t0, solver.y(), &mut extra);

@@ -152,7 +152,18 @@ fn nonzero(v: impl IntoIterator<Item = f64>) -> Vec<(usize, f64)> {
 /// codes, so every stage is bit-identical to a plain loop). The term count is dispatched to a const-generic
 /// kernel: with T known the inner sum unrolls, the T stage slices are cut once with length n (no bounds
 /// checks inside) and the coefficients sit in registers, which matters for systems of a few components.
+/// Systems of up to 8 components take a kernel with the dimension as a constant instead: the running sums
+/// live in registers as one array and each term is one (vectorised) multiply–add over it.
 fn lincomb_into(out: &mut [f64], terms: &[(usize, f64)], k: &[f64], n: usize) {
+    macro_rules! small {
+        ($($n:literal)*) => {
+            match n {
+                $($n => return lincomb_small::<$n>(out, terms, k),)*
+                _ => {}
+            }
+        };
+    }
+    small!(1 2 3 4 5 6 7 8);
     let out = &mut out[..n];
     macro_rules! dispatch {
         ($($t:literal)*) => {
@@ -172,6 +183,26 @@ fn lincomb_into(out: &mut [f64], terms: &[(usize, f64)], k: &[f64], n: usize) {
         };
     }
     dispatch!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+/// [`lincomb_into`] for dimension N: acc = a₀k₀, then acc += aⱼkⱼ term by term (the same left-to-right sum).
+#[inline(always)]
+fn lincomb_small<const N: usize>(out: &mut [f64], terms: &[(usize, f64)], k: &[f64]) {
+    let out: &mut [f64; N] = (&mut out[..N]).try_into().expect("length N");
+    let Some((&(j0, a0), rest)) = terms.split_first() else {
+        out.fill(0.0);
+        return;
+    };
+    let stage = |j: usize| -> &[f64; N] { k[j * N..][..N].try_into().expect("length N") };
+    let k0 = stage(j0);
+    let mut acc: [f64; N] = std::array::from_fn(|l| a0 * k0[l]);
+    for &(j, a) in rest {
+        let kj = stage(j);
+        for l in 0..N {
+            acc[l] += a * kj[l];
+        }
+    }
+    *out = acc;
 }
 
 #[inline(always)]
