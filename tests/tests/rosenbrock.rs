@@ -401,3 +401,62 @@ mod sparse {
         assert_eq!(os.stats.jac_rhs_evals, 4 * os.stats.jac_evals);
     }
 }
+
+/// The `brusselator` zoo entry (N = 500, t = 10): its reference recomputed with sparse RODAS4 at
+/// rtol = atol = 1e-12 (5 s at opt-level 3, hence ignored; `BRUSSELATOR_REFERENCE_OUT=path` also writes the
+/// values, one per line, as stored in `crates/ode/src/zoo/brusselator_500.txt`).
+#[test]
+#[ignore = "recomputes the brusselator reference (slow)"]
+fn brusselator_reference_recomputed() {
+    use stepwise_ode::solver::AdaptiveStepper;
+    use stepwise_ode::zoo::Brusselator;
+    let b = Brusselator {
+        n: 500,
+        alpha: 0.02,
+    };
+    let y0 = b.initial_state();
+    // `BRUSSELATOR_REFERENCE_RTOL` overrides rtol = atol (for the self-consistency check at 1e-11).
+    let tol = std::env::var("BRUSSELATOR_REFERENCE_RTOL")
+        .map(|v| v.parse::<f64>().unwrap())
+        .unwrap_or(1e-12);
+    let opts = AdaptiveOptions {
+        rtol: Tolerance::Scalar(tol),
+        atol: Tolerance::Scalar(tol),
+        max_steps: 10_000_000,
+        ..AdaptiveOptions::default()
+    };
+    let mut s = Rosenbrock::new_sparse(rodas4::TABLEAU, b.pattern()).unwrap();
+    AdaptiveStepper::<Brusselator>::reset(&mut s, &b, 0.0, &y0).unwrap();
+    let out = integrate_adaptive(&b, &mut s, 10.0, &opts, |_| {}).unwrap();
+    eprintln!("{:?}", out.stats);
+    let y = AdaptiveStepper::<Brusselator>::y(&s).to_vec();
+    if let Ok(path) = std::env::var("BRUSSELATOR_REFERENCE_OUT") {
+        let text: String = y.iter().map(|v| format!("{v:e}\n")).collect();
+        std::fs::write(path, text).unwrap();
+    }
+}
+
+#[test]
+fn sparse_rodas4_matches_the_brusselator_reference() {
+    use stepwise_ode::solver::AdaptiveStepper;
+    use stepwise_ode::zoo::Brusselator;
+    let e = zoo::get("brusselator").unwrap();
+    let reference = e.solution_at_end();
+    assert_eq!(reference.len(), e.problem.dim());
+    assert_eq!(e.components.len(), e.problem.dim());
+    let b = Brusselator::STANDARD;
+    let opts = AdaptiveOptions {
+        rtol: Tolerance::Scalar(1e-6),
+        atol: Tolerance::Scalar(1e-6),
+        ..AdaptiveOptions::default()
+    };
+    let mut s = Rosenbrock::new_sparse(rodas4::TABLEAU, b.pattern()).unwrap();
+    AdaptiveStepper::<Brusselator>::reset(&mut s, &b, e.t0, &e.y0).unwrap();
+    let out = integrate_adaptive(&b, &mut s, e.t_end, &opts, |_| {}).unwrap();
+    assert_eq!(out.status, Status::Completed);
+    let err = max_err(AdaptiveStepper::<Brusselator>::y(&s), &reference);
+    eprintln!("rtol 1e-6: max error {err:e}, {:?}", out.stats);
+    // Measured: 8.2e-7 in 122 steps (7 rejected), 0.7 s; the global error may exceed the local tolerance
+    // a little, not by more than twice.
+    assert!(err < 2e-6, "{err}");
+}

@@ -92,6 +92,7 @@ pub const NAMES: &[&str] = &[
     "van-der-pol",
     "stiff-linear",
     "hires",
+    "brusselator",
 ];
 
 /// A zoo entry by name; `InvalidInput` listing the names otherwise.
@@ -282,6 +283,20 @@ pub fn get(name: &str) -> Result<ZooEntry> {
             reference: Reference::Exact,
             components: vec!["y1", "y2", "y3", "y4", "y5", "y6", "y7"],
             h_max: 1e-6,
+        },
+        "brusselator" => ZooEntry {
+            name: "brusselator",
+            summary: "1-D Brusselator with diffusion (alpha = 1/50), N = 500 grid points (dimension 1000, banded Jacobian), from u = 1 + sin(2 pi x), v = 3 to t = 10 (computed reference; use Rosenbrock::new_sparse with Brusselator::pattern)",
+            problem: Box::new(Brusselator::STANDARD),
+            t0: 0.0,
+            y0: Brusselator::STANDARD.initial_state(),
+            t_end: 10.0,
+            reference: Reference::Values {
+                y: brusselator_reference(),
+                source: BRUSSELATOR_SOURCE,
+            },
+            components: brusselator_components(),
+            h_max: 0.1,
         },
         _ => {
             return Err(Error::invalid(format!(
@@ -747,6 +762,49 @@ impl Brusselator {
         }
         crate::sparsity::Pattern::from_entries(m, &e).expect("indices are in range by construction")
     }
+}
+
+impl Brusselator {
+    /// The `brusselator` zoo entry's system: N = 500, α = 1/50 (Hairer and Wanner II, §IV.10, BRUSS).
+    pub const STANDARD: Brusselator = Brusselator {
+        n: 500,
+        alpha: 0.02,
+    };
+}
+
+/// The `brusselator` entry's state at t = 10, one value per line (interleaved u₁, v₁, …), written by the
+/// ignored test `brusselator_reference_recomputed` in `tests/tests/rosenbrock.rs`.
+const BRUSSELATOR_REFERENCE_TEXT: &str = include_str!("zoo/brusselator_500.txt");
+
+/// Where the `brusselator` reference comes from.
+pub const BRUSSELATOR_SOURCE: &str = "Computed here: RODAS4 with the sparse path (declared pattern, 4-colour \
+    compressed finite-difference Jacobian, sparse LU), rtol = atol = 1e-12, 3858 steps (64 rejected). It \
+    agrees with the same at rtol = atol = 1e-11 to 1.5e-11 (max abs.) and with SciPy 1.17.1 solve_ivp Radau \
+    (rtol = atol = 1e-12, analytic sparse Jacobian) to 1.3e-11; the components lie in [0.43, 3.69]";
+
+/// u1, v1, …, u500, v500 (built once: component names are `&'static str`).
+fn brusselator_components() -> Vec<&'static str> {
+    static NAMES: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    NAMES
+        .get_or_init(|| {
+            (1..=Brusselator::STANDARD.n)
+                .flat_map(|i| [format!("u{i}"), format!("v{i}")])
+                .collect()
+        })
+        .iter()
+        .map(String::as_str)
+        .collect()
+}
+
+fn brusselator_reference() -> Vec<f64> {
+    BRUSSELATOR_REFERENCE_TEXT
+        .lines()
+        .map(|l| {
+            l.trim()
+                .parse::<f64>()
+                .expect("the embedded reference file holds one number per line")
+        })
+        .collect()
 }
 
 impl ScalarRhs for Brusselator {
