@@ -677,6 +677,16 @@ impl BlockSparse3 {
     pub fn to_dense(&self) -> Vec<f64> {
         let n = 3 * self.nb;
         let mut a = vec![0.0; n * n];
+        self.write_dense_into(&mut a);
+        a
+    }
+
+    /// Writes the dense column-major (3nb)² matrix into `a` (e.g. [`DenseLu::matrix_mut`]). Never
+    /// allocates.
+    pub fn write_dense_into(&self, a: &mut [f64]) {
+        let n = 3 * self.nb;
+        assert_eq!(a.len(), n * n, "BlockSparse3::write_dense_into: wrong size");
+        a.fill(0.0);
         for i in 0..self.nb {
             for s in self.row_ptr[i]..self.row_ptr[i + 1] {
                 let j = self.col_idx[s];
@@ -687,7 +697,6 @@ impl BlockSparse3 {
                 }
             }
         }
-        a
     }
 }
 

@@ -43,7 +43,7 @@
 use crate::cloth::{End, SpringSystem};
 use crate::spring::Definiteness;
 use crate::{Error, Shape, Vec3};
-use stepwise_ode::linalg::{BlockJacobiCg, BlockSparse3, SparseCholesky, SparseLu};
+use stepwise_ode::linalg::{BlockJacobiCg, BlockSparse3, DenseLu, SparseCholesky, SparseLu};
 
 /// How the linear system of a step is solved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,6 +60,9 @@ pub enum LinearSolver {
     },
     /// Sparse LU with partial pivoting: any non-singular matrix (the exact, indefinite Jacobian).
     Lu,
+    /// Dense LU of the whole (3m)² matrix: O(m³) time and O(m²) memory, for small systems and as the
+    /// baseline that shows what sparsity buys (`benches/cloth.rs`).
+    DenseLu,
 }
 
 /// An obstacle for the cloth's contact filter.
@@ -155,6 +158,7 @@ pub struct BaraffWitkin {
     chol: Option<(SparseCholesky, Vec<usize>)>,
     lu: Option<(SparseLu, Vec<usize>)>,
     cg: Option<BlockJacobiCg>,
+    dense: Option<DenseLu>,
     stats: BwStats,
 }
 
@@ -163,7 +167,7 @@ impl BaraffWitkin {
     /// Cholesky/CG solver with [`Definiteness::Exact`] on a damped system (its matrix is not symmetric).
     pub fn new(sys: &SpringSystem, opts: BwOptions) -> Result<Self, Error> {
         opts.validate()?;
-        let symmetric_solver = !matches!(opts.solver, LinearSolver::Lu);
+        let symmetric_solver = !matches!(opts.solver, LinearSolver::Lu | LinearSolver::DenseLu);
         if symmetric_solver
             && sys.definiteness() == Definiteness::Exact
             && sys.springs().iter().any(|s| s.damping > 0.0)
@@ -191,7 +195,7 @@ impl BaraffWitkin {
                 [End::Pinned(_), End::Pinned(_)] => [NONE; 4],
             })
             .collect();
-        let (mut chol, mut lu, mut cg) = (None, None, None);
+        let (mut chol, mut lu, mut cg, mut dense) = (None, None, None, None);
         match opts.solver {
             LinearSolver::Cholesky => {
                 let (pat, map) = a.scalar_pattern(true);
@@ -202,6 +206,7 @@ impl BaraffWitkin {
                 lu = Some((SparseLu::new(&pat)?, map));
             }
             LinearSolver::Cg { .. } => cg = Some(BlockJacobiCg::new(m)),
+            LinearSolver::DenseLu => dense = Some(DenseLu::new(3 * m)),
         }
         let y = sys.initial_state();
         Ok(Self {
@@ -217,6 +222,7 @@ impl BaraffWitkin {
             chol,
             lu,
             cg,
+            dense,
             stats: BwStats::default(),
         })
     }
@@ -375,6 +381,14 @@ impl BaraffWitkin {
             self.dv.copy_from_slice(&self.rhs);
             lu.solve_in_place(&mut self.dv)
                 .map_err(|e| fail("lu", e.to_string()))?;
+        } else if let Some(dense) = self.dense.as_mut() {
+            self.a.write_dense_into(dense.matrix_mut());
+            dense
+                .factor_in_place()
+                .map_err(|e| fail("dense-lu", e.to_string()))?;
+            self.stats.factorizations += 1;
+            self.dv.copy_from_slice(&self.rhs);
+            dense.solve_in_place(&mut self.dv);
         } else if let (Some(cg), LinearSolver::Cg { rel_tol, max_iter }) =
             (self.cg.as_mut(), self.opts.solver)
         {

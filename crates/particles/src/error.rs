@@ -44,7 +44,7 @@ pub enum Error {
         t: f64,
         /// Step size.
         h: f64,
-        /// `cholesky`, `cg` or `lu`.
+        /// `cholesky`, `cg`, `lu` or `dense-lu`.
         solver: &'static str,
         /// What the solver reported.
         reason: String,

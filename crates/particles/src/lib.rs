@@ -34,6 +34,7 @@
 
 pub mod baraff_witkin;
 pub mod cloth;
+pub mod cloth_scene;
 pub mod collider;
 pub mod emit;
 pub mod error;

@@ -63,6 +63,9 @@ pub struct Scene {
     /// How views show the scene (frames, trails, up axis, bounds).
     #[serde(default)]
     pub view: ViewSpec,
+    /// Ropes and cloths integrated by Baraff–Witkin's implicit step (`crate::cloth_scene`, `docs/cloth.md`).
+    #[serde(default)]
+    pub springs: Vec<crate::cloth_scene::SpringBodySpec>,
 }
 
 /// One entry of `systems`: a named set of similar particles sharing the scene's integrator, forces and
@@ -719,6 +722,7 @@ impl Scene {
         non_negative("duration", self.duration)?;
         self.view()?;
         let (scheme, _, forces, colliders) = self.common_parts()?;
+        crate::cloth_scene::validate(self)?;
         for r in self.system_refs()? {
             self.system_parts(&r, &scheme, &forces, &colliders)?;
         }

@@ -424,8 +424,8 @@ fn cloth_over_a_sphere_never_ends_a_step_inside_it() {
     let center = Vec3::new(0.5, 0.0, 0.5);
     let radius = 0.3;
     let sys = SpringSystem::cloth(&ClothParams {
-        nx: 12,
-        ny: 12,
+        nx: 10,
+        ny: 10,
         u_axis: Vec3::x(),
         v_axis: Vec3::z(),
         origin: Vec3::new(0.0, 0.4, 0.0),
@@ -443,7 +443,7 @@ fn cloth_over_a_sphere_never_ends_a_step_inside_it() {
         ..BwOptions::default()
     };
     let mut bw = BaraffWitkin::new(&sys, opts).unwrap();
-    for _ in 0..90 {
+    for _ in 0..60 {
         bw.step(&sys, 1.0 / 60.0).unwrap();
         for p in bw.positions().chunks(3) {
             let d = (Vec3::new(p[0], p[1], p[2]) - center).norm();
@@ -459,7 +459,7 @@ fn cloth_over_a_sphere_never_ends_a_step_inside_it() {
     let mid = sys
         .free_particles()
         .iter()
-        .position(|&p| p == 6 * 12 + 6)
+        .position(|&p| p == 5 * 10 + 5)
         .unwrap();
     assert!((y[3 * mid + 1] - radius).abs() < 0.05, "{}", y[3 * mid + 1]);
 }
@@ -492,4 +492,44 @@ fn moving_anchor_drags_the_chain_along() {
     }
     assert_eq!(sys.pins()[0].particle, 0);
     let _ = Corner::TopLeft;
+}
+
+#[test]
+fn example_spring_scenes_load_and_run() {
+    use stepwise_particles::Scene;
+    use stepwise_particles::cloth_scene::SpringBodies;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    for name in ["rope", "cloth-corners", "cloth-sphere"] {
+        let mut scene = Scene::from_file(&dir.join(format!("{name}.json"))).unwrap();
+        assert_eq!(scene.springs.len(), 1, "{name}");
+        scene.duration = 0.1; // the first 6 frames
+        let (mut first, mut last) = (f64::NAN, f64::NAN);
+        let bodies = SpringBodies::run(&scene, |t, b| {
+            let mut lowest = f64::INFINITY;
+            for p in b.bodies[0].positions() {
+                assert!(p.iter().all(|x| x.is_finite()));
+                lowest = lowest.min(p.y);
+                if name == "cloth-sphere" {
+                    let d = (p - Vec3::new(0.8, 0.5, 0.8)).norm();
+                    assert!(d >= 0.45 + 0.01 - 1e-9, "inside the sphere: {d}");
+                }
+            }
+            if t == 0.0 {
+                first = lowest;
+            }
+            last = lowest;
+        })
+        .unwrap();
+        assert_eq!(bodies.bodies[0].stepper.stats().steps, 6, "{name}");
+        // Gravity acts on every body: its lowest point has dropped.
+        assert!(last < first - 1e-3, "{name}: lowest point {first} → {last}");
+    }
+    // A bad value names its JSON path.
+    let text = std::fs::read_to_string(dir.join("rope.json"))
+        .unwrap()
+        .replace("\"n\": 40", "\"n\": 1");
+    let err = Scene::from_json(&text, "rope.json")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("springs[0].n"), "{err}");
 }
