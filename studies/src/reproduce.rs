@@ -1,5 +1,7 @@
 //! `stepwise reproduce`: runs every study of [`crate::studies::REGISTRY`], writes each figure's SVG and each
-//! study's JSON into a directory, and an `index.html` gallery showing every figure with its caption.
+//! study's JSON into a directory, renders the example particle scenes of [`SCENES`] (frames and a player in
+//! `scenes/<name>/`), and an `index.html` gallery showing every figure with its caption and linking the
+//! scene players.
 
 use crate::output::{prepare_dir, to_json, write_atomic};
 use crate::plot::render_svg;
@@ -22,6 +24,65 @@ pub struct WrittenFigure {
     pub caption: String,
 }
 
+/// The example scenes `reproduce` renders, as (name, JSON): embedded, so the binary runs from any directory.
+pub const SCENES: &[(&str, &str)] = &[
+    ("fountain", include_str!("../../scenes/fountain.json")),
+    ("waterfall", include_str!("../../scenes/waterfall.json")),
+    ("vortex", include_str!("../../scenes/vortex.json")),
+    ("snow", include_str!("../../scenes/snow.json")),
+];
+
+/// At [`Size::Quick`], scenes run at most this long \[s\]…
+pub const QUICK_SCENE_DURATION: f64 = 1.0;
+/// …and show this many frames.
+pub const QUICK_SCENE_FRAMES: usize = 8;
+
+/// One rendered scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct WrittenScene {
+    /// Scene name.
+    pub name: String,
+    /// The player page, relative to the output directory.
+    pub html: String,
+    /// The first frame, relative to the output directory.
+    pub poster: String,
+    /// Frames written.
+    pub frames: usize,
+    /// Bytes written (frames and page).
+    pub bytes: usize,
+    /// Simulated time \[s\].
+    pub duration: f64,
+    /// Particles emitted (all systems).
+    pub emitted: u64,
+    /// Impacts located (all systems).
+    pub impacts: usize,
+}
+
+/// Runs the scene `json` (named `name`) at `size` and writes its frames and player into `out/scenes/<name>/`.
+pub fn render_scene(out: &Path, name: &str, json: &str, size: Size) -> Result<WrittenScene> {
+    let mut scene = stepwise_particles::Scene::from_json(json, &format!("{name}.json"))?;
+    let frames = match size {
+        Size::Quick => {
+            scene.duration = scene.duration.min(QUICK_SCENE_DURATION);
+            Some(QUICK_SCENE_FRAMES)
+        }
+        Size::Full => None,
+    };
+    let rec = crate::view_scene::record(&scene, frames, |_, _| {})?;
+    let dir = out.join("scenes").join(name);
+    let w = crate::view_scene::write_views(&dir, name, &rec, name)?;
+    Ok(WrittenScene {
+        name: name.to_string(),
+        html: format!("scenes/{name}/{}", w.html),
+        poster: format!("scenes/{name}/{}", w.frames[0]),
+        frames: w.frames.len(),
+        bytes: w.bytes,
+        duration: scene.duration,
+        emitted: rec.result.stats.emitted,
+        impacts: rec.result.collisions.len(),
+    })
+}
+
 /// What a reproduce run wrote and how long it took.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -31,6 +92,8 @@ pub struct Report {
     pub figures: Vec<WrittenFigure>,
     /// JSON data files, one per study.
     pub data: Vec<String>,
+    /// The rendered scenes.
+    pub scenes: Vec<WrittenScene>,
     /// Seconds per study (computing, drawing and writing).
     pub seconds: Vec<(String, f64)>,
     /// Total seconds.
@@ -45,7 +108,7 @@ fn escape(s: &str) -> String {
 }
 
 /// The gallery page.
-pub fn index_html(figures: &[WrittenFigure], data: &[String]) -> String {
+pub fn index_html(figures: &[WrittenFigure], data: &[String], scenes: &[WrittenScene]) -> String {
     let mut s = String::from(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>stepwise figures</title>\n\
          <style>body{font-family:'DejaVu Sans',sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#111}\
@@ -65,6 +128,26 @@ pub fn index_html(figures: &[WrittenFigure], data: &[String]) -> String {
             caption = escape(&f.caption),
             json = escape(&json),
         ));
+    }
+    if !scenes.is_empty() {
+        s.push_str(
+            "<h2 id=\"scenes\">Particle scenes</h2>\n<p>Each scene's frames (side and top views, particles coloured \
+             and sized by their system's material over age, with short trails) play on its own page.</p>\n",
+        );
+        for sc in scenes {
+            s.push_str(&format!(
+                "<figure id=\"scene-{name}\">\n<h3>{name}</h3>\n<a href=\"{html}\"><img src=\"{poster}\" alt=\"{name}\"></a>\n\
+                 <figcaption><a href=\"{html}\">play the {frames} frames</a> · {duration} s simulated, {emitted} particles \
+                 emitted, {impacts} impacts located</figcaption>\n</figure>\n",
+                name = escape(&sc.name),
+                html = escape(&sc.html),
+                poster = escape(&sc.poster),
+                frames = sc.frames,
+                duration = crate::fmt::sig(sc.duration, 4),
+                emitted = sc.emitted,
+                impacts = sc.impacts,
+            ));
+        }
     }
     s.push_str("<p>Data files: ");
     let links: Vec<String> = data
@@ -108,15 +191,23 @@ pub fn reproduce(
         }
         seconds.push((name.to_string(), t.elapsed().as_secs_f64()));
     }
+    let mut scenes = Vec::new();
+    for (name, json) in SCENES {
+        progress(REGISTRY.len(), REGISTRY.len(), &format!("scene {name}"));
+        let t = Instant::now();
+        scenes.push(render_scene(out, name, json, size)?);
+        seconds.push((format!("scene {name}"), t.elapsed().as_secs_f64()));
+    }
     progress(REGISTRY.len(), REGISTRY.len(), "index.html");
     write_atomic(
         &out.join("index.html"),
-        index_html(&figures, &data).as_bytes(),
+        index_html(&figures, &data, &scenes).as_bytes(),
     )?;
     Ok(Report {
         out: out.display().to_string(),
         figures,
         data,
+        scenes,
         seconds,
         total_seconds: start.elapsed().as_secs_f64(),
     })

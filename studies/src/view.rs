@@ -29,7 +29,7 @@
 //!     bounds: None,
 //!     frames: vec![frame],
 //! };
-//! assert!(frame_svg(&movie, 0).contains("<circle"));
+//! assert!(frame_svg(&movie, 0).contains("h0\""));
 //! ```
 //!
 //! Both panels use the same scale (metres per pixel) and fixed bounds over all frames, so the picture
@@ -51,7 +51,7 @@ pub const MIN_DOT_PX: f64 = 2.0;
 
 const WIDTH: f64 = 1000.0;
 const HEIGHT: f64 = 520.0;
-const TOP: f64 = 56.0;
+const TOP: f64 = 66.0;
 const BOTTOM: f64 = 52.0;
 const LEFT: f64 = 58.0;
 const GAP: f64 = 70.0;
@@ -263,8 +263,9 @@ fn movie_bounds(m: &Movie) -> ([f64; 3], [f64; 3]) {
     (lo, hi)
 }
 
-/// The side and top panels of a movie on the canvas.
-fn panels(m: &Movie) -> [Panel; 2] {
+/// The side and top panels of a movie on the canvas, and the canvas height (as tall as the panels need, at
+/// most [`HEIGHT`]).
+fn panels(m: &Movie) -> ([Panel; 2], f64) {
     let up = m.up.min(2);
     let (lo, hi) = movie_bounds(m);
     let others: Vec<usize> = (0..3).filter(|&k| k != up).collect();
@@ -278,11 +279,12 @@ fn panels(m: &Movie) -> [Panel; 2] {
         .min(avail_h / span(up))
         .min(avail_w / span(a))
         .min(avail_h / span(b));
+    let used_h = span(up).max(span(b)) * scale;
     let mk = |v: usize, d: usize, flip: bool, left: f64, name| {
         let h_px = span(v) * scale;
         // Centre the plot area in its slot.
         let x0 = left + (avail_w - span(a) * scale) / 2.0;
-        let top = TOP + (avail_h - h_px) / 2.0;
+        let top = TOP + (used_h - h_px) / 2.0;
         Panel {
             h: a,
             v,
@@ -296,10 +298,13 @@ fn panels(m: &Movie) -> [Panel; 2] {
             name,
         }
     };
-    [
-        mk(up, b, false, LEFT, "side"),
-        mk(b, up, flip_top, 2.0 * LEFT + GAP + avail_w, "top"),
-    ]
+    (
+        [
+            mk(up, b, false, LEFT, "side"),
+            mk(b, up, flip_top, 2.0 * LEFT + GAP + avail_w, "top"),
+        ],
+        (TOP + used_h + BOTTOM).ceil(),
+    )
 }
 
 fn hex(c: Color) -> String {
@@ -519,11 +524,11 @@ pub fn frame_svg(movie: &Movie, k: usize) -> String {
     frame_svg_with(movie, &panels(movie), k)
 }
 
-fn frame_svg_with(movie: &Movie, panels: &[Panel; 2], k: usize) -> String {
+fn frame_svg_with(movie: &Movie, (panels, height): &([Panel; 2], f64), k: usize) -> String {
     let mut s = String::with_capacity(64 * 1024);
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{height}" viewBox="0 0 {WIDTH} {height}">"#
     );
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let frame = movie.frames.get(k);
@@ -554,40 +559,95 @@ fn frame_svg_with(movie: &Movie, panels: &[Panel; 2], k: usize) -> String {
         let _ = writeln!(s, r#"<g clip-path="url(#{clip})">"#);
         draw_obstacles(&mut s, p, &movie.obstacles);
         if let Some(f) = frame {
-            for l in &f.lines {
-                if l.points.len() < 2 {
-                    continue;
-                }
-                let pts: Vec<String> = l
-                    .points
-                    .iter()
-                    .map(|q| format!("{},{}", px(p.x(q)), px(p.y(q))))
-                    .collect();
-                let _ = writeln!(
-                    s,
-                    r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="{}" stroke-opacity="{}" stroke-linecap="round"/>"#,
-                    pts.join(" "),
-                    hex(l.color),
-                    px(l.width),
-                    px(l.opacity.clamp(0.0, 1.0))
-                );
-            }
-            for d in &f.dots {
-                let r = (d.radius * p.scale).max(MIN_DOT_PX / 2.0);
-                let _ = writeln!(
-                    s,
-                    r#"<circle cx="{}" cy="{}" r="{}" fill="{}"/>"#,
-                    px(p.x(&d.p)),
-                    px(p.y(&d.p)),
-                    px(r),
-                    hex(d.color)
-                );
-            }
+            draw_lines(&mut s, p, &f.lines);
+            draw_dots(&mut s, p, &f.dots);
         }
         let _ = writeln!(s, "</g>");
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// A colour rounded to 16 levels a channel, as 3-digit hex: dots and lines of nearly equal colour then share
+/// one `<path>`, which keeps frames of many particles small (the rounding is below what a dot shows).
+fn short_hex(c: Color) -> String {
+    let q = |x: u8| (u32::from(x) + 8) / 17;
+    format!("#{:x}{:x}{:x}", q(c.0), q(c.1), q(c.2))
+}
+
+/// Appends `key → d` to grouped path data, keeping the groups in order of first appearance.
+fn group(groups: &mut Vec<(String, String)>, key: String, d: &str) {
+    match groups.iter_mut().find(|(k, _)| *k == key) {
+        Some((_, data)) => data.push_str(d),
+        None => groups.push((key, d.to_string())),
+    }
+}
+
+/// Lines grouped by colour, width and opacity into one path each; vertices closer than 0.1 px are merged
+/// and lines shorter than that skipped (the trail of a particle at rest).
+fn draw_lines(s: &mut String, p: &Panel, lines: &[Polyline]) {
+    let mut groups = Vec::new();
+    for l in lines {
+        let mut d = String::new();
+        let mut last = None;
+        let mut count = 0;
+        for q in &l.points {
+            let xy = (px(p.x(q)), px(p.y(q)));
+            if last.as_ref() == Some(&xy) {
+                continue;
+            }
+            let _ = write!(
+                d,
+                "{}{} {}",
+                match count {
+                    0 => "M",
+                    1 => "L",
+                    _ => " ",
+                },
+                xy.0,
+                xy.1
+            );
+            last = Some(xy);
+            count += 1;
+        }
+        if count >= 2 {
+            let key = format!(
+                r#"stroke="{}" stroke-width="{}" stroke-opacity="{}""#,
+                short_hex(l.color),
+                px(l.width),
+                px(l.opacity.clamp(0.0, 1.0))
+            );
+            group(&mut groups, key, &d);
+        }
+    }
+    for (key, d) in groups {
+        let _ = writeln!(
+            s,
+            r#"<path d="{d}" fill="none" {key} stroke-linecap="round" stroke-linejoin="round"/>"#
+        );
+    }
+}
+
+/// Dots grouped by colour and size, each a zero-length subpath with round caps (a disc of the stroke's
+/// width).
+fn draw_dots(s: &mut String, p: &Panel, dots: &[Dot]) {
+    let mut groups = Vec::new();
+    for dot in dots {
+        let diameter = (2.0 * dot.radius * p.scale).max(MIN_DOT_PX);
+        let key = format!(
+            r#"stroke="{}" stroke-width="{}""#,
+            short_hex(dot.color),
+            px(diameter)
+        );
+        group(
+            &mut groups,
+            key,
+            &format!("M{} {}h0", px(p.x(&dot.p)), px(p.y(&dot.p))),
+        );
+    }
+    for (key, d) in groups {
+        let _ = writeln!(s, r#"<path d="{d}" {key} stroke-linecap="round"/>"#);
+    }
 }
 
 /// A time label with at most three decimals (frames are usually at round times).
@@ -796,8 +856,15 @@ mod tests {
         let m = movie(2, 3);
         let s = frame_svg(&m, 1);
         roxmltree::Document::parse(&s).expect("well-formed SVG");
-        // 3 dots in each of 2 panels, plus the legend's dot and the sphere in both panels.
-        assert_eq!(s.matches("<circle").count(), 2 * 3 + 1 + 2);
+        // 3 dots in each of 2 panels (one path of one colour and size each), the legend's dot and the
+        // sphere in both panels.
+        assert_eq!(s.matches("h0").count(), 2 * 3);
+        assert_eq!(
+            s.matches("stroke-width=\"2\" stroke-linecap=\"round\"/>")
+                .count(),
+            2
+        );
+        assert_eq!(s.matches("<circle").count(), 1 + 2);
         assert!(s.contains("side (x–y)") && s.contains("top (x–z)"));
         assert!(s.contains("t = 0.1 s"));
         assert!(
@@ -810,7 +877,7 @@ mod tests {
     fn top_view_orientation_is_right_handed() {
         // y up: seen from above with x to the right, +z points down the screen.
         let m = movie(1, 1);
-        let [_, top] = panels(&m);
+        let [_, top] = panels(&m).0;
         assert!(top.flip);
         let a = top.y(&[0.0, 0.0, 0.0]);
         let b = top.y(&[0.0, 0.0, 1.0]);
@@ -818,14 +885,14 @@ mod tests {
         // z up: +y points up the screen.
         let mut m = movie(1, 1);
         m.up = 2;
-        let [side, top] = panels(&m);
+        let [side, top] = panels(&m).0;
         assert!(!top.flip && side.v == 2 && top.v == 1);
     }
 
     #[test]
     fn movie_stays_within_the_frame_cap_and_the_byte_budget() {
-        // 120 frames of 600 dots: about 2·600·50 B = 60 kB a frame, 7 MB in all, over the budget.
-        let m = movie(MAX_FRAMES, 600);
+        // 120 frames of 3000 dots: about 2·3000·14 B = 84 kB a frame, 10 MB in all, over the budget.
+        let m = movie(MAX_FRAMES, 3000);
         let svgs = within_budget(&m);
         let total: usize = svgs.iter().map(|(_, s)| s.len()).sum();
         assert!(total + 4096 + 64 * svgs.len() <= MAX_BYTES, "{total} bytes");
