@@ -211,9 +211,16 @@ fn interleaved() {
             "\nRatio of median times at equal error (ours / peer; < 1 means we are faster):\n"
         );
         println!(
-            "| pair | peer's tol | peer's error | ratio at equal error | ratio at equal tol |"
+            "| pair | peer's tol | peer's error | ratio at equal error | ratio at equal tol | \
+             median of per-round ratios | ratio of minima |"
         );
-        println!("|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|");
+        // Per (solver, tol) index: the rounds' times, for ratios taken within each round.
+        let index = |s: Solver, k: usize| {
+            info.iter()
+                .position(|x| x.0 == s && x.1 == tols[k])
+                .expect("every (solver, tolerance) was run")
+        };
         for (ours, peer) in [
             (Solver::OursDopri5, Solver::PeerDopri5),
             (Solver::OursDop853, Solver::PeerDop853),
@@ -231,12 +238,21 @@ fn interleaved() {
                     .map_or("n/a (outside our range)".to_string(), |t| {
                         format!("{:.3}", t / tp)
                     });
+                let (io, ip) = (index(ours, k), index(peer, k));
+                let mut per_round: Vec<f64> = times[io]
+                    .iter()
+                    .zip(&times[ip])
+                    .map(|(a, b)| a / b)
+                    .collect();
+                let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
                 println!(
-                    "| {} / {} | {:.0e} | {ep:.2e} | {at_err} | {:.3} |",
+                    "| {} / {} | {:.0e} | {ep:.2e} | {at_err} | {:.3} | {:.3} | {:.3} |",
                     ours.label(),
                     peer.label(),
                     tols[k],
-                    co[k].1 / tp
+                    co[k].1 / tp,
+                    median(&mut per_round),
+                    min(&times[io]) / min(&times[ip])
                 );
             }
         }
