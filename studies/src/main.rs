@@ -208,7 +208,7 @@ struct StiffnessArgs {
         default_value = "symplectic-euler,velocity-verlet,rk4,euler,implicit-euler"
     )]
     schemes: String,
-    /// Comma-separated spring stiffnesses in N/m (default 10 … 1e5 in half decades; 10, 1e3, 1e5 with
+    /// Comma-separated spring stiffnesses in N/m (default 10, 100, … 1e5; 10 and 1e4 with
     /// --quick).
     #[arg(long)]
     stiffnesses: Option<String>,

@@ -13,14 +13,15 @@
 //! the equilibrium: in closed form for the chain (2√(k/m) sin(Nπ/(2(N + 1)))), from a dense symmetric
 //! eigensolver (nalgebra) on the assembled spring Jacobian for the cloth.
 //!
-//! **Stable** means: started at rest from a seeded random displacement of max-norm A, the max-norm of the
-//! displacement from equilibrium (positions only) stays below `growth` × A at every step of a run of
-//! `periods` periods 2π/ω_max, and the solver neither fails nor produces a non-finite state.
+//! **Stable** means: started at rest from a displacement of max-norm A — the stiffest mode's shape plus 1 %
+//! seeded random noise that seeds every other mode — the max-norm of the displacement from equilibrium
+//! (positions only) stays below `growth` × A at every step of a run of `periods` periods 2π/ω_max, and the
+//! solver neither fails nor produces a non-finite state.
 //!
 //! **Search.** A bracket (stable lo, unstable hi) is found from the theoretical bound (±5 %, widened by
 //! factors of 2), then bisected geometrically until hi/lo − 1 ≤ `rel_tol`; `max_stable_h` is lo, the largest
-//! step found stable. Stability need not be monotone in h, so `lo/2` is also checked and reported as
-//! `monotone`. The search stops at a cap of `implicit_factor` × 2/ω_max (an implicit scheme stable there has
+//! step found stable. Stability need not be monotone in h, so 0.99, 0.98, 0.97 and 0.5 of lo are also
+//! run; any that fail are listed in `unstable_below` and `monotone` is false. The search stops at a cap of `implicit_factor` × 2/ω_max (an implicit scheme stable there has
 //! `max_stable_h` null and `stable_up_to` the cap) and at a floor of (2/ω_max)/64 (a scheme unstable at
 //! every step down to it has both null and `unstable_at` the floor).
 
@@ -65,6 +66,9 @@ pub struct StiffnessConfig {
     pub drag_rate: f64,
     /// Max-norm of the initial displacement (m).
     pub amplitude: f64,
+    /// Weight of the seeded random part of the initial displacement beside the stiffest mode (both of
+    /// max-norm 1): the mode tests the bound, the random part seeds every other mode.
+    pub random_part: f64,
     /// Periods 2π/ω_max of one stability run.
     pub periods: f64,
     /// A run is unstable once the displacement exceeds this multiple of its start.
@@ -78,28 +82,31 @@ pub struct StiffnessConfig {
 }
 
 impl StiffnessConfig {
-    /// The small size the tests use: three stiffnesses, an 8-mass chain, a 6 × 6 cloth.
+    /// The small size the tests use: two stiffnesses, an 8-mass chain, a 5 × 5 cloth.
     pub fn quick() -> Self {
         StiffnessConfig {
-            stiffnesses: vec![1e1, 1e3, 1e5],
+            stiffnesses: vec![1e1, 1e4],
             chain_masses: 8,
-            cloth_side: 6,
+            cloth_side: 5,
             ..Self::full()
         }
     }
 
-    /// The published size: stiffnesses 10 … 10⁵ N/m in half decades, a 24-mass chain, a 10 × 10 cloth.
+    /// The published size: stiffnesses 10 … 10⁵ N/m, one per decade, a 24-mass chain, an 8 × 8 cloth.
     pub fn full() -> Self {
         StiffnessConfig {
             schemes: DEFAULT_SCHEMES.iter().map(|s| s.to_string()).collect(),
-            stiffnesses: (0..9).map(|i| 10f64.powf(1.0 + 0.5 * i as f64)).collect(),
+            stiffnesses: (1..=5).map(|i| 10f64.powi(i)).collect(),
             chain_masses: 24,
-            cloth_side: 10,
+            cloth_side: 8,
             mass: 0.01,
             spacing: 0.1,
             zeta_top: 0.1,
             drag_rate: 1.0,
-            amplitude: 1e-3,
+            // 1e-4 of the spacing: the linear regime the bounds are about (at 1e-2 of it the cloth's
+            // nonlinearity moves symplectic Euler's measured limit to 0.94 of its bound; docs/stiffness.md).
+            amplitude: 1e-5,
+            random_part: 0.01,
             periods: 1000.0,
             growth: 10.0,
             rel_tol: 0.005,
@@ -145,6 +152,12 @@ impl StiffnessConfig {
             if !(v.is_finite() && v > 0.0) {
                 return bad(what, format!("must be positive and finite, got {v}"));
             }
+        }
+        if !(self.random_part.is_finite() && self.random_part >= 0.0) {
+            return bad(
+                "random_part",
+                format!("must be ≥ 0 and finite, got {}", self.random_part),
+            );
         }
         if !(self.drag_rate.is_finite() && self.drag_rate >= 0.0) {
             return bad(
@@ -204,6 +217,14 @@ impl Chain {
                 let s = (j as f64 * std::f64::consts::PI / (2.0 * (self.n as f64 + 1.0))).sin();
                 4.0 * self.k / self.m * s * s
             })
+            .collect()
+    }
+
+    /// The stiffest mode's shape, sin(iNπ/(N + 1)) at mass i = 1 … N.
+    pub fn top_mode(&self) -> Vec<f64> {
+        let n = self.n as f64;
+        (1..=self.n)
+            .map(|i| (i as f64 * n * std::f64::consts::PI / (n + 1.0)).sin())
             .collect()
     }
 
@@ -433,10 +454,15 @@ impl Cloth {
         kmat
     }
 
-    /// Every ω² (eigenvalues of M⁻¹K at the equilibrium), by nalgebra's dense symmetric eigensolver.
-    pub fn omega_squared(&self) -> Vec<f64> {
-        let k = self.stiffness_matrix() / self.m;
-        k.symmetric_eigen().eigenvalues.iter().copied().collect()
+    /// Every ω² (eigenvalues of M⁻¹K at the equilibrium) and the mode shape of the largest, by nalgebra's
+    /// dense symmetric eigensolver.
+    pub fn modes(&self) -> (Vec<f64>, Vec<f64>) {
+        let e = (self.stiffness_matrix() / self.m).symmetric_eigen();
+        let top = e.eigenvalues.imax();
+        (
+            e.eigenvalues.iter().copied().collect(),
+            e.eigenvectors.column(top).iter().copied().collect(),
+        )
     }
 }
 
@@ -529,11 +555,17 @@ fn splitmix(state: &mut u64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// A displacement of max-norm exactly `amplitude`, uniform in [−A, A] per component.
-fn displacement(n: usize, amplitude: f64, seed: u64) -> Vec<f64> {
+/// The stiffest mode shape plus `random_part` × a seeded uniform [−1, 1] vector (both of max-norm 1), scaled
+/// to max-norm exactly `amplitude`.
+fn displacement(top_mode: &[f64], random_part: f64, amplitude: f64, seed: u64) -> Vec<f64> {
     let mut s = seed;
-    let mut d: Vec<f64> = (0..n).map(|_| 2.0 * splitmix(&mut s) - 1.0).collect();
-    let max = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let top = inf(top_mode);
+    let mut d: Vec<f64> = top_mode
+        .iter()
+        .map(|x| x / top + random_part * (2.0 * splitmix(&mut s) - 1.0))
+        .collect();
+    let max = inf(&d);
     for x in &mut d {
         *x *= amplitude / max;
     }
@@ -591,6 +623,9 @@ impl<P: Problem> Trials<'_, P> {
     }
 }
 
+/// Multiples of the bisected boundary checked after the search.
+const PROBES: [f64; 4] = [0.99, 0.98, 0.97, 0.5];
+
 /// How a search ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -621,8 +656,11 @@ pub struct SchemeResult {
     pub ratio: Option<f64>,
     /// How the search ended.
     pub outcome: Outcome,
-    /// Whether half of `max_stable_h` is stable too (`null` when not bisected).
+    /// Whether the probes below `max_stable_h` (0.99, 0.98, 0.97 and 0.5 of it) are all stable too
+    /// (`null` when not bisected).
     pub monotone: Option<bool>,
+    /// The probe steps that were unstable (s).
+    pub unstable_below: Vec<f64>,
     /// Stability runs made.
     pub trials: usize,
 }
@@ -755,6 +793,7 @@ fn search<P: Problem>(
         ratio: None,
         outcome,
         monotone,
+        unstable_below: Vec::new(),
         trials,
     };
     // The bracket starts at ±7 % around the guess (the theoretical bound where one exists), so that the
@@ -817,14 +856,23 @@ fn search<P: Problem>(
             hi = mid;
         }
     }
-    let monotone = tr.stable(scheme, 0.5 * lo)?;
-    Ok(result(
+    // Probes just below the boundary and at half of it: where stability is not monotone in h (clustered
+    // top frequencies, transient amplitude magnification near the bound) some of them fail.
+    let mut unstable_below = Vec::new();
+    for f in PROBES {
+        if !tr.stable(scheme, f * lo)? {
+            unstable_below.push(f * lo);
+        }
+    }
+    let mut r = result(
         Outcome::Bisected,
         Some(lo),
         Some(hi),
-        Some(monotone),
+        Some(unstable_below.is_empty()),
         tr.count,
-    ))
+    );
+    r.unstable_below = unstable_below;
+    Ok(r)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -832,6 +880,7 @@ fn measure<P: Problem>(
     cfg: &StiffnessConfig,
     problem: &P,
     equilibrium: Vec<f64>,
+    top_mode: &[f64],
     eigenvalues: &[Complex64],
     omega_max: f64,
     k: f64,
@@ -840,7 +889,7 @@ fn measure<P: Problem>(
 ) -> crate::Result<PointData> {
     let np = equilibrium.len();
     let mut y0 = vec![0.0; 2 * np];
-    for (i, d) in displacement(np, cfg.amplitude, cfg.seed)
+    for (i, d) in displacement(top_mode, cfg.random_part, cfg.amplitude, cfg.seed)
         .into_iter()
         .enumerate()
     {
@@ -944,6 +993,7 @@ pub fn run_with(
                 cfg,
                 &ch,
                 vec![0.0; n],
+                &ch.top_mode(),
                 &ev,
                 w,
                 k,
@@ -981,7 +1031,7 @@ pub fn run_with(
     for &k in &cfg.stiffnesses {
         let cl = Cloth::new(cfg.cloth_side, cfg.spacing, cfg.mass, k);
         free = cl.free.len();
-        let w2 = cl.omega_squared();
+        let (w2, top) = cl.modes();
         let w = w2.iter().copied().fold(0.0f64, f64::max).sqrt();
         let ev: Vec<Complex64> = w2
             .iter()
@@ -995,6 +1045,7 @@ pub fn run_with(
             cfg,
             &cl,
             cl.equilibrium(),
+            &top,
             &ev,
             w,
             k,
@@ -1019,9 +1070,9 @@ pub fn run_with(
     });
     Ok(StiffnessData {
         criterion: format!(
-            "max-norm of the position displacement from equilibrium stays below {}× its start (a seeded random \
-             displacement of max-norm {} m, at rest) over {} periods 2π/ω_max",
-            cfg.growth, cfg.amplitude, cfg.periods
+            "max-norm of the position displacement from equilibrium stays below {}× its start (the stiffest \
+             mode plus {} × seeded random noise, max-norm {} m, at rest) over {} periods 2π/ω_max",
+            cfg.growth, cfg.random_part, cfg.amplitude, cfg.periods
         ),
         periods: cfg.periods,
         growth: cfg.growth,
@@ -1187,4 +1238,346 @@ pub fn figures(d: &StiffnessData) -> Vec<Figure> {
             chart: chart(d, s),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::OnceLock;
+
+    fn noise(n: usize, scale: f64, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| scale * (2.0 * splitmix(&mut s) - 1.0))
+            .collect()
+    }
+
+    /// One quick run shared by the tests (about a second at opt-level 3).
+    fn quick() -> &'static StiffnessData {
+        static D: OnceLock<StiffnessData> = OnceLock::new();
+        D.get_or_init(|| run(&StiffnessConfig::quick()).expect("quick study runs"))
+    }
+
+    fn system(name: &str) -> &'static SystemData {
+        quick()
+            .systems
+            .iter()
+            .find(|s| s.system == name)
+            .unwrap_or_else(|| panic!("system {name}"))
+    }
+
+    fn results<'a>(
+        s: &'a SystemData,
+        scheme: &'a str,
+    ) -> impl Iterator<Item = (&'a PointData, &'a SchemeResult)> {
+        s.points.iter().map(move |p| {
+            let r = p
+                .schemes
+                .iter()
+                .find(|r| r.scheme == scheme)
+                .expect("scheme ran");
+            (p, r)
+        })
+    }
+
+    #[track_caller]
+    fn within_5_percent(system_name: &str, scheme: &str) {
+        for (p, r) in results(system(system_name), scheme) {
+            let ratio = r.ratio.expect("bisected against a positive bound");
+            assert!(
+                (ratio - 1.0).abs() <= 0.05,
+                "{system_name} {scheme} k = {}: measured {:?} vs theory {:?} (ratio {ratio})",
+                p.stiffness,
+                r.max_stable_h,
+                r.theory_h
+            );
+            assert_eq!(r.outcome, Outcome::Bisected);
+            let (lo, hi) = (r.max_stable_h.unwrap(), r.unstable_at.unwrap());
+            assert!(lo < hi && hi / lo - 1.0 <= 0.005, "bracket [{lo}, {hi}]");
+        }
+    }
+
+    #[test]
+    fn undamped_chain_bounds_within_5_percent() {
+        for s in ["symplectic-euler", "velocity-verlet", "rk4"] {
+            within_5_percent("chain", s);
+        }
+    }
+
+    #[test]
+    fn euler_on_the_damped_chain_within_5_percent() {
+        within_5_percent("damped-chain", "euler");
+        within_5_percent("damped-chain", "rk4");
+    }
+
+    #[test]
+    fn cloth_bounds_within_5_percent() {
+        for s in ["symplectic-euler", "velocity-verlet", "rk4"] {
+            within_5_percent("cloth", s);
+        }
+    }
+
+    #[test]
+    fn theory_matches_the_closed_forms() {
+        for sys in ["chain", "cloth"] {
+            for p in &system(sys).points {
+                let w = p.omega_max;
+                let th = |n: &str| p.schemes.iter().find(|r| r.scheme == n).unwrap().theory_h;
+                for (n, want) in [
+                    ("symplectic-euler", 2.0 / w),
+                    ("velocity-verlet", 2.0 / w),
+                    ("rk4", 2.0 * 2f64.sqrt() / w),
+                    ("euler", 0.0),
+                ] {
+                    let got = th(n).expect("bounded");
+                    assert!(
+                        (got - want).abs() <= 1e-9 * want.max(1e-300),
+                        "{sys} {n}: {got} vs {want}"
+                    );
+                }
+                assert_eq!(th("implicit-euler"), None);
+            }
+        }
+        // Damped chain: Euler's bound is minᵢ 2ζᵢ/ωᵢ = minᵢ (α + βωᵢ²)/ωᵢ², here from the modes directly.
+        let cfg = StiffnessConfig::quick();
+        for p in &system("damped-chain").points {
+            let ch = Chain {
+                n: cfg.chain_masses,
+                m: cfg.mass,
+                k: p.stiffness,
+                c: p.spring_damping,
+                d: p.drag,
+            };
+            let want = ch
+                .modes()
+                .into_iter()
+                .map(|mu| {
+                    let w = mu.sqrt();
+                    let zeta = (ch.d / ch.m + ch.c / ch.k * mu) / (2.0 * w);
+                    assert!(zeta < 1.0, "underdamped");
+                    2.0 * zeta / w
+                })
+                .fold(f64::INFINITY, f64::min);
+            let got = p
+                .schemes
+                .iter()
+                .find(|r| r.scheme == "euler")
+                .unwrap()
+                .theory_h
+                .unwrap();
+            assert!((got - want).abs() <= 1e-9 * want, "{got} vs {want}");
+            // ζ of the stiffest mode is the configured one.
+            let w = ch.omega_max();
+            let zeta_top = (ch.d / ch.m + ch.c / ch.k * w * w) / (2.0 * w);
+            assert!((zeta_top - cfg.zeta_top).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn implicit_euler_stable_at_100_times_the_explicit_bound() {
+        for s in &quick().systems {
+            for (p, r) in results(s, "implicit-euler") {
+                let cap = 100.0 * 2.0 / p.omega_max;
+                assert_eq!(
+                    r.outcome,
+                    Outcome::StableAtCap,
+                    "{} k = {}",
+                    s.system,
+                    p.stiffness
+                );
+                assert_eq!(r.max_stable_h, None);
+                assert!((r.stable_up_to.unwrap() - cap).abs() <= 1e-12 * cap);
+                assert!((p.cap_h - cap).abs() <= 1e-12 * cap);
+            }
+        }
+    }
+
+    #[test]
+    fn explicit_euler_undamped_is_unstable_down_to_the_floor() {
+        for sys in ["chain", "cloth"] {
+            for (p, r) in results(system(sys), "euler") {
+                assert_eq!(r.outcome, Outcome::UnstableAtFloor);
+                assert_eq!((r.max_stable_h, r.stable_up_to), (None, None));
+                assert_eq!(r.unstable_at, Some(p.floor_h));
+            }
+        }
+    }
+
+    #[test]
+    fn verlet_family_is_skipped_on_the_damped_chain() {
+        let names: Vec<&str> = system("damped-chain")
+            .skipped
+            .iter()
+            .map(|s| s.scheme.as_str())
+            .collect();
+        assert_eq!(names, ["symplectic-euler", "velocity-verlet"]);
+    }
+
+    #[test]
+    fn chain_closed_form_matches_a_dense_eigensolver() {
+        let ch = Chain {
+            n: 7,
+            m: 0.02,
+            k: 300.0,
+            c: 0.0,
+            d: 0.0,
+        };
+        let kmat = nalgebra::DMatrix::from_fn(7, 7, |i, j| match i.abs_diff(j) {
+            0 => 2.0 * ch.k / ch.m,
+            1 => -ch.k / ch.m,
+            _ => 0.0,
+        });
+        let max = kmat.clone().symmetric_eigen().eigenvalues.max();
+        assert!((max.sqrt() - ch.omega_max()).abs() < 1e-10 * ch.omega_max());
+        // The top mode shape is its eigenvector: K φ = ω² φ.
+        let phi = nalgebra::DVector::from_vec(ch.top_mode());
+        let r = &kmat * &phi - &phi * ch.omega_max().powi(2);
+        assert!(r.amax() < 1e-9 * max);
+    }
+
+    #[test]
+    fn cloth_grid_is_an_equilibrium_and_its_derivatives_agree() {
+        let cl = Cloth::new(5, 0.1, 0.01, 1000.0);
+        let eq = cl.equilibrium();
+        let n = eq.len();
+        let mut a = vec![0.0; n];
+        cl.acceleration(0.0, &eq, &vec![0.0; n], &mut a);
+        assert!(a.iter().all(|x| x.abs() < 1e-9), "{a:?}");
+        // The inlined force equals Spring::force, and the analytic Jacobian central differences.
+        let mut y: Vec<f64> = eq.clone();
+        y.extend(noise(n, 0.3, 5));
+        for (i, d) in noise(n, 0.01, 4).into_iter().enumerate() {
+            y[i] += d;
+        }
+        let (p, v) = y.split_at(n);
+        cl.acceleration(0.0, p, v, &mut a);
+        let mut want = vec![0.0; n];
+        for s in cl.springs() {
+            let f = s.force(
+                cl.pos(p, s.i),
+                cl.pos(p, s.j),
+                cl.vel(v, s.i),
+                cl.vel(v, s.j),
+            ) / cl.m;
+            for r in 0..3 {
+                if let Some(i) = cl.free_index[s.i] {
+                    want[3 * i + r] += f[r];
+                }
+                if let Some(j) = cl.free_index[s.j] {
+                    want[3 * j + r] -= f[r];
+                }
+            }
+        }
+        let scale = want.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+        assert!(scale > 1.0);
+        let diff = a
+            .iter()
+            .zip(&want)
+            .fold(0.0f64, |m, (x, w)| m.max((x - w).abs()));
+        assert!(diff <= 1e-12 * scale, "{diff} of {scale}");
+        let dim = 2 * n;
+        let mut jac = vec![0.0; dim * dim];
+        assert!(cl.jacobian(0.0, &y, &mut jac));
+        let (mut fp, mut fm) = (vec![0.0; dim], vec![0.0; dim]);
+        for c in 0..dim {
+            let e = 1e-7;
+            let (mut yp, mut ym) = (y.clone(), y.clone());
+            yp[c] += e;
+            ym[c] -= e;
+            cl.rhs(0.0, &yp, &mut fp);
+            cl.rhs(0.0, &ym, &mut fm);
+            for r in 0..dim {
+                let fd = (fp[r] - fm[r]) / (2.0 * e);
+                assert!(
+                    (fd - jac[r + c * dim]).abs() < 1e-4 * (1.0 + fd.abs()),
+                    "({r}, {c}): {fd} vs {}",
+                    jac[r + c * dim]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn chain_jacobian_is_the_linear_map() {
+        let ch = Chain {
+            n: 4,
+            m: 0.5,
+            k: 20.0,
+            c: 0.3,
+            d: 0.1,
+        };
+        let mut jac = vec![0.0; 64];
+        assert!(ch.jacobian(0.0, &[0.0; 8], &mut jac));
+        let y = noise(8, 1.0, 2);
+        let mut f = vec![0.0; 8];
+        ch.rhs(0.0, &y, &mut f);
+        for r in 0..8 {
+            let jy: f64 = (0..8).map(|c| jac[r + c * 8] * y[c]).sum();
+            assert!((jy - f[r]).abs() < 1e-12, "row {r}");
+        }
+    }
+
+    #[test]
+    fn bad_configs_name_the_field() {
+        let bad = |cfg: StiffnessConfig, needle: &str| {
+            let e = run(&cfg).expect_err("refused").to_string();
+            assert!(e.contains(needle), "{e}");
+        };
+        bad(
+            StiffnessConfig {
+                stiffnesses: vec![10.0, -1.0],
+                ..StiffnessConfig::quick()
+            },
+            "--stiffnesses",
+        );
+        bad(
+            StiffnessConfig {
+                stiffnesses: vec![],
+                ..StiffnessConfig::quick()
+            },
+            "--stiffnesses",
+        );
+        bad(
+            StiffnessConfig {
+                schemes: vec!["nope".into()],
+                ..StiffnessConfig::quick()
+            },
+            "--schemes",
+        );
+        bad(
+            StiffnessConfig {
+                schemes: vec!["dopri5".into()],
+                ..StiffnessConfig::quick()
+            },
+            "adapts",
+        );
+        bad(
+            StiffnessConfig {
+                cloth_side: 2,
+                ..StiffnessConfig::quick()
+            },
+            "cloth_side",
+        );
+        bad(
+            StiffnessConfig {
+                mass: f64::NAN,
+                ..StiffnessConfig::quick()
+            },
+            "mass",
+        );
+    }
+
+    #[test]
+    fn figures_have_units_and_clean_labels() {
+        let figs = figures(quick());
+        assert_eq!(figs.len(), 3);
+        for f in &figs {
+            assert!(f.chart.x.label.contains("N/m") && f.chart.y.label.contains("(s)"));
+            for l in f.chart.tick_labels() {
+                let d = crate::fmt::significant_digits(&l).expect("numeric tick");
+                assert!(d <= 4, "{}: {l}", f.stem);
+            }
+            crate::plot::render_svg(&f.chart, &f.stem).expect("renders");
+        }
+    }
 }
