@@ -159,6 +159,62 @@ impl Copy {
     }
 }
 
+/// The fused pass's memory traffic without its arithmetic: per element, read six state arrays, mass,
+/// radius and two byte arrays, and write six arrays, either into separate targets (as the fused pass does,
+/// which keeps the step's start for a contact split) or in place. Shows what this access pattern gets from
+/// the memory system, beside the two-stream copy.
+struct Pattern {
+    cur: [Vec<f64>; 6],
+    next: [Vec<f64>; 6],
+    m: Vec<f64>,
+    r: Vec<f64>,
+    flags: [Vec<u8>; 2],
+}
+
+impl Pattern {
+    fn new() -> Self {
+        let v = |c: f64| vec![c; N];
+        Self {
+            cur: std::array::from_fn(|c| v(c as f64)),
+            next: std::array::from_fn(|_| v(0.0)),
+            m: v(0.01),
+            r: v(0.01),
+            flags: [vec![1; N], vec![0; N]],
+        }
+    }
+    fn run(&mut self, in_place: bool) -> Duration {
+        let start = Instant::now();
+        let (m, r, f0, f1) = (
+            &self.m[..],
+            &self.r[..],
+            &self.flags[0][..],
+            &self.flags[1][..],
+        );
+        for c in 0..6 {
+            // Component by component is the best case for the prefetchers (four streams at a time); the
+            // fused pass has all sixteen open at once.
+            let src = &self.cur[c][..N];
+            let dst = if in_place {
+                None
+            } else {
+                Some(&mut self.next[c][..N])
+            };
+            if let Some(dst) = dst {
+                for i in 0..N {
+                    dst[i] = src[i] + 1e-9 * (m[i] + r[i]) + f64::from(f0[i] + f1[i]);
+                }
+            } else {
+                let dst = &mut self.cur[c][..N];
+                for i in 0..N {
+                    dst[i] += 1e-9 * (m[i] + r[i]) + f64::from(f0[i] + f1[i]);
+                }
+            }
+        }
+        black_box(&self.next);
+        start.elapsed()
+    }
+}
+
 const VARIANTS: [(&str, &str, bool, Option<usize>); 6] = [
     (
         "fused symplectic-euler g+drag 1 thread",
@@ -211,7 +267,12 @@ fn rounds(n_rounds: usize) {
     let mut r_limit = Vec::new();
     let mut r_flat_se = Vec::new();
     let mut r_flat_euler = Vec::new();
+    let mut pattern = Pattern::new();
+    let mut pat = [Vec::new(), Vec::new()];
     for _ in 0..n_rounds {
+        for (k, in_place) in [false, true].into_iter().enumerate() {
+            pat[k].push(N as f64 / pattern.run(in_place).as_secs_f64());
+        }
         let b = (0..3)
             .map(|_| copy.bytes() / copy.run().as_secs_f64())
             .fold(0.0, f64::max);
@@ -232,6 +293,11 @@ fn rounds(n_rounds: usize) {
          streaming copy: {:.2} GB/s (read + written) -> limit {:.1} M particle-steps/s at {FUSED_BYTES} B",
         bw / 1e9,
         bw / FUSED_BYTES / 1e6
+    );
+    println!(
+        "access pattern only, component by component: into new arrays {:.1} M/s, in place {:.1} M/s",
+        median(&mut pat[0]) / 1e6,
+        median(&mut pat[1]) / 1e6
     );
     for (v, r) in VARIANTS.iter().zip(rate.iter_mut()) {
         println!("{:<42} {:8.2} M particle-steps/s", v.0, median(r) / 1e6);
