@@ -747,8 +747,12 @@ fn thin(n: usize, count: usize) -> Vec<usize> {
 /// The frames [`write_movie`] writes, as (frame index, SVG): at most [`MAX_FRAMES`], thinned evenly
 /// until they fit in [`MAX_BYTES`] with the page.
 fn within_budget(movie: &Movie) -> Vec<(usize, String)> {
+    within(movie, MAX_FRAMES, MAX_BYTES)
+}
+
+fn within(movie: &Movie, max_frames: usize, max_bytes: usize) -> Vec<(usize, String)> {
     let panels = panels(movie);
-    let mut svgs: Vec<(usize, String)> = thin(movie.frames.len(), MAX_FRAMES)
+    let mut svgs: Vec<(usize, String)> = thin(movie.frames.len(), max_frames)
         .into_iter()
         .map(|k| (k, frame_svg_with(movie, &panels, k)))
         .collect();
@@ -756,12 +760,12 @@ fn within_budget(movie: &Movie) -> Vec<(usize, String)> {
         // The page grows by about 40 bytes a frame; leave it room.
         let page_room = 4096 + 64 * svgs.len();
         let total: usize = svgs.iter().map(|(_, s)| s.len()).sum();
-        if total + page_room <= MAX_BYTES || svgs.len() <= 1 {
+        if total + page_room <= max_bytes || svgs.len() <= 1 {
             return svgs;
         }
         // Thin to the count that fits at the current mean frame size (at least one fewer).
         let mean = total / svgs.len();
-        let fit = ((MAX_BYTES - page_room) / mean.max(1))
+        let fit = (max_bytes.saturating_sub(page_room) / mean.max(1))
             .min(svgs.len() - 1)
             .max(1);
         let pick = thin(svgs.len(), fit);
@@ -860,9 +864,9 @@ mod tests {
         // sphere in both panels.
         assert_eq!(s.matches("h0").count(), 2 * 3);
         assert_eq!(
-            s.matches("stroke-width=\"2\" stroke-linecap=\"round\"/>")
-                .count(),
-            2
+            s.matches("<path d=\"M").count(),
+            2 + 2,
+            "one dot path, one line path a panel"
         );
         assert_eq!(s.matches("<circle").count(), 1 + 2);
         assert!(s.contains("side (x–y)") && s.contains("top (x–z)"));
@@ -891,14 +895,15 @@ mod tests {
 
     #[test]
     fn movie_stays_within_the_frame_cap_and_the_byte_budget() {
-        // 120 frames of 3000 dots: about 2·3000·14 B = 84 kB a frame, 10 MB in all, over the budget.
-        let m = movie(MAX_FRAMES, 3000);
-        let svgs = within_budget(&m);
+        // 40 frames of 300 dots, about 2·300·14 B + 5 kB = 13 kB a frame, 0.5 MB in all, against a
+        // budget of 200 kB (the same arithmetic as the real 4 MB, faster).
+        let m = movie(40, 300);
+        let svgs = within(&m, 30, 200_000);
         let total: usize = svgs.iter().map(|(_, s)| s.len()).sum();
-        assert!(total + 4096 + 64 * svgs.len() <= MAX_BYTES, "{total} bytes");
-        assert!(svgs.len() > 1 && svgs.len() < MAX_FRAMES);
+        assert!(total + 4096 + 64 * svgs.len() <= 200_000, "{total} bytes");
+        assert!(svgs.len() > 5 && svgs.len() < 30, "{} frames", svgs.len());
         assert_eq!(svgs[0].0, 0);
-        assert_eq!(svgs.last().unwrap().0, MAX_FRAMES - 1);
+        assert_eq!(svgs.last().unwrap().0, 39);
         // Small frames: only the frame cap applies.
         let svgs = within_budget(&movie(MAX_FRAMES + 30, 1));
         assert_eq!(svgs.len(), MAX_FRAMES);

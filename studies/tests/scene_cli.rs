@@ -188,13 +188,24 @@ fn bullet_example_hits_once_at_the_analytic_time() {
     assert!(f(&d["particles"][0]["velocity"][0]) < 0.0);
 }
 
+/// Example scenes run longer than a test should: a copy of each, cut to at most `max` seconds.
+fn shortened(dir: &Path, path: &Path, max: f64) -> String {
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let d = f(&v["duration"]).min(max);
+    v["duration"] = d.into();
+    let name = path.file_name().unwrap().to_str().unwrap();
+    write(dir, name, &serde_json::to_string_pretty(&v).unwrap())
+}
+
 #[test]
 fn every_example_scene_runs_and_repeats_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
     let mut n = 0;
     for entry in std::fs::read_dir(scenes()).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "json") {
-            let p = path.to_str().unwrap();
+            let p = shortened(dir.path(), &path, 0.6);
+            let p = p.as_str();
             let a = stepwise(&["scene", "run", p, "--json"]);
             let b = stepwise(&["scene", "run", p, "--json"]);
             assert!(
@@ -209,7 +220,7 @@ fn every_example_scene_runs_and_repeats_bit_for_bit() {
             n += 1;
         }
     }
-    assert!(n >= 3, "only {n} example scenes");
+    assert!(n >= 8, "only {n} example scenes");
 }
 
 /// Each bad scene must exit 1, print nothing on stdout, and name the file, line and field on stderr.
@@ -422,5 +433,229 @@ fn spring_example_returns_after_one_period() {
             assert!((f(&p["position"][i]) - x0[i]).abs() < 1e-5, "{p}");
             assert!((f(&p["velocity"][i]) - v0[i]).abs() < 1e-5, "{p}");
         }
+    }
+}
+
+/// The four rendered example scenes of issue 8, each cut to 0.4 s, written with `--out`: frames that parse
+/// as SVG, a player that lists them, a `views` key, and the published JSON keys all still there.
+#[test]
+fn example_scenes_render_frames_and_a_player() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["fountain", "waterfall", "vortex", "snow"] {
+        let p = shortened(dir.path(), &scenes().join(format!("{name}.json")), 0.4);
+        let out = dir.path().join(format!("out-{name}"));
+        let d = run_json(&[
+            "scene",
+            "run",
+            &p,
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+            "--frames",
+            "3",
+        ]);
+        for key in [
+            "file",
+            "scheme",
+            "dt",
+            "duration",
+            "t",
+            "steps",
+            "collisions",
+            "particles",
+            "state_hash",
+            "emission",
+        ] {
+            assert!(d.get(key).is_some(), "{name}: key {key} is gone");
+        }
+        let v = &d["views"];
+        assert_eq!(v["frames"], 3, "{name}");
+        let html = std::fs::read_to_string(out.join(format!("{name}.html"))).unwrap();
+        let mut on_disk = html.len() as u64;
+        for k in 0..3 {
+            let svg = format!("{name}-{k:03}.svg");
+            assert!(
+                html.contains(&format!("\"{svg}\"")),
+                "{name}: player lacks {svg}"
+            );
+            let text = std::fs::read_to_string(out.join(&svg)).unwrap();
+            roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{svg}: {e}"));
+            assert!(text.contains("side (") && text.contains("top ("));
+            on_disk += text.len() as u64;
+        }
+        assert_eq!(f(&v["bytes"]) as u64, on_disk, "{name}");
+        // The last frame shows every living particle once in each panel.
+        let last = std::fs::read_to_string(out.join(format!("{name}-002.svg"))).unwrap();
+        let living = d["particles"].as_array().unwrap().len();
+        assert_eq!(last.matches("h0").count(), 2 * living, "{name}");
+        // Systems: named, with their particles.
+        let systems = d["systems"].as_array().unwrap();
+        let total: u64 = systems
+            .iter()
+            .map(|s| s["particles"].as_u64().unwrap())
+            .sum();
+        assert_eq!(total as usize, living);
+        assert!(
+            d["particles"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|q| systems.iter().any(|s| s["name"] == q["system"]))
+        );
+    }
+}
+
+/// `--frames` beyond the cap writes at most 120 frames; without `--out` it is a command-line error.
+#[test]
+fn frame_count_is_capped() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "bounce.json", MINIMAL);
+    let out = dir.path().join("v");
+    let d = run_json(&[
+        "scene",
+        "run",
+        &file,
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+        "--frames",
+        "500",
+    ]);
+    // 181 distinct frame instants (one per step) are recorded; 120 are written.
+    assert_eq!(d["views"]["frames"], 120);
+    assert_eq!(d["views"]["dropped"], 61);
+    let svgs = std::fs::read_dir(&out)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "svg")
+        })
+        .count();
+    assert_eq!(svgs, 120);
+    assert!(f(&d["views"]["bytes"]) < 4e6);
+    let o = stepwise(&["scene", "run", &file, "--frames", "5"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = stepwise(&[
+        "scene",
+        "run",
+        &file,
+        "--out",
+        out.to_str().unwrap(),
+        "--frames",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+const TWO_SYSTEMS: &str = r##"{"format_version": 1, "seed": 3, "duration": 0.5,
+  "integrator": {"scheme": "symplectic-euler", "dt": 0.05},
+  "forces": [{"type": "gravity", "g": [0, 0, -9.81]}],
+  "colliders": [{"type": "plane", "origin": [0, 0, 0], "normal": [0, 0, 1]}],
+  "systems": [
+    {"name": "rain", "particles": [{"position": [0, 0, 1]}],
+     "emitters": [{"shape": {"type": "point", "at": [0, 0, 2]}, "rate": 10}],
+     "pool": {"capacity": 20},
+     "material": {"keys": [{"age": 0, "color": "#0000ff", "size": 0.05}, {"age": 1, "color": "#ffffff", "size": 0.01}]}},
+    {"name": "hail", "particles": [{"position": [1, 0, 1]}, {"position": [2, 0, 1]}],
+     "material": {"color": "#404040"}}
+  ],
+  "view": {"frames": 4, "trail": 0.1}}"##;
+
+/// Two named systems: their own pools and emitters, particles tagged by system in the JSON and the trajectory,
+/// ids counted per system; z up from gravity gives an x–z side view and an x–y top view.
+#[test]
+fn named_systems_run_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "two.json", TWO_SYSTEMS);
+    let csv = dir.path().join("t.csv");
+    let out = dir.path().join("v");
+    let d = run_json(&[
+        "scene",
+        "run",
+        &file,
+        "--json",
+        "--trajectory",
+        csv.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let systems = d["systems"].as_array().unwrap();
+    let names: Vec<&str> = systems
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["rain", "hail"]);
+    // Births at the starts of frames 0..9: ⌊10 · 0.45 + 1e-9⌋ = 4 from rain's emitter, none from hail.
+    assert_eq!(systems[0]["emission"]["emitted"], 4);
+    assert_eq!(systems[1]["emission"]["emitted"], 0);
+    assert_eq!(d["emission"]["emitted"], 4);
+    assert_eq!(systems[0]["particles"], 5);
+    assert_eq!(systems[1]["particles"], 2);
+    let hail: Vec<u64> = d["particles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["system"] == "hail")
+        .map(|p| p["id"].as_u64().unwrap())
+        .collect();
+    assert_eq!(hail, [0, 1]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().next(), Some("t,id,x,y,z,vx,vy,vz,system"));
+    assert!(
+        text.lines()
+            .skip(1)
+            .all(|l| l.ends_with(",rain") || l.ends_with(",hail"))
+    );
+    assert_eq!(d["views"]["frames"], 4);
+    let svg = std::fs::read_to_string(out.join("two-003.svg")).unwrap();
+    assert!(
+        svg.contains("side (x–z)") && svg.contains("top (x–y)"),
+        "z is up"
+    );
+    assert!(
+        svg.contains(">rain</text>") && svg.contains(">hail</text>"),
+        "legend"
+    );
+    // Hail's constant colour #404040 (as 16-level hex).
+    assert!(svg.contains("stroke=\"#444\""));
+}
+
+/// Bad systems and materials exit 1 naming the field, through the CLI.
+#[test]
+fn bad_systems_and_materials_exit_1_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        ("dup", TWO_SYSTEMS.replace("\"hail\"", "\"rain\""), "systems[1].name"),
+        (
+            "stray",
+            TWO_SYSTEMS.replace("\"seed\": 3,", "\"seed\": 3, \"emitters\": [{\"shape\": {\"type\": \"point\", \"at\": [0, 0, 1]}}],"),
+            "emitters: a scene with `systems`",
+        ),
+        ("rate", TWO_SYSTEMS.replace("\"rate\": 10", "\"rate\": -10"), "systems[0].emitters[0].rate"),
+        ("colour", TWO_SYSTEMS.replace("#404040", "grey"), "systems[1].material.color"),
+        (
+            "key-order",
+            TWO_SYSTEMS.replace("{\"age\": 1, \"color\": \"#ffffff\"", "{\"age\": 0, \"color\": \"#ffffff\""),
+            "systems[0].material.keys[1].age",
+        ),
+        ("frames", TWO_SYSTEMS.replace("\"frames\": 4", "\"frames\": 0"), "view.frames"),
+        ("up", TWO_SYSTEMS.replace("\"trail\": 0.1", "\"trail\": 0.1, \"up\": \"w\""), "view.up"),
+        (
+            "inside",
+            TWO_SYSTEMS.replace("[{\"position\": [1, 0, 1]}", "[{\"position\": [1, 0, -1]}"),
+            "systems[1].particles[0].position",
+        ),
+    ];
+    for (name, text, field) in cases {
+        assert_ne!(text, TWO_SYSTEMS, "{name}: the replacement did not apply");
+        let file = write(dir.path(), &format!("{name}.json"), &text);
+        let o = stepwise(&["scene", "run", &file, "--json"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(field) && err.contains("line"), "{name}: {err}");
+        assert!(o.stdout.is_empty());
     }
 }
