@@ -15,6 +15,9 @@
 //!   force hook of the Rust API. [`World::set_emitters`] adds [`emit`] sources (born at the start of each
 //!   frame step from absolute time, one seeded generator); [`World::set_particle_collisions`] switches on
 //!   particle–particle impulses found through a uniform grid and resolved at step end.
+//! - [`fused::FusedWorld`] (from [`World::to_fused`]): the same world stepped by one pass per step over
+//!   structure-of-arrays storage, chunked and split across threads, for worlds whose forces are all local; on
+//!   one thread it reproduces [`World::step`] bit for bit.
 //! - [`Scene`]: JSON scenes (schema and errors in `docs/scenes.md`), validated with errors that name the file,
 //!   line, column and JSON path.
 //!
