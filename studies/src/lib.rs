@@ -22,6 +22,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod cloth_view;
 pub mod fmt;
 pub mod output;
 pub mod plot;
