@@ -236,3 +236,90 @@ fn stability_function_is_a_and_l_stable() {
     let d = (rk_stability_function(&tab, z).unwrap() - z.exp()).norm();
     assert!(d < 1e-12 && d > 1e-16, "R(0.01) − e^0.01 = {d}");
 }
+
+/// f(y) = 1e300·(y₁ + y₂)(1, 1): J is rank one and so large that I − (h/γ)J is singular to rounding
+/// for every step size the controller can try.
+struct AlwaysSingular;
+impl Problem for AlwaysSingular {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+        let v = 1e300 * (y[0] + y[1]);
+        d.fill(v);
+    }
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        j.fill(1e300);
+        true
+    }
+}
+
+#[test]
+fn repeatedly_singular_matrices_end_with_a_typed_error_after_six_attempts() {
+    let p = AlwaysSingular;
+    let mut s = Radau5::new(2, JacobianMethod::Analytic).unwrap();
+    AdaptiveStepper::<AlwaysSingular>::reset(&mut s, &p, 0.0, &[1.0, -1.0]).unwrap();
+    let opts = AdaptiveOptions::default();
+    let err = integrate_adaptive(&p, &mut s, 1.0, &opts, |_| {}).unwrap_err();
+    // RADAU5's NSING: five singular matrices halve h, the sixth stops the integration.
+    match err {
+        stepwise_ode::Error::SingularIterationMatrix { t, h } => {
+            assert_eq!(t, 0.0);
+            assert_eq!(h, 1e-6 / 32.0, "the sixth attempt, after five halvings");
+        }
+        other => panic!("expected SingularIterationMatrix, got {other}"),
+    }
+    let st = AdaptiveStepper::<AlwaysSingular>::stats(&s);
+    assert_eq!((st.steps, st.rejected_newton), (0, 5), "{st:?}");
+}
+
+#[test]
+fn hairer_initial_step_reaches_the_test_set_references_with_a_larger_first_step() {
+    use stepwise_ode::solver::Radau5InitialStep;
+    // The tolerances of the Test Set checks above, and their references.
+    let vdp = [1.706167732170469, -0.8928097010248125e-3];
+    let cases: [(&str, f64, Tolerance, &[f64]); 2] = [
+        ("van-der-pol", 2000.0, Tolerance::Scalar(1e-8), &vdp),
+        (
+            "hires",
+            321.8122,
+            Tolerance::Scalar(1e-12),
+            &zoo::HIRES_REFERENCE,
+        ),
+    ];
+    for (name, t_end, atol, want) in cases {
+        let e = zoo::get(name).unwrap();
+        let p = e.problem.as_ref();
+        let opts = AdaptiveOptions {
+            rtol: Tolerance::Scalar(1e-8),
+            atol,
+            ..AdaptiveOptions::default()
+        };
+        let mut first = None;
+        let mut s = Radau5::new(e.y0.len(), JacobianMethod::Analytic)
+            .unwrap()
+            .with_initial_step(Radau5InitialStep::Hairer);
+        AdaptiveStepper::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
+        let out = integrate_adaptive(p, &mut s, t_end, &opts, |st| {
+            if let stepwise_ode::driver_adaptive::Sample::Step { t, .. } = st {
+                first.get_or_insert(t);
+            }
+        })
+        .unwrap();
+        let h0 = first.unwrap();
+        let mut d = Radau5::new(e.y0.len(), JacobianMethod::Analytic).unwrap();
+        AdaptiveStepper::<dyn Problem>::reset(&mut d, p, 0.0, &e.y0).unwrap();
+        let default = integrate_adaptive(p, &mut d, t_end, &opts, |_| {}).unwrap();
+        eprintln!(
+            "{name}: first accepted step ends at {h0:e}; HINIT {} steps {} rhs, default {} steps {} rhs",
+            out.stats.steps, out.stats.rhs_evals, default.stats.steps, default.stats.rhs_evals
+        );
+        assert!(h0 > 1e-6, "{name}: first step {h0}");
+        let rel = relative(AdaptiveStepper::<dyn Problem>::y(&s), want);
+        let rel_default = relative(AdaptiveStepper::<dyn Problem>::y(&d), want);
+        eprintln!("  relative errors: HINIT {rel:?}, default {rel_default:?}");
+        // Measured on van der Pol: 1.2e-6 on y₂ with HINIT against 7e-8 by default, both within a few
+        // transformed tolerances (rtol 1e-8 becomes 4.6e-7 in RADAU5); on HIRES both stay under 5e-8.
+        assert!(rel.iter().all(|&r| r < 2e-6), "{name}: {rel:?}");
+    }
+}

@@ -12,7 +12,7 @@ pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;
-pub use radau5::Radau5;
+pub use radau5::{Radau5, Radau5InitialStep};
 pub use rosenbrock::{RODAS_CONTROLLER, Rosenbrock, RosenbrockTableau};
 pub use second_order::{SplittingSolver, StormerVerlet, VelocityVerlet};
 

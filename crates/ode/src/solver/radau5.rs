@@ -32,6 +32,20 @@ const FACR: f64 = 0.125;
 /// A proposal h_new/h in [QUOT1, QUOT2] keeps h, and with it the LU factorizations.
 const QUOT1: f64 = 1.0;
 const QUOT2: f64 = 1.2;
+/// More than this many consecutive singular iteration matrices end the integration (RADAU5's NSING
+/// limit, IDID = −4) instead of halving h forever.
+const NSING_MAX: u32 = 5;
+
+/// How the adaptive solver chooses its first step when the caller gives none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Radau5InitialStep {
+    /// RADAU5's default h₀ = 1e-6 (bounded by h_max): the step-size controller grows it in a few steps.
+    #[default]
+    Fixed,
+    /// Hairer's HINIT estimate from f(t₀, y₀) and one more evaluation, with the order 4 of the embedded
+    /// estimate and the caller's (untransformed) tolerances.
+    Hairer,
+}
 
 /// How the Newton iteration of one attempt ended.
 #[derive(Debug, Clone, Copy)]
@@ -95,6 +109,9 @@ pub struct Radau5 {
     /// The Jacobian was evaluated at the current (t, y).
     caljac: bool,
     need_jac: bool,
+    /// Consecutive attempts whose iteration matrix was singular.
+    nsing: u32,
+    initial: Radau5InitialStep,
     method: JacobianMethod,
     stats: Stats,
 }
@@ -152,9 +169,18 @@ impl Radau5 {
             accepted: 0,
             caljac: false,
             need_jac: true,
+            nsing: 0,
+            initial: Radau5InitialStep::Fixed,
             method,
             stats: Stats::default(),
         })
+    }
+
+    /// Chooses how the first step is picked when the driver is not given one (default
+    /// [`Radau5InitialStep::Fixed`], RADAU5's 1e-6).
+    pub fn with_initial_step(mut self, initial: Radau5InitialStep) -> Self {
+        self.initial = initial;
+        self
     }
 
     /// Evaluates J if needed and makes E₁ = γ/h − J and E₂ = (α + iβ)/h − J current for `h`.
@@ -416,6 +442,7 @@ impl Radau5 {
         self.err_acc = 1e-2;
         self.accepted = 0;
         self.e2_key = None;
+        self.nsing = 0;
     }
 }
 
@@ -517,9 +544,24 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Radau5 {
         Ok(())
     }
 
-    fn initial_step(&mut self, _problem: &P, _tol: &Tolerances, h_max: f64) -> f64 {
-        // RADAU5's default first step.
-        1e-6f64.min(h_max)
+    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
+        match self.initial {
+            // RADAU5's default first step.
+            Radau5InitialStep::Fixed => 1e-6f64.min(h_max),
+            Radau5InitialStep::Hairer => {
+                // f(t, y) is current since reset/restart/accept; HINIT costs one more evaluation.
+                self.stats.rhs_evals += 1;
+                super::adaptive::hairer_initial_step(
+                    problem,
+                    tol,
+                    h_max,
+                    4.0,
+                    (self.t, &self.y, &self.f0),
+                    &mut self.ytmp,
+                    &mut self.cont,
+                )
+            }
+        }
     }
 
     fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
@@ -537,6 +579,7 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Radau5 {
         let fnewt = (10.0 * f64::EPSILON / rmin).max(0.03f64.min(rmin.sqrt()));
         let newton_failed = |s: &mut Self, factor: f64| {
             s.stats.newton_failures += 1;
+            s.stats.rejected_newton += 1;
             s.reject = true;
             s.need_jac = !s.caljac;
             Ok(Attempt::Rejected {
@@ -546,8 +589,13 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Radau5 {
             })
         };
         if !self.matrices(problem, h)? {
+            self.nsing += 1;
+            if self.nsing > NSING_MAX {
+                return Err(Error::SingularIterationMatrix { t: self.t, h });
+            }
             return newton_failed(self, 0.5);
         }
+        self.nsing = 0;
         self.start_values(h);
         let (outcome, newt) = self.newton(problem, h, fnewt, NIT);
         match outcome {
