@@ -104,8 +104,58 @@ fn stage(k: &[f64], j: usize, n: usize) -> &[f64] {
 /// Written with zipped iterators over equal-length slices: indexing `out[l]` with an `n` the compiler
 /// cannot tie to the slices' lengths kept a bounds check per element and made RK4 on a 3-dimensional
 /// problem twice as slow as the hand-written loop (docs/performance.md).
+///
+/// Systems of up to 8 components get a copy of the body with n a literal (`small_n!`), so the loops unroll
+/// completely; the arithmetic is the same in every copy.
 #[inline(always)]
 fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
+    small_n!(n, |m| combine_body(out, y, h, terms, k, m))
+}
+
+/// Calls `$body` with the dimension as a literal for n = 1 … 8, and with `n` itself otherwise.
+macro_rules! small_n {
+    ($n:expr, |$m:ident| $body:expr) => {
+        match $n {
+            1 => {
+                let $m = 1;
+                $body
+            }
+            2 => {
+                let $m = 2;
+                $body
+            }
+            3 => {
+                let $m = 3;
+                $body
+            }
+            4 => {
+                let $m = 4;
+                $body
+            }
+            5 => {
+                let $m = 5;
+                $body
+            }
+            6 => {
+                let $m = 6;
+                $body
+            }
+            7 => {
+                let $m = 7;
+                $body
+            }
+            8 => {
+                let $m = 8;
+                $body
+            }
+            $m => $body,
+        }
+    };
+}
+use small_n;
+
+#[inline(always)]
+fn combine_body(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
     let (out, y) = (&mut out[..n], &y[..n]);
     match *terms {
         [] => out.copy_from_slice(y),
@@ -151,6 +201,11 @@ fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64]
 /// y += h Σ coef·k_j in place, fused for up to four terms.
 #[inline(always)]
 fn accumulate(y: &mut [f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
+    small_n!(n, |m| accumulate_body(y, h, terms, k, m))
+}
+
+#[inline(always)]
+fn accumulate_body(y: &mut [f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
     let y = &mut y[..n];
     match *terms {
         [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
