@@ -30,6 +30,15 @@ pub const SCENES: &[(&str, &str)] = &[
     ("waterfall", include_str!("../../scenes/waterfall.json")),
     ("vortex", include_str!("../../scenes/vortex.json")),
     ("snow", include_str!("../../scenes/snow.json")),
+    ("rope", include_str!("../../scenes/rope.json")),
+    (
+        "cloth-corners",
+        include_str!("../../scenes/cloth-corners.json"),
+    ),
+    (
+        "cloth-sphere",
+        include_str!("../../scenes/cloth-sphere.json"),
+    ),
 ];
 
 /// At [`Size::Quick`], scenes run at most this long \[s\]…
@@ -44,7 +53,7 @@ pub struct WrittenScene {
     pub name: String,
     /// The player page, relative to the output directory.
     pub html: String,
-    /// The first frame, relative to the output directory.
+    /// The frame shown in the gallery (two thirds in), relative to the output directory.
     pub poster: String,
     /// Frames written.
     pub frames: usize,
@@ -68,13 +77,17 @@ pub fn render_scene(out: &Path, name: &str, json: &str, size: Size) -> Result<Wr
         }
         Size::Full => None,
     };
+    if !scene.springs.is_empty() {
+        return crate::cloth_view::render(out, name, &scene, frames);
+    }
     let rec = crate::view_scene::record(&scene, frames, |_, _| {})?;
     let dir = out.join("scenes").join(name);
     let w = crate::view_scene::write_views(&dir, name, &rec, name)?;
     Ok(WrittenScene {
         name: name.to_string(),
         html: format!("scenes/{name}/{}", w.html),
-        poster: format!("scenes/{name}/{}", w.frames[0]),
+        // Two thirds in: the scene is under way (the first frame is often nearly empty).
+        poster: format!("scenes/{name}/{}", w.frames[w.frames.len() * 2 / 3]),
         frames: w.frames.len(),
         bytes: w.bytes,
         duration: scene.duration,

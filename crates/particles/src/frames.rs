@@ -163,6 +163,57 @@ impl Recorder {
 mod tests {
     use super::*;
 
+    use crate::pool::ParticleInit;
+    use crate::world::{World, WorldOptions};
+    use stepwise_ode::Scheme;
+
+    /// Trails hold the last positions of the same particle, never those of an earlier occupant of its slot.
+    #[test]
+    fn trails_follow_one_particle_and_stop_at_slot_reuse() {
+        let options = WorldOptions {
+            dt: 0.1,
+            ..WorldOptions::default()
+        };
+        let mut w = World::new(
+            Scheme::by_name("euler").unwrap(),
+            options,
+            1,
+            vec![],
+            vec![],
+        )
+        .unwrap();
+        w.spawn(&ParticleInit {
+            velocity: Vec3::new(1.0, 0.0, 0.0),
+            lifetime: 0.55,
+            ..Default::default()
+        });
+        let mut rec = Recorder::new(Recorder::even_times(11, 1.0), 0.3, 0.1);
+        rec.observe(0.0, [&w]);
+        for i in 1..=10 {
+            w.step(0.1).unwrap();
+            w.t = 0.1 * f64::from(i);
+            if i == 6 {
+                // The first particle died at 0.6; the second takes its slot.
+                assert!(w.pool.is_empty());
+                w.spawn(&ParticleInit::default());
+            }
+            rec.observe(w.t, [&w]);
+        }
+        let frames = rec.frames();
+        assert_eq!(frames.len(), 11);
+        let at = |k: usize| &frames[k].systems[0][0];
+        // At t = 0.5: x = 0.5, trail 0.4, 0.3, 0.2 (three steps = 0.3 s).
+        let xs: Vec<f64> = at(5).trail.iter().map(|p| p.x).collect();
+        assert_eq!(xs.len(), 3);
+        for (x, want) in xs.iter().zip([0.4, 0.3, 0.2]) {
+            assert!((x - want).abs() < 1e-12, "{xs:?}");
+        }
+        // The newborn at t = 0.6 has no trail; at 0.8 only its own two earlier positions.
+        assert_eq!(frames[6].systems[0][0].id, 1);
+        assert!(at(6).trail.is_empty());
+        assert_eq!(at(8).trail.len(), 2);
+    }
+
     #[test]
     fn even_times_include_both_ends() {
         assert_eq!(Recorder::even_times(3, 2.0), vec![0.0, 1.0, 2.0]);

@@ -291,3 +291,59 @@ fn bad_emitters_name_the_field() {
     );
     assert_eq!(path, "pool.when_full");
 }
+
+/// The fountain written with one named system (its top-level particle keys moved into `systems[0]`) runs
+/// exactly as the legacy form, bit for bit: system 0 draws from the scene's seed. A second system beside it
+/// leaves the first one's particles unchanged (systems do not interact) and has its own pool and ids.
+#[test]
+fn one_named_system_is_the_legacy_scene_and_systems_are_independent() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/fountain.json");
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut sys = serde_json::Map::new();
+    sys.insert("name".into(), "water".into());
+    for key in ["emitters", "pool", "material"] {
+        sys.insert(key.into(), v.as_object_mut().unwrap().remove(key).unwrap());
+    }
+    // Half a second keeps the test cheap.
+    v["duration"] = 0.5.into();
+    let mut legacy: serde_json::Value = serde_json::from_str(&text).unwrap();
+    legacy["duration"] = 0.5.into();
+    v["systems"] = serde_json::json!([serde_json::Value::Object(sys.clone())]);
+    let run = |v: &serde_json::Value| {
+        Scene::from_json(&v.to_string(), "s.json")
+            .unwrap()
+            .run(|_| {})
+            .unwrap()
+    };
+    let a = run(&legacy);
+    let b = run(&v);
+    assert_eq!(a.hash, b.hash);
+    assert_eq!(a.collisions, b.collisions);
+    assert_eq!(b.systems[0].name, "water");
+    assert_eq!(a.systems[0].name, "default");
+    // Add a second system with the first one's own seed: identical particles, ids from 0 again.
+    let mut other = sys.clone();
+    other.insert("name".into(), "copy".into());
+    other.insert("seed".into(), v["seed"].clone());
+    v["systems"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::Value::Object(other));
+    let c = run(&v);
+    assert_eq!(c.systems.len(), 2);
+    assert_eq!(c.systems[0].hash, a.hash);
+    assert_eq!(c.systems[1].hash, a.hash);
+    assert_eq!(c.stats.emitted, 2 * a.stats.emitted);
+    assert_eq!(c.collisions.len(), 2 * a.collisions.len());
+    assert!(c.collisions.windows(2).all(|w| w[0].t <= w[1].t));
+    let first: Vec<_> = c.particles.iter().filter(|p| p.system == 0).collect();
+    let second: Vec<_> = c.particles.iter().filter(|p| p.system == 1).collect();
+    assert_eq!(first.len(), second.len());
+    assert!(
+        first
+            .iter()
+            .zip(&second)
+            .all(|(p, q)| p.id == q.id && p.position == q.position)
+    );
+}
