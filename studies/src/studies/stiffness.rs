@@ -1134,7 +1134,20 @@ pub fn table(d: &StiffnessData) -> String {
     t
 }
 
-/// The chart of one system: largest stable step against stiffness, log–log.
+/// How the legend names a scheme's theoretical bound.
+fn bound_name(system: &SystemData, scheme: &str) -> String {
+    let damped = system.system == "damped-chain";
+    match scheme {
+        "symplectic-euler" | "velocity-verlet" => "2/ω_max".into(),
+        "rk4" if !damped => "2√2/ω_max".into(),
+        "euler" if damped => "minᵢ 2ζᵢ/ωᵢ".into(),
+        _ => "|R(hλᵢ)| ≤ 1 on every mode".into(),
+    }
+}
+
+/// The chart of one system: largest stable step against stiffness, log–log. Measured steps are markers
+/// (symplectic Euler's larger, so that velocity Verlet's on the same bound stays visible inside them),
+/// theoretical bounds dashed lines in the scheme's colour, one per distinct bound.
 pub fn chart(d: &StiffnessData, s: &SystemData) -> Chart {
     let ks: Vec<f64> = s.points.iter().map(|p| p.stiffness).collect();
     let mut ys: Vec<f64> = Vec::new();
@@ -1149,63 +1162,79 @@ pub fn chart(d: &StiffnessData, s: &SystemData) -> Chart {
     let mut c = Chart::new(
         format!("Largest stable step against stiffness: {}", s.system),
         Axis::log("spring stiffness k (N/m)", klo, khi),
-        Axis::log("largest stable step h (s)", ylo, yhi),
+        // Half a decade of room, so that no marker sits on the frame.
+        Axis::log("largest stable step h (s)", ylo / 3.0, yhi * 3.0),
     );
+    let frame = 1.0 / 60.0;
+    if c.y.lo < frame && frame < c.y.hi {
+        c.items.push(Item::Line {
+            points: vec![(c.x.lo, frame), (c.x.hi, frame)],
+            color: crate::plot::Color::LIGHT_GREY,
+            width: 2,
+            stroke: Stroke::Solid,
+            marker: 0,
+            label: Some("1/60 s (one frame at 60 Hz)".into()),
+        });
+    }
     let names: Vec<&str> = s
         .points
         .first()
         .map(|p| p.schemes.iter().map(|r| r.scheme.as_str()).collect())
         .unwrap_or_default();
+    let mut drawn_bounds: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut markers = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        let col = color(i);
+        // The same colour for a scheme in every system's chart.
+        let col = color(DEFAULT_SCHEMES.iter().position(|n| n == name).unwrap_or(i));
         let of = |p: &PointData| p.schemes.iter().find(|r| r.scheme == *name).cloned();
-        let measured: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .filter_map(|p| of(p).and_then(|r| r.max_stable_h).map(|h| (p.stiffness, h)))
-            .collect();
-        let theory: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .filter_map(|p| {
-                of(p)
-                    .and_then(|r| r.theory_h)
-                    .filter(|t| *t > 0.0)
-                    .map(|h| (p.stiffness, h))
-            })
-            .collect();
-        let capped: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .filter_map(|p| {
-                of(p)
-                    .filter(|r| r.outcome == Outcome::StableAtCap)
-                    .and_then(|r| r.stable_up_to)
-                    .map(|h| (p.stiffness, h))
-            })
-            .collect();
+        let pts = |f: &dyn Fn(&SchemeResult) -> Option<f64>| -> Vec<(f64, f64)> {
+            s.points
+                .iter()
+                .filter_map(|p| of(p).and_then(|r| f(&r)).map(|h| (p.stiffness, h)))
+                .collect()
+        };
+        let measured = pts(&|r| r.max_stable_h);
+        let theory = pts(&|r| r.theory_h.filter(|t| *t > 0.0));
+        let capped = pts(&|r| {
+            (r.outcome == Outcome::StableAtCap)
+                .then_some(r.stable_up_to)
+                .flatten()
+        });
         let floor = s.points.iter().any(|p| {
             of(p).is_some_and(|r| r.outcome == Outcome::UnstableAtFloor && r.theory_h == Some(0.0))
         });
-        if theory.len() > 1 {
-            c.items.push(Item::dashed(theory, col, 2));
-        }
-        if !measured.is_empty() {
-            c.items
-                .push(Item::line(measured, col, name.to_string()).with_markers(5));
-        }
-        if !capped.is_empty() {
+        if !theory.is_empty() && !drawn_bounds.contains(&theory) {
             c.items.push(Item::Line {
-                points: capped,
+                points: theory.clone(),
                 color: col,
                 width: 2,
-                stroke: Stroke::None,
-                marker: 6,
-                label: Some(format!(
+                stroke: Stroke::Dashed,
+                marker: 0,
+                label: Some(format!("bound {}", bound_name(s, name))),
+            });
+            drawn_bounds.push(theory);
+        }
+        let dot = |points, r, label| Item::Line {
+            points,
+            color: col,
+            width: 0,
+            stroke: Stroke::None,
+            marker: r,
+            label: Some(label),
+        };
+        if !measured.is_empty() {
+            let r = if *name == "symplectic-euler" { 9 } else { 5 };
+            markers.push(dot(measured, r, format!("{name} (measured)")));
+        }
+        if !capped.is_empty() {
+            markers.push(dot(
+                capped,
+                6,
+                format!(
                     "{name}: stable at the cap {}×2/ω_max",
                     fmt::sig(d.implicit_factor, 3)
-                )),
-            });
+                ),
+            ));
         }
         if floor {
             c.notes.push(format!(
@@ -1213,9 +1242,11 @@ pub fn chart(d: &StiffnessData, s: &SystemData) -> Chart {
             ));
         }
     }
-    c.notes.push("dashed: theoretical bounds".into());
+    // Markers on top of every line.
+    c.items.extend(markers);
     for sk in &s.skipped {
-        c.notes.push(format!("{}: not run (damping)", sk.scheme));
+        c.notes
+            .push(format!("{}: not run (damping forces)", sk.scheme));
     }
     c
 }
