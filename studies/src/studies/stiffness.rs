@@ -18,12 +18,13 @@
 //! (positions only) stays below `growth` × A at every step of a run of `periods` periods 2π/ω_max, and the
 //! solver neither fails nor produces a non-finite state.
 //!
-//! **Search.** A bracket (stable lo, unstable hi) is found from the theoretical bound (±5 %, widened by
+//! **Search.** A bracket (stable lo, unstable hi) is found from the theoretical bound (±7 %, widened by
 //! factors of 2), then bisected geometrically until hi/lo − 1 ≤ `rel_tol`; `max_stable_h` is lo, the largest
 //! step found stable. Stability need not be monotone in h, so 0.99, 0.98, 0.97 and 0.5 of lo are also
-//! run; any that fail are listed in `unstable_below` and `monotone` is false. The search stops at a cap of `implicit_factor` × 2/ω_max (an implicit scheme stable there has
-//! `max_stable_h` null and `stable_up_to` the cap) and at a floor of (2/ω_max)/64 (a scheme unstable at
-//! every step down to it has both null and `unstable_at` the floor).
+//! run; any that fail are listed in `unstable_below` and `monotone` is false. The search stops at a cap of
+//! `implicit_factor` × 2/ω_max (an implicit scheme stable there has `max_stable_h` null and `stable_up_to`
+//! the cap) and at a floor of (2/ω_max)/64 (a scheme unstable at every step down to it has both null and
+//! `unstable_at` the floor).
 
 use super::{Figure, Size};
 use crate::fmt;
