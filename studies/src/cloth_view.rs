@@ -170,6 +170,42 @@ pub fn write(
     write_movie(dir, stem, &movie)
 }
 
+/// Simulated time \[s\] of a spring scene in `reproduce --quick`.
+pub const QUICK_DURATION: f64 = 0.3;
+
+/// Frames of a spring scene's movie in a full `reproduce`.
+pub const FRAMES: usize = 60;
+
+/// `stepwise reproduce`'s rendering of a spring scene into `out/scenes/<name>/` (`frames`: `None` for
+/// [`FRAMES`]). Spring bodies emit nothing and their contacts are filtered, not located: both counts are 0.
+pub fn render(
+    out: &Path,
+    name: &str,
+    scene: &Scene,
+    frames: Option<usize>,
+) -> Result<crate::reproduce::WrittenScene> {
+    let dir = out.join("scenes").join(name);
+    // A quick run (frames given) keeps the first QUICK_DURATION seconds: a 32×32 cloth costs tens of
+    // milliseconds a step even optimised.
+    let mut scene = scene.clone();
+    if frames.is_some() {
+        scene.duration = scene.duration.min(QUICK_DURATION);
+    }
+    let scene = &scene;
+    let w = write(&dir, name, scene, frames.unwrap_or(FRAMES), name)?;
+    Ok(crate::reproduce::WrittenScene {
+        name: name.to_string(),
+        html: format!("scenes/{name}/{}", w.html),
+        // Two thirds in, like the particle scenes: the bodies have moved.
+        poster: format!("scenes/{name}/{}", w.frames[w.frames.len() * 2 / 3]),
+        frames: w.frames.len(),
+        bytes: w.bytes,
+        duration: scene.duration,
+        emitted: 0,
+        impacts: 0,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
