@@ -460,3 +460,52 @@ fn sparse_rodas4_matches_the_brusselator_reference() {
     // a little, not by more than twice.
     assert!(err < 2e-6, "{err}");
 }
+
+/// RODAS4's own continuous output (rodas.f's D₂, D₃ rows): no extra evaluation of f, exact at both ends of
+/// the step, and a local interpolation error O(h⁴) (order 3) over one step of the nonlinear pendulum from
+/// its exact state (measured successive slopes 4.25, 4.02, 4.00, 4.00). Hermite (the fallback) costs one
+/// evaluation; this one costs none.
+#[test]
+fn rodas4_continuous_output_is_free_and_third_order() {
+    use stepwise_ode::controller::{Tolerance, Tolerances};
+    use stepwise_ode::solver::{AdaptiveStepper, Attempt};
+    use stepwise_tests::{Pendulum, max_diff};
+    assert!(rodas4::TABLEAU.dense.is_some());
+    let p = Pendulum { omega2: 1.0 };
+    let exact = |t: f64| p.from_rest(0.0, 2.0, t).to_vec();
+    // Loose tolerances: every trial step is accepted, so one step of exactly h is interpolated.
+    let tol = Tolerances {
+        rtol: Tolerance::Scalar(1.0),
+        atol: Tolerance::Scalar(1.0),
+    };
+    let hs = [0.1, 0.05, 0.025, 0.0125, 0.00625];
+    let mut errs = Vec::new();
+    for h in hs {
+        let mut s = Rosenbrock::new(rodas4::TABLEAU, 2, JacobianMethod::Auto).unwrap();
+        AdaptiveStepper::<dyn Problem>::reset(&mut s, &p, 0.0, &[2.0, 0.0]).unwrap();
+        let a = AdaptiveStepper::<dyn Problem>::attempt(&mut s, &p, h, &tol, 1.0).unwrap();
+        assert!(matches!(a, Attempt::Accepted { .. }), "h = {h}: {a:?}");
+        let before = AdaptiveStepper::<dyn Problem>::stats(&s).rhs_evals;
+        AdaptiveStepper::<dyn Problem>::prepare_dense(&mut s, &p).unwrap();
+        assert_eq!(AdaptiveStepper::<dyn Problem>::stats(&s).rhs_evals, before);
+        let d = AdaptiveStepper::<dyn Problem>::dense(&s);
+        let y1 = AdaptiveStepper::<dyn Problem>::y(&s).to_vec();
+        let mut out = vec![0.0; 2];
+        d.eval_into(0.0, &mut out);
+        assert_eq!(out, vec![2.0, 0.0]);
+        d.eval_into(h, &mut out);
+        assert!(max_diff(&out, &y1) <= 1e-15, "θ = 1 gives y₁");
+        let mut err = 0.0f64;
+        for theta in [0.25, 0.5, 0.75] {
+            d.eval_into(theta * h, &mut out);
+            err = err.max(max_diff(&out, &exact(theta * h)));
+        }
+        errs.push(err);
+    }
+    let slope = loglog_slope(&hs, &errs);
+    eprintln!("rodas4 continuous output: errors {errs:?}, slope {slope:.3}");
+    assert!(
+        (slope - 4.0).abs() <= 0.15,
+        "interpolation error slope {slope:.3}, expected 4 (errors {errs:?})"
+    );
+}

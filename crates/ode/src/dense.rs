@@ -120,6 +120,33 @@ impl DenseOutput {
         self.valid = true;
     }
 
+    /// A Rosenbrock method's continuous output y(θ) = (1 − θ) y₀ + θ (y₁ + (1 − θ)(c₂ + θ c₃)) (Hairer's
+    /// `rodas.f`), expanded in powers of θ: q₁ = y₁ − y₀ + c₂, q₂ = c₃ − c₂, q₃ = −c₃.
+    pub fn set_rosenbrock(
+        &mut self,
+        t0: f64,
+        h: f64,
+        y0: &[f64],
+        y1: &[f64],
+        c2: &[f64],
+        c3: &[f64],
+    ) {
+        let n = self.n;
+        self.t0 = t0;
+        self.h = h;
+        self.degree = 3;
+        self.y0.copy_from_slice(y0);
+        let (q1, rest) = self.q.split_at_mut(n);
+        let (q2, rest) = rest.split_at_mut(n);
+        let q3 = &mut rest[..n];
+        for l in 0..n {
+            q1[l] = y1[l] - y0[l] + c2[l];
+            q2[l] = c3[l] - c2[l];
+            q3[l] = -c3[l];
+        }
+        self.valid = true;
+    }
+
     /// Builds q_m = h Σᵢ r_{i,m} kᵢ from the stage slopes `k` (stage i at `k[i*n..]`) and the weights
     /// `terms[m]` = the non-zero (i, r_{i,m}).
     pub(crate) fn set_from_stages(

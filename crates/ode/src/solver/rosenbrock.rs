@@ -50,6 +50,10 @@ pub struct RosenbrockTableau {
     pub m: &'static [f64],
     /// Weights of the embedded solution.
     pub m_hat: &'static [f64],
+    /// The method's own continuous output, when it has one: rows D₂ and D₃ (each `stages` long) with
+    /// y(t₀ + θh) = (1 − θ) y₀ + θ (y₁ + (1 − θ)(c₂ + θ c₃)), c₂ = Σⱼ D₂ⱼ uⱼ, c₃ = Σⱼ D₃ⱼ uⱼ (Hairer's
+    /// `rodas.f`, CONTRO). `None`: cubic Hermite.
+    pub dense: Option<&'static [f64]>,
 }
 
 /// Solves the small dense complex system `a x = b` in place by Gaussian elimination with partial pivoting
@@ -96,7 +100,8 @@ impl RosenbrockTableau {
             ("m", self.m.len(), s),
             ("m_hat", self.m_hat.len(), s),
         ];
-        for (what, got, want) in shapes {
+        let dense = self.dense.map(|d| ("dense", d.len(), 2 * s));
+        for (what, got, want) in shapes.into_iter().chain(dense) {
             if got != want {
                 return Err(Error::invalid(format!(
                     "Rosenbrock tableau {}: {what} has {got} entries, expected {want}",
@@ -534,7 +539,8 @@ fn error_norm(tol: &Tolerances, y: &[f64], y1: &[f64], e: &[f64]) -> f64 {
 
 /// Adaptive use: the embedded estimate y₁ − ŷ₁ with [`RODAS_CONTROLLER`]. After a rejection the Jacobian at
 /// (t, y) is kept and only I − γhJ is refactored for the smaller step, as `rodas.f` does. Dense output is
-/// the cubic Hermite interpolant (one extra evaluation of f when asked for).
+/// the method's own continuous extension when the tableau has one (RODAS4: order 3, no extra evaluation),
+/// otherwise the cubic Hermite interpolant (one extra evaluation of f when asked for).
 impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
     fn name(&self) -> &str {
         self.tab.name
@@ -620,17 +626,39 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
             ));
         }
         if !self.dense.is_valid() {
-            problem.rhs(self.t, &self.y, &mut self.f_end);
-            self.stats.rhs_evals += 1;
             let h = self.t - self.t_prev;
-            self.dense.set_hermite(
-                self.t_prev,
-                h,
-                &self.y_prev,
-                &self.y,
-                &self.f_prev,
-                &self.f_end,
-            );
+            match self.tab.dense {
+                // The stage variables uⱼ of the accepted step are still in `k` (the next attempt overwrites
+                // them only after invalidating the interpolant): no evaluation of f.
+                Some(d) => {
+                    let (n, s) = (self.n, self.tab.stages);
+                    let (c2, c3) = (&mut self.f_end, &mut self.ytmp);
+                    c2.fill(0.0);
+                    c3.fill(0.0);
+                    for j in 0..s {
+                        let (d2, d3) = (d[j], d[s + j]);
+                        let uj = &self.k[j * n..(j + 1) * n];
+                        for l in 0..n {
+                            c2[l] += d2 * uj[l];
+                            c3[l] += d3 * uj[l];
+                        }
+                    }
+                    self.dense
+                        .set_rosenbrock(self.t_prev, h, &self.y_prev, &self.y, c2, c3);
+                }
+                None => {
+                    problem.rhs(self.t, &self.y, &mut self.f_end);
+                    self.stats.rhs_evals += 1;
+                    self.dense.set_hermite(
+                        self.t_prev,
+                        h,
+                        &self.y_prev,
+                        &self.y,
+                        &self.f_prev,
+                        &self.f_end,
+                    );
+                }
+            }
         }
         Ok(())
     }
