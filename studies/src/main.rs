@@ -164,9 +164,11 @@ struct PrecisionArgs {
     /// Zoo problem.
     #[arg(long, default_value = "arenstorf")]
     problem: String,
-    /// Comma-separated scheme names: adaptive pairs sweep the tolerances, fixed-step schemes halve h.
-    #[arg(long, default_value = "bs3,dopri5,tsit5,dop853,rk4")]
-    schemes: String,
+    /// Comma-separated scheme names: adaptive pairs sweep the tolerances, fixed-step schemes halve h
+    /// [default: bs3,dopri5,tsit5,dop853,rk4; radau5,rodas4,implicit-euler,dopri5 on robertson,
+    /// van-der-pol and hires].
+    #[arg(long)]
+    schemes: Option<String>,
     /// Comma-separated tolerances rtol = atol (default 1e-3 … 1e-12, 1e-3 … 1e-8 with --quick).
     #[arg(long)]
     tolerances: Option<String>,
@@ -428,7 +430,9 @@ fn run(cli: Cli) -> Result<()> {
             use stepwise_studies::studies::precision;
             let size = if a.quick { Size::Quick } else { Size::Full };
             let mut cfg = precision::PrecisionConfig::for_size(&a.problem, size);
-            cfg.schemes = names(&a.schemes);
+            if let Some(s) = &a.schemes {
+                cfg.schemes = names(s);
+            }
             if let Some(t) = &a.tolerances {
                 cfg.tolerances = names(t)
                     .iter()

@@ -983,3 +983,30 @@ fn precision_on_a_stiff_problem_records_the_explicit_pair_as_omitted() {
         assert!(o["message"].as_str().unwrap().contains("radau5"));
     }
 }
+
+/// Without `--schemes`, a stiff problem gets the stiff defaults (radau5, rodas4, implicit-euler, dopri5),
+/// not the explicit pairs, which would all stop with the stiffness outcome.
+#[test]
+fn precision_defaults_to_the_stiff_schemes_on_a_stiff_problem() {
+    let d = ok_json(&[
+        "precision",
+        "--problem",
+        "van-der-pol",
+        "--tolerances",
+        "1e-4",
+        "--runs",
+        "5",
+        "--json",
+    ]);
+    let mut measured: Vec<&str> = d["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["scheme"].as_str().unwrap())
+        .collect();
+    measured.sort_unstable();
+    measured.dedup();
+    assert_eq!(measured, ["implicit-euler", "radau5", "rodas4"], "{d}");
+    let om = d["omitted"].as_array().unwrap();
+    assert!(om.iter().all(|o| o["scheme"] == "dopri5"), "{om:?}");
+}
