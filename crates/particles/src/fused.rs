@@ -700,35 +700,7 @@ impl FusedWorld {
         colliders: Vec<Collider>,
         fused: FusedOptions,
     ) -> Result<Self, Error> {
-        if !(options.dt.is_finite() && options.dt > 0.0) {
-            return Err(Error::invalid(
-                "integrator.dt",
-                format!("must be a positive number of seconds, got {}", options.dt),
-            ));
-        }
-        if !(options.rest_speed.is_finite() && options.rest_speed >= 0.0) {
-            return Err(Error::invalid(
-                "rest_speed",
-                format!("must be a non-negative speed, got {}", options.rest_speed),
-            ));
-        }
-        for (i, f) in forces.iter().enumerate() {
-            if let Force::Magnet {
-                source: crate::force::MagnetSource::Collider(k),
-                ..
-            } = f
-            {
-                if *k >= colliders.len() {
-                    return Err(Error::invalid(
-                        format!("forces[{i}].collider"),
-                        format!(
-                            "no collider with index {k} (the world has {})",
-                            colliders.len()
-                        ),
-                    ));
-                }
-            }
-        }
+        crate::world::check_world_inputs(&options, &forces, &colliders)?;
         if colliders.len() > MAX_COLLIDERS {
             return Err(Error::invalid(
                 "colliders",

@@ -302,35 +302,7 @@ impl World {
         forces: Vec<Force>,
         colliders: Vec<Collider>,
     ) -> Result<Self, Error> {
-        if !(options.dt.is_finite() && options.dt > 0.0) {
-            return Err(Error::invalid(
-                "integrator.dt",
-                format!("must be a positive number of seconds, got {}", options.dt),
-            ));
-        }
-        if !(options.rest_speed.is_finite() && options.rest_speed >= 0.0) {
-            return Err(Error::invalid(
-                "rest_speed",
-                format!("must be a non-negative speed, got {}", options.rest_speed),
-            ));
-        }
-        for (i, f) in forces.iter().enumerate() {
-            if let Force::Magnet {
-                source: crate::force::MagnetSource::Collider(k),
-                ..
-            } = f
-            {
-                if *k >= colliders.len() {
-                    return Err(Error::invalid(
-                        format!("forces[{i}].collider"),
-                        format!(
-                            "no collider with index {k} (the world has {})",
-                            colliders.len()
-                        ),
-                    ));
-                }
-            }
-        }
+        check_world_inputs(&options, &forces, &colliders)?;
         let velocity_dependent = forces.iter().any(Force::velocity_dependent);
         if velocity_dependent && scheme.family() == stepwise_ode::schemes::Family::Verlet {
             let i = forces
@@ -1150,3 +1122,42 @@ pub const MAX_ADVANCES: usize = 1_000_000;
 /// back to the exact crossing); only a feature thinner than that, grazed tangentially, could be missed.
 /// Planes are solved exactly instead.
 pub const MIN_ADVANCE: f64 = 1e-5;
+
+/// The checks every world makes of its inputs, flat or fused: a positive finite dt, a non-negative rest
+/// speed, and magnets that name an existing collider.
+pub(crate) fn check_world_inputs(
+    options: &WorldOptions,
+    forces: &[Force],
+    colliders: &[Collider],
+) -> Result<(), Error> {
+    if !(options.dt.is_finite() && options.dt > 0.0) {
+        return Err(Error::invalid(
+            "integrator.dt",
+            format!("must be a positive number of seconds, got {}", options.dt),
+        ));
+    }
+    if !(options.rest_speed.is_finite() && options.rest_speed >= 0.0) {
+        return Err(Error::invalid(
+            "rest_speed",
+            format!("must be a non-negative speed, got {}", options.rest_speed),
+        ));
+    }
+    for (i, f) in forces.iter().enumerate() {
+        if let Force::Magnet {
+            source: crate::force::MagnetSource::Collider(k),
+            ..
+        } = f
+        {
+            if *k >= colliders.len() {
+                return Err(Error::invalid(
+                    format!("forces[{i}].collider"),
+                    format!(
+                        "no collider with index {k} (the world has {})",
+                        colliders.len()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

@@ -97,7 +97,8 @@ proptest! {
         frames in prop::collection::vec(1e-6f64..=0.1, 1..40),
         replace in any::<bool>(),
     ) {
-        let mut w = world(1000, vec![]);
+        // rate < 500 /s over at most 39 frames of 0.1 s: at most 1950 births, so this pool never fills.
+        let mut w = world(2048, vec![]);
         w.set_emitters(vec![emitter(rate, EmitterShape::Point { at: Vec3::zeros() }, 0.0)], 1, WhenFull::DropNewest);
         let mut small = world(7, vec![]);
         let policy = if replace { WhenFull::ReplaceOldest } else { WhenFull::DropNewest };
