@@ -255,6 +255,9 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
             let file = a.file.display().to_string();
             // The particle crate's error already names the file, line, column and JSON path.
             let scene = Scene::from_file(&a.file)?;
+            if !scene.springs.is_empty() {
+                return run_springs(&a, &file, &scene);
+            }
             // Named systems add a `system` column; a scene without them keeps the published columns.
             let named = !scene.systems.is_empty();
             let mut header = vec!["t", "id", "x", "y", "z", "vx", "vy", "vz"];
@@ -321,4 +324,124 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
             print(&if a.json { to_json(&o) } else { table(&o) })
         }
     }
+}
+
+#[derive(Serialize)]
+struct SpringRunOut {
+    file: String,
+    /// Always Baraff–Witkin's linearised backward Euler for spring bodies.
+    scheme: String,
+    dt: f64,
+    duration: f64,
+    t: f64,
+    steps: u64,
+    bodies: Vec<SpringBodyOut>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    views: Option<ViewsOut>,
+}
+
+#[derive(Serialize)]
+struct SpringBodyOut {
+    name: String,
+    particles: usize,
+    springs: usize,
+    /// Final positions \[m\], one per particle (pinned ones included).
+    positions: Vec<[f64; 3]>,
+}
+
+/// `scene run` for a scene with `springs`: its ropes and cloths are stepped by Baraff–Witkin's implicit step
+/// (`stepwise_particles::cloth_scene`), reported by body, and with `--out` drawn as lines.
+fn run_springs(a: &RunArgs, file: &str, scene: &Scene) -> Result<()> {
+    use stepwise_particles::cloth_scene::SpringBodies;
+    if a.trajectory.is_some() {
+        anyhow::bail!(
+            "--trajectory: {file} has spring bodies (`springs`), which write no trajectory CSV; use --json or --out"
+        );
+    }
+    if !scene.particles.is_empty() || !scene.emitters.is_empty() || !scene.systems.is_empty() {
+        anyhow::bail!(
+            "{file}: a scene with `springs` runs its spring bodies only; move its particles, emitters or systems to a separate scene"
+        );
+    }
+    let mut steps = 0u64;
+    let mut t_end = 0.0;
+    let bodies = SpringBodies::run(scene, |t, _| {
+        if t > 0.0 {
+            steps += 1;
+        }
+        t_end = t;
+    })
+    .with_context(|| format!("{file}: the run failed"))?;
+    let views = match &a.out {
+        None => None,
+        Some(dir) => {
+            let stem = a
+                .file
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+            let frames = a
+                .frames
+                .map_or(scene.view.frames.unwrap_or(40), |n| n as usize);
+            let w = stepwise_studies::cloth_view::write(dir, &stem, scene, frames, &stem)?;
+            Some(ViewsOut {
+                dir: dir.display().to_string(),
+                html: dir.join(&w.html).display().to_string(),
+                frames: w.frames.len(),
+                dropped: w.dropped,
+                bytes: w.bytes,
+            })
+        }
+    };
+    let o = SpringRunOut {
+        file: file.to_string(),
+        scheme: "linear-implicit-euler".to_string(),
+        dt: scene.integrator.dt,
+        duration: scene.duration,
+        t: t_end,
+        steps,
+        bodies: bodies
+            .bodies
+            .iter()
+            .map(|b| SpringBodyOut {
+                name: b.name.clone(),
+                particles: b.system.n_particles(),
+                springs: b.system.springs().len(),
+                positions: b.positions().iter().map(|p| [p.x, p.y, p.z]).collect(),
+            })
+            .collect(),
+        views,
+    };
+    if a.json {
+        return print(&to_json(&o));
+    }
+    let mut text = format!(
+        "{}: {} steps of {} s with Baraff–Witkin's linear-implicit Euler to t = {} s\n",
+        o.file,
+        o.steps,
+        num(o.dt),
+        num(o.t)
+    );
+    if let Some(v) = &o.views {
+        text.push_str(&format!(
+            "views: {} ({} frames, {} kB)\n",
+            v.html,
+            v.frames,
+            v.bytes.div_ceil(1000)
+        ));
+    }
+    for b in &o.bodies {
+        let lowest = b
+            .positions
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::INFINITY, f64::min);
+        text.push_str(&format!(
+            "body {}: {} particles, {} springs, lowest y = {} m\n",
+            b.name,
+            b.particles,
+            b.springs,
+            num(lowest)
+        ));
+    }
+    print(&text)
 }

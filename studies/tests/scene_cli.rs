@@ -659,3 +659,70 @@ fn bad_systems_and_materials_exit_1_naming_the_field() {
         assert!(o.stdout.is_empty());
     }
 }
+
+/// A short rope pinned at its first particle, as `scenes/rope.json` but cheaper.
+const ROPE: &str = r#"{"format_version":1,"duration":0.5,
+  "integrator":{"scheme":"linear-implicit-euler","dt":0.01},
+  "forces":[{"type":"gravity","g":[0,-9.81,0]}],
+  "springs":[{"type":"rope","name":"rope","n":10,"length":1.0,"mass":0.1,"start":[0,2,0],
+    "direction":[1,0,0],"stiffness":2000,"damping":0.1,"pin":"first"}]}"#;
+
+/// `scene run` steps spring bodies (Baraff–Witkin) rather than ignoring them: the pinned end stays, the free
+/// end falls, and `--out` draws the frames and the player.
+#[test]
+fn spring_scenes_run_and_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "rope.json", ROPE);
+    let out = dir.path().join("views");
+    let d = run_json(&[
+        "scene",
+        "run",
+        &file,
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+        "--frames",
+        "5",
+    ]);
+    assert_eq!(d["steps"], 50);
+    assert_eq!(f(&d["t"]), 0.5);
+    assert_eq!(d["scheme"], "linear-implicit-euler");
+    let b = &d["bodies"][0];
+    assert_eq!(b["name"], "rope");
+    assert_eq!(b["particles"], 10);
+    let pos = b["positions"].as_array().unwrap();
+    assert_eq!(pos.len(), 10);
+    let p = |k: usize, c: usize| f(&pos[k][c]);
+    assert_eq!(
+        (p(0, 0), p(0, 1), p(0, 2)),
+        (0.0, 2.0, 0.0),
+        "the pin stays"
+    );
+    assert!(p(9, 1) < 1.5, "the free end fell: y = {}", p(9, 1));
+    assert_eq!(d["views"]["frames"], 5);
+    assert!(out.join("rope.html").exists());
+}
+
+/// A spring scene names the integrator it ignores, and the outputs it cannot write.
+#[test]
+fn spring_scenes_refuse_other_schemes_and_trajectories() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(
+        dir.path(),
+        "rope.json",
+        &ROPE.replace("linear-implicit-euler", "rk4"),
+    );
+    let o = stepwise(&["scene", "run", &file]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("integrator.scheme") && err.contains("rk4"),
+        "{err}"
+    );
+    let file = write(dir.path(), "rope2.json", ROPE);
+    let csv = dir.path().join("t.csv");
+    let o = stepwise(&["scene", "run", &file, "--trajectory", csv.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--trajectory"));
+    assert!(!csv.exists());
+}

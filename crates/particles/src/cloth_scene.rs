@@ -549,5 +549,15 @@ impl SpringBodies {
 
 /// The scene hook: validates `springs` by building it (cheap next to a run).
 pub fn validate(scene: &Scene) -> Result<(), Error> {
+    // Spring bodies have one integrator; another name would be silently ignored.
+    if !scene.springs.is_empty() && scene.integrator.scheme != "linear-implicit-euler" {
+        return Err(Error::invalid(
+            "integrator.scheme",
+            format!(
+                "spring bodies are stepped by Baraff–Witkin's linear-implicit-euler, got '{}'",
+                scene.integrator.scheme
+            ),
+        ));
+    }
     SpringBodies::from_scene(scene).map(|_| ())
 }
