@@ -98,10 +98,8 @@ impl DenseOutput {
         }
     }
 
-    /// The cubic Hermite interpolant through (t₀, y₀, f₀) and (t₀ + h, y₁, f₁):
-    /// q₁ = h f₀, q₂ = 3Δ − 2h f₀ − h f₁, q₃ = −2Δ + h f₀ + h f₁ with Δ = y₁ − y₀. Exact for cubics; error
-    /// O(h⁴) for smooth solutions.
-    pub fn set_hermite(&mut self, t0: f64, h: f64, y0: &[f64], y1: &[f64], f0: &[f64], f1: &[f64]) {
+    /// Starts a cubic over the step from (t₀, y₀): returns n and the three coefficient slices to fill.
+    fn begin_cubic(&mut self, t0: f64, h: f64, y0: &[f64]) -> (usize, [&mut [f64]; 3]) {
         let n = self.n;
         self.t0 = t0;
         self.h = h;
@@ -109,7 +107,14 @@ impl DenseOutput {
         self.y0.copy_from_slice(y0);
         let (q1, rest) = self.q.split_at_mut(n);
         let (q2, rest) = rest.split_at_mut(n);
-        let q3 = &mut rest[..n];
+        (n, [q1, q2, &mut rest[..n]])
+    }
+
+    /// The cubic Hermite interpolant through (t₀, y₀, f₀) and (t₀ + h, y₁, f₁):
+    /// q₁ = h f₀, q₂ = 3Δ − 2h f₀ − h f₁, q₃ = −2Δ + h f₀ + h f₁ with Δ = y₁ − y₀. Exact for cubics; error
+    /// O(h⁴) for smooth solutions.
+    pub fn set_hermite(&mut self, t0: f64, h: f64, y0: &[f64], y1: &[f64], f0: &[f64], f1: &[f64]) {
+        let (n, [q1, q2, q3]) = self.begin_cubic(t0, h, y0);
         for l in 0..n {
             let d = y1[l] - y0[l];
             let (a, b) = (h * f0[l], h * f1[l]);
@@ -131,14 +136,7 @@ impl DenseOutput {
         c2: &[f64],
         c3: &[f64],
     ) {
-        let n = self.n;
-        self.t0 = t0;
-        self.h = h;
-        self.degree = 3;
-        self.y0.copy_from_slice(y0);
-        let (q1, rest) = self.q.split_at_mut(n);
-        let (q2, rest) = rest.split_at_mut(n);
-        let q3 = &mut rest[..n];
+        let (n, [q1, q2, q3]) = self.begin_cubic(t0, h, y0);
         for l in 0..n {
             q1[l] = y1[l] - y0[l] + c2[l];
             q2[l] = c3[l] - c2[l];
