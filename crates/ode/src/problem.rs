@@ -84,6 +84,22 @@ pub trait Problem {
         false
     }
 
+    /// Writes the analytic Jacobian's values on `pattern` into `values` (length `pattern.nnz()`, in the
+    /// pattern's CSC order, entries of the pattern where ∂fᵢ/∂yⱼ = 0 set to 0) and returns `true`; returns
+    /// `false` (the default) when the problem provides none, or when `pattern` lacks an entry its Jacobian
+    /// needs (then `values` is unspecified). The sparse solvers then fall back to coloured finite
+    /// differences ([`crate::sparsity::ColoredFd`]). Must not allocate if the solver calling it is to stay
+    /// allocation-free.
+    fn sparse_jacobian(
+        &self,
+        _t: f64,
+        _y: &[f64],
+        _pattern: &crate::sparsity::Pattern,
+        _values: &mut [f64],
+    ) -> bool {
+        false
+    }
+
     /// The right-hand side over dual numbers, for forward-mode differentiation. Returns `false` (the
     /// default) when the problem has no scalar-generic right-hand side.
     fn rhs_dual(&self, _t: Dual, _y: &[Dual], _dydt: &mut [Dual]) -> bool {

@@ -145,6 +145,16 @@ impl Pattern {
         &self.row_idx[self.col_ptr[j]..self.col_ptr[j + 1]]
     }
 
+    /// The position of entry (i, j) in the CSC order (its index into a values array), `None` when (i, j)
+    /// is not in the pattern or out of range. A binary search in column j: O(log nnz(j)).
+    pub fn index(&self, i: usize, j: usize) -> Option<usize> {
+        if j >= self.n {
+            return None;
+        }
+        let lo = self.col_ptr[j];
+        self.col(j).binary_search(&i).ok().map(|k| lo + k)
+    }
+
     /// Column pointers (length n + 1): column j's entries are `col_ptr[j]..col_ptr[j + 1]`.
     pub fn col_ptr(&self) -> &[usize] {
         &self.col_ptr

@@ -15,10 +15,18 @@
 //! Hairer's: with the contraction rate θ = ‖ΔZₖ‖/‖ΔZₖ₋₁‖ and η = θ/(1 − θ), the iterate is accepted when
 //! η‖ΔZₖ‖ ≤ 1 in the weighted norm max |x_l|/(atol + rtol·|y_l|); the first iteration uses the previous
 //! solve's η^0.8. A failed solve is retried with a fresh Jacobian, then with halved steps.
+//!
+//! Large systems with a few non-zeros per row (a cloth, a discretised PDE) use the sparse constructors
+//! ([`ImplicitRk::new_sparse`], [`super::LinearImplicitEuler::new_sparse`]): J lives on a fixed
+//! [`Pattern`], its values come from the problem's [`Problem::sparse_jacobian`] or, when it has none, from
+//! coloured finite differences ([`ColoredFd`]), and I − γhJ is factored by [`SparseLu`], whose symbolic
+//! analysis is done once in the constructor. Everything else (Newton, reuse, halving, counting) is the
+//! same code as the dense path.
 
 use super::{Stepper, check_start, check_step};
 use crate::jacobian::{JacobianEvaluator, JacobianMethod};
-use crate::linalg::DenseLu;
+use crate::linalg::{DenseLu, SparseLu};
+use crate::sparsity::{ColoredFd, Pattern};
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
 /// Options of the implicit solvers. Build with `Default` and adjust fields, then
@@ -124,6 +132,8 @@ pub(crate) struct IterationMatrix {
     pub(crate) jac_version: u64,
     /// γh and J version of the current LU (`None` when there is no usable LU).
     pub(crate) lu_key: Option<(f64, u64)>,
+    /// When set, J and the LU are sparse and `jac`, `eval` and `lu` above are empty (dimension 0).
+    sparse: Option<Box<SparseIterationMatrix>>,
 }
 
 impl IterationMatrix {
@@ -137,7 +147,50 @@ impl IterationMatrix {
             jac_fresh: false,
             jac_version: 0,
             lu_key: None,
+            sparse: None,
         })
+    }
+
+    /// An iteration matrix on J's sparsity `pattern` (symbolic LU analysis of I + J's pattern here).
+    pub(crate) fn new_sparse(
+        pattern: Pattern,
+        method: JacobianMethod,
+        typical_scale: f64,
+    ) -> Result<Self> {
+        let n = pattern.n();
+        let sp = SparseIterationMatrix::new(pattern, method, typical_scale)?;
+        let mut im = Self::new(0, method, typical_scale)?;
+        im.n = n;
+        im.sparse = Some(Box::new(sp));
+        Ok(im)
+    }
+
+    /// `true` on the sparse path.
+    pub(crate) fn is_sparse(&self) -> bool {
+        self.sparse.is_some()
+    }
+
+    /// The Jacobian method in use (the requested one before the first `prepare`).
+    pub(crate) fn method(&self) -> JacobianMethod {
+        match &self.sparse {
+            Some(sp) => sp.method,
+            None => self.eval.method(),
+        }
+    }
+
+    /// Overwrites `b` with (I − γhJ)⁻¹b using the current LU. A non-finite result of the sparse solve is
+    /// `Singular` (the dense solve leaves it to the caller's checks, as before).
+    pub(crate) fn solve_in_place(&mut self, b: &mut [f64]) -> Result<(), AttemptFailure> {
+        match self.sparse.as_mut() {
+            Some(sp) => sp
+                .lu
+                .solve_in_place(b)
+                .map_err(|_| AttemptFailure::Singular),
+            None => {
+                self.lu.solve_in_place(b);
+                Ok(())
+            }
+        }
     }
 
     /// Resolves the Jacobian method on a problem; keeps the probe's Jacobian as the one at (t0, y0).
@@ -148,8 +201,15 @@ impl IterationMatrix {
         y0: &[f64],
         stats: &mut Stats,
     ) -> Result<()> {
-        let got = self.eval.prepare(problem, t0, y0, &mut self.jac, stats)?;
-        self.jac_valid = got && self.jac.iter().all(|x| x.is_finite());
+        self.jac_valid = match self.sparse.as_mut() {
+            Some(sp) => {
+                sp.prepare(problem, t0, y0, stats)? && sp.jvals.iter().all(|x| x.is_finite())
+            }
+            None => {
+                let got = self.eval.prepare(problem, t0, y0, &mut self.jac, stats)?;
+                got && self.jac.iter().all(|x| x.is_finite())
+            }
+        };
         self.jac_fresh = self.jac_valid;
         self.jac_version += 1;
         self.lu_key = None;
@@ -166,12 +226,18 @@ impl IterationMatrix {
     ) -> Result<(), AttemptFailure> {
         self.jac_version += 1;
         self.lu_key = None;
-        let r = self.eval.evaluate_into(problem, t, y, &mut self.jac, stats);
+        let r = match self.sparse.as_mut() {
+            Some(sp) => sp.evaluate(problem, t, y, stats),
+            None => self
+                .eval
+                .evaluate_into(problem, t, y, &mut self.jac, stats)
+                .map_err(|e| AttemptFailure::NonFiniteJacobian {
+                    component: e.component,
+                }),
+        };
         self.jac_valid = r.is_ok();
         self.jac_fresh = r.is_ok();
-        r.map_err(|e| AttemptFailure::NonFiniteJacobian {
-            component: e.component,
-        })
+        r
     }
 
     /// Makes the LU of I − γhJ current, refactoring only when γh moved by more than `ratio` or J changed.
@@ -187,14 +253,20 @@ impl IterationMatrix {
                 return Ok(());
             }
         }
-        let n = self.n;
-        let m = self.lu.matrix_mut();
-        for (k, (mk, jk)) in m.iter_mut().zip(&self.jac).enumerate() {
-            let diag = if k % (n + 1) == 0 { 1.0 } else { 0.0 };
-            *mk = diag - gh * jk;
-        }
         stats.lu_factorizations += 1;
-        match self.lu.factor_in_place() {
+        let factored = match self.sparse.as_mut() {
+            Some(sp) => sp.factor(gh),
+            None => {
+                let n = self.n;
+                let m = self.lu.matrix_mut();
+                for (k, (mk, jk)) in m.iter_mut().zip(&self.jac).enumerate() {
+                    let diag = if k % (n + 1) == 0 { 1.0 } else { 0.0 };
+                    *mk = diag - gh * jk;
+                }
+                self.lu.factor_in_place().map_err(|_| ())
+            }
+        };
+        match factored {
             Ok(()) => {
                 self.lu_key = Some((gh, self.jac_version));
                 Ok(())
@@ -210,6 +282,162 @@ impl IterationMatrix {
     pub(crate) fn lu_gh(&self) -> f64 {
         self.lu_key.map_or(f64::NAN, |k| k.0)
     }
+}
+
+/// The sparse half of an [`IterationMatrix`]: J's values on a fixed pattern, from the problem's
+/// [`Problem::sparse_jacobian`] or from coloured forward differences, and the sparse LU of I − γhJ on the
+/// pattern with the diagonal. Owns every buffer: evaluating, factoring and solving do not allocate (but
+/// see [`ImplicitRk::new_sparse`] on faer's first factorizations).
+#[derive(Debug)]
+struct SparseIterationMatrix {
+    cfd: ColoredFd,
+    /// J's values in the pattern's CSC order.
+    jvals: Vec<f64>,
+    /// For entry k of J's pattern, its index in the LU's pattern (J's with the diagonal).
+    map: Vec<usize>,
+    /// Index of (i, i) in the LU's pattern.
+    diag: Vec<usize>,
+    lu: SparseLu,
+    /// f(t, y) for the finite differences.
+    f0: Vec<f64>,
+    typical_scale: f64,
+    requested: JacobianMethod,
+    /// Resolved by `prepare` (never `Auto` afterwards).
+    method: JacobianMethod,
+}
+
+impl Clone for SparseIterationMatrix {
+    fn clone(&self) -> Self {
+        // faer's factorization is not `Clone`: rebuild from the pattern (valid once, so valid again);
+        // the values follow, the factorization is redone at the next step.
+        let pattern = self.cfd.pattern().clone();
+        let mut c = Self::new(pattern, self.requested, self.typical_scale)
+            .expect("the pattern and options were valid once");
+        c.jvals.copy_from_slice(&self.jvals);
+        c.method = self.method;
+        c
+    }
+}
+
+impl SparseIterationMatrix {
+    fn new(pattern: Pattern, method: JacobianMethod, typical_scale: f64) -> Result<Self> {
+        if method == JacobianMethod::Dual {
+            return Err(Error::invalid(
+                "dual-number Jacobians are not available on the sparse path; choose auto, analytic \
+                 (the problem's sparse_jacobian) or finite-difference (coloured differences)",
+            ));
+        }
+        let full = pattern.with_diagonal();
+        let n = pattern.n();
+        let index = |i: usize, j: usize| full.index(i, j).expect("J's pattern is inside I + J's");
+        let mut map = Vec::with_capacity(pattern.nnz());
+        for j in 0..n {
+            for &i in pattern.col(j) {
+                map.push(index(i, j));
+            }
+        }
+        let diag = (0..n).map(|i| index(i, i)).collect();
+        Ok(Self {
+            jvals: vec![0.0; pattern.nnz()],
+            cfd: ColoredFd::new(pattern, typical_scale)?,
+            map,
+            diag,
+            lu: SparseLu::new(&full)?,
+            f0: vec![0.0; n],
+            typical_scale,
+            requested: method,
+            method,
+        })
+    }
+
+    /// Checks the dimension and resolves `Auto` by probing the problem's sparse Jacobian at (t, y); an
+    /// analytic probe leaves J there in `jvals` and returns `true` (as [`JacobianEvaluator::prepare`]).
+    fn prepare<P: Problem + ?Sized>(
+        &mut self,
+        problem: &P,
+        t: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) -> Result<bool> {
+        let n = self.f0.len();
+        if problem.dim() != n {
+            return Err(Error::invalid(format!(
+                "the sparsity pattern is {n}×{n} but the problem has dimension {}",
+                problem.dim()
+            )));
+        }
+        match self.requested {
+            JacobianMethod::Auto | JacobianMethod::Analytic => {
+                if problem.sparse_jacobian(t, y, self.cfd.pattern(), &mut self.jvals) {
+                    stats.jac_evals += 1;
+                    self.method = JacobianMethod::Analytic;
+                    Ok(true)
+                } else if self.requested == JacobianMethod::Auto {
+                    self.method = JacobianMethod::FiniteDifference;
+                    Ok(false)
+                } else {
+                    Err(Error::invalid(
+                        "the analytic sparse Jacobian was requested but the problem provides none on this \
+                         pattern (Problem::sparse_jacobian returned false); choose finite-difference or auto",
+                    ))
+                }
+            }
+            _ => {
+                self.method = JacobianMethod::FiniteDifference;
+                Ok(false)
+            }
+        }
+    }
+
+    /// J at (t, y): one call of the analytic sparse Jacobian, or f(t, y) plus one evaluation of f per
+    /// colour (all counted in `jac_rhs_evals`, as the dense finite differences count their n + 1).
+    fn evaluate<P: Problem + ?Sized>(
+        &mut self,
+        problem: &P,
+        t: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) -> Result<(), AttemptFailure> {
+        let analytic = self.method == JacobianMethod::Analytic
+            && problem.sparse_jacobian(t, y, self.cfd.pattern(), &mut self.jvals);
+        if analytic {
+            stats.jac_evals += 1;
+        } else {
+            // Without `prepare` (or if the problem stopped providing it) fall back to differences.
+            self.method = JacobianMethod::FiniteDifference;
+            problem.rhs(t, y, &mut self.f0);
+            stats.jac_rhs_evals += 1;
+            self.cfd
+                .jacobian_into(problem, t, y, &self.f0, &mut self.jvals, stats)
+                .map_err(|_| AttemptFailure::Singular)?;
+        }
+        match self.jvals.iter().position(|v| !v.is_finite()) {
+            Some(k) => Err(AttemptFailure::NonFiniteJacobian {
+                component: self.cfd.pattern().row_idx()[k],
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Writes I − γhJ into the LU's values and factors it (numeric phase only).
+    fn factor(&mut self, gh: f64) -> Result<(), ()> {
+        let vals = self.lu.values_mut();
+        vals.fill(0.0);
+        for &d in &self.diag {
+            vals[d] = 1.0;
+        }
+        for (&k, &j) in self.map.iter().zip(&self.jvals) {
+            vals[k] -= gh * j;
+        }
+        self.lu.factor_in_place().map_err(|_| ())
+    }
+}
+
+/// A sparse solver's pattern fixes its dimension: it cannot be rebuilt for another one.
+pub(crate) fn sparse_dim_error(n: usize, got: usize) -> Error {
+    Error::invalid(format!(
+        "the solver was built on a {n}×{n} sparsity pattern but the initial state has {got} components"
+    ))
 }
 
 /// Turns the failure of the last allowed attempt into the user-facing error.
@@ -309,6 +537,42 @@ impl ImplicitRk {
     pub fn with_options(tableau: ButcherTableau, n: usize, opts: ImplicitOptions) -> Result<Self> {
         tableau.check()?;
         opts.validate()?;
+        let im = IterationMatrix::new(n, opts.jacobian, opts.typical_scale)?;
+        Self::build(tableau, n, opts, im)
+    }
+
+    /// A solver whose Jacobian has the sparsity `pattern` (declared, e.g. a spring system's, or from
+    /// [`Pattern::detect`]), with default options: see [`sparse_with_options`](Self::sparse_with_options).
+    pub fn new_sparse(tableau: ButcherTableau, pattern: Pattern) -> Result<Self> {
+        Self::sparse_with_options(tableau, pattern, ImplicitOptions::default())
+    }
+
+    /// A solver on J's sparsity `pattern` (n × n; the problem must have dimension n). J's values come from
+    /// the problem's [`Problem::sparse_jacobian`] (`Auto` or `Analytic`) or, when it provides none (or for
+    /// `FiniteDifference`), from coloured forward differences: f(t, y) plus one evaluation of f per colour
+    /// of the pattern's columns, counted in `jac_rhs_evals`. I − γhJ is factored by the sparse LU on the
+    /// pattern with the diagonal, its symbolic analysis done here. `Dual` is `InvalidInput`.
+    ///
+    /// faer's numeric factorization keeps its storage and grows it to the largest fill partial pivoting
+    /// has produced, so the first factorizations may allocate; after them `step` allocates nothing.
+    pub fn sparse_with_options(
+        tableau: ButcherTableau,
+        pattern: Pattern,
+        opts: ImplicitOptions,
+    ) -> Result<Self> {
+        opts.validate()?;
+        let n = pattern.n();
+        let im = IterationMatrix::new_sparse(pattern, opts.jacobian, opts.typical_scale)?;
+        Self::build(tableau, n, opts, im)
+    }
+
+    fn build(
+        tableau: ButcherTableau,
+        n: usize,
+        opts: ImplicitOptions,
+        im: IterationMatrix,
+    ) -> Result<Self> {
+        tableau.check()?;
         let s = tableau.stages;
         if (0..s).any(|i| (i + 1..s).any(|j| tableau.a(i, j) != 0.0)) {
             return Err(Error::invalid(format!(
@@ -348,7 +612,7 @@ impl ImplicitRk {
             h_prev: 0.0,
             eta_old: 1.0,
             theta_step: 0.0,
-            im: IterationMatrix::new(n, opts.jacobian, opts.typical_scale)?,
+            im,
             stats: Stats::default(),
             tableau,
         })
@@ -366,7 +630,12 @@ impl ImplicitRk {
 
     /// The Jacobian method in use (resolved at `reset`; `Auto` before the first reset).
     pub fn jacobian_method(&self) -> JacobianMethod {
-        self.im.eval.method()
+        self.im.method()
+    }
+
+    /// `true` when built on a sparsity pattern ([`new_sparse`](Self::new_sparse)).
+    pub fn is_sparse(&self) -> bool {
+        self.im.is_sparse()
     }
 
     /// One attempt at a step of size h from the current state; on success the state advances.
@@ -491,8 +760,10 @@ impl ImplicitRk {
             for l in 0..n {
                 self.delta[l] = gh * self.f[l] - z[l];
             }
-            self.im.lu.solve_in_place(&mut self.delta);
             self.stats.linear_solves += 1;
+            if self.im.solve_in_place(&mut self.delta).is_err() {
+                return Err(AttemptFailure::Newton { iterations: k + 1 });
+            }
             let mut norm = 0.0f64;
             for l in 0..n {
                 norm = norm.max((self.delta[l] * self.weight[l]).abs());
@@ -551,6 +822,9 @@ impl<P: Problem + ?Sized> Stepper<P> for ImplicitRk {
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
         check_start(problem, t0, y0)?;
         if self.n != y0.len() {
+            if self.im.is_sparse() {
+                return Err(sparse_dim_error(self.n, y0.len()));
+            }
             *self = ImplicitRk::with_options(self.tableau.clone(), y0.len(), self.opts)?;
         }
         self.t = t0;

@@ -1,11 +1,13 @@
 //! The linearly implicit (Rosenbrock–) Euler method: one linear solve per step, no Newton iteration.
 
 use super::implicit::{
-    AttemptFailure, ImplicitOptions, IterationMatrix, StepAttempt, failure_error, with_halving,
+    AttemptFailure, ImplicitOptions, IterationMatrix, StepAttempt, failure_error, sparse_dim_error,
+    with_halving,
 };
 use super::{Stepper, check_start, check_step};
 use crate::jacobian::JacobianMethod;
 use crate::schemes::linear_implicit_euler::{NAME, ORDER};
+use crate::sparsity::Pattern;
 use crate::{Problem, Result, Stats};
 
 /// yₙ₊₁ = yₙ + h (I − hJ)⁻¹ f(tₙ, yₙ) with J = ∂f/∂y(tₙ, yₙ): the seed's implicit Euler, which is one
@@ -14,6 +16,9 @@ use crate::{Problem, Result, Stats};
 /// Every step evaluates f and J at (tₙ, yₙ), factors I − hJ and solves once: 1 RHS evaluation, 1 Jacobian,
 /// 1 LU and 1 linear solve per step. The Newton options of [`ImplicitOptions`] do not apply; the Jacobian
 /// method, its typical scale and `max_halvings` (used when I − hJ is singular) do.
+///
+/// On a spring system with J = [[0, I], [M⁻¹K, M⁻¹D]] this is Baraff and Witkin's implicit step; the
+/// sparse constructor ([`new_sparse`](Self::new_sparse)) runs it on the problem's sparsity pattern.
 #[derive(Debug, Clone)]
 pub struct LinearImplicitEuler {
     opts: ImplicitOptions,
@@ -35,21 +40,48 @@ impl LinearImplicitEuler {
     /// A solver with the given options (`InvalidInput` if one is out of range).
     pub fn with_options(n: usize, opts: ImplicitOptions) -> Result<Self> {
         opts.validate()?;
-        Ok(Self {
+        let im = IterationMatrix::new(n, opts.jacobian, opts.typical_scale)?;
+        Ok(Self::build(n, opts, im))
+    }
+
+    /// A solver on J's sparsity `pattern` with default options: see
+    /// [`sparse_with_options`](Self::sparse_with_options).
+    pub fn new_sparse(pattern: Pattern) -> Result<Self> {
+        Self::sparse_with_options(pattern, ImplicitOptions::default())
+    }
+
+    /// A solver on J's sparsity `pattern` (n × n), as [`ImplicitRk::sparse_with_options`](super::ImplicitRk::sparse_with_options):
+    /// J from the problem's [`Problem::sparse_jacobian`] or coloured finite differences, I − hJ by the
+    /// sparse LU whose symbolic analysis is done here. Per step: 1 RHS evaluation, 1 Jacobian (plus
+    /// 1 + colours RHS evaluations in `jac_rhs_evals` when by differences), 1 LU, 1 linear solve.
+    pub fn sparse_with_options(pattern: Pattern, opts: ImplicitOptions) -> Result<Self> {
+        opts.validate()?;
+        let n = pattern.n();
+        let im = IterationMatrix::new_sparse(pattern, opts.jacobian, opts.typical_scale)?;
+        Ok(Self::build(n, opts, im))
+    }
+
+    fn build(n: usize, opts: ImplicitOptions, im: IterationMatrix) -> Self {
+        Self {
             opts,
             n,
             t: 0.0,
             y: vec![0.0; n],
             f: vec![0.0; n],
             y_save: vec![0.0; n],
-            im: IterationMatrix::new(n, opts.jacobian, opts.typical_scale)?,
+            im,
             stats: Stats::default(),
-        })
+        }
     }
 
     /// The Jacobian method in use (resolved at `reset`).
     pub fn jacobian_method(&self) -> JacobianMethod {
-        self.im.eval.method()
+        self.im.method()
+    }
+
+    /// `true` when built on a sparsity pattern ([`new_sparse`](Self::new_sparse)).
+    pub fn is_sparse(&self) -> bool {
+        self.im.is_sparse()
     }
 }
 
@@ -65,8 +97,8 @@ impl<P: Problem + ?Sized> StepAttempt<P> for LinearImplicitEuler {
         for v in self.f.iter_mut() {
             *v *= h;
         }
-        self.im.lu.solve_in_place(&mut self.f);
         self.stats.linear_solves += 1;
+        self.im.solve_in_place(&mut self.f)?;
         for (y, d) in self.y.iter_mut().zip(&self.f) {
             *y += d;
         }
@@ -94,6 +126,9 @@ impl<P: Problem + ?Sized> Stepper<P> for LinearImplicitEuler {
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
         check_start(problem, t0, y0)?;
         if self.n != y0.len() {
+            if self.im.is_sparse() {
+                return Err(sparse_dim_error(self.n, y0.len()));
+            }
             *self = LinearImplicitEuler::with_options(y0.len(), self.opts)?;
         }
         self.t = t0;
