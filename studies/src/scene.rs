@@ -1,12 +1,15 @@
-//! `stepwise scene run FILE [--json] [--trajectory out.csv] [--out DIR [--frames N]]`: runs a particle scene
-//! (see `docs/scenes.md`) and reports its steps, every located impact and the final particles; with `--out`
-//! also writes SVG views of recorded frames and an HTML player (`stepwise_studies::view_scene`).
+//! `stepwise scene run FILE [--json] [--trajectory out.csv] [--out DIR [--frames N]] [--path P]`: runs a
+//! particle scene (see `docs/scenes.md`) and reports its steps, every located impact, the final particles and
+//! the path (fused or flat) each system ran on; with `--out` also writes SVG views of recorded frames and an
+//! HTML player (`stepwise_studies::view_scene`).
 
 use anyhow::{Context, Result};
-use clap::{Args, Subcommand};
+use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
+use stepwise_particles::scene::PathSpec;
+use stepwise_particles::world::ParticleView;
 use stepwise_particles::{Scene, SceneResult, WorldStats};
 use stepwise_studies::output::{Csv, num, to_json, write_atomic};
 use stepwise_studies::view_scene::{record, write_views};
@@ -38,6 +41,29 @@ pub struct RunArgs {
     /// 120 are written, fewer if the frames would exceed 4 MB.
     #[arg(long, value_name = "N", requires = "out", value_parser = clap::value_parser!(u64).range(1..=100_000))]
     frames: Option<u64>,
+    /// Stepping path, overriding the scene's `integrator.path`: auto (the fused per-particle path for every
+    /// system whose forces are local and whose scheme it runs, flat for the others), fused (every system, or
+    /// exit 1 saying why one cannot), flat (every system).
+    #[arg(long, value_enum, value_name = "PATH")]
+    path: Option<PathArg>,
+}
+
+/// `--path`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum PathArg {
+    Auto,
+    Fused,
+    Flat,
+}
+
+impl From<PathArg> for PathSpec {
+    fn from(p: PathArg) -> Self {
+        match p {
+            PathArg::Auto => PathSpec::Auto,
+            PathArg::Fused => PathSpec::Fused,
+            PathArg::Flat => PathSpec::Flat,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -84,6 +110,11 @@ struct RunOut {
 #[derive(Serialize)]
 struct SystemOut {
     name: String,
+    /// `"fused"` or `"flat"`: the path the system ran on.
+    path: &'static str,
+    /// Why it ran on the flat path.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    flat_reason: Option<String>,
     particles: usize,
     impacts: u64,
     emission: EmissionOut,
@@ -159,6 +190,8 @@ fn report(file: &str, scene: &Scene, r: &SceneResult, views: Option<ViewsOut>) -
             .iter()
             .map(|s| SystemOut {
                 name: s.name.clone(),
+                path: s.path.name(),
+                flat_reason: s.flat_reason.clone(),
                 particles: s.living,
                 impacts: s.stats.collisions,
                 emission: emission(&s.stats),
@@ -192,13 +225,23 @@ fn table(o: &RunOut) -> String {
             }
         ));
     }
+    let path = |sys: &SystemOut| match &sys.flat_reason {
+        Some(why) => format!("{} ({why})", sys.path),
+        None => sys.path.to_string(),
+    };
     if o.systems.len() > 1 {
         for sys in &o.systems {
             s.push_str(&format!(
-                "system {}: {} particles at the end, {} impacts, emitted {}\n",
-                sys.name, sys.particles, sys.impacts, sys.emission.emitted
+                "system {}: {} particles at the end, {} impacts, emitted {}, path {}\n",
+                sys.name,
+                sys.particles,
+                sys.impacts,
+                sys.emission.emitted,
+                path(sys)
             ));
         }
+    } else if let Some(sys) = o.systems.first() {
+        s.push_str(&format!("path: {}\n", path(sys)));
     }
     let e = &o.emission;
     if e.emitted + e.dropped_inside + e.dropped_full + e.pair_collisions > 0 {
@@ -254,10 +297,20 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
         SceneCommand::Run(a) => {
             let file = a.file.display().to_string();
             // The particle crate's error already names the file, line, column and JSON path.
-            let scene = Scene::from_file(&a.file)?;
+            let mut scene = Scene::from_file(&a.file)?;
             if !scene.springs.is_empty() {
                 return run_springs(&a, &file, &scene);
             }
+            if let Some(p) = a.path {
+                scene.integrator.path = Some(p.into());
+            }
+            let failed = || match a.path {
+                Some(p) => format!(
+                    "{file}: the run failed (--path {} sets integrator.path)",
+                    PathSpec::from(p).name()
+                ),
+                None => format!("{file}: the run failed"),
+            };
             // Named systems add a `system` column; a scene without them keeps the published columns.
             let named = !scene.systems.is_empty();
             let mut header = vec!["t", "id", "x", "y", "z", "vx", "vy", "vz"];
@@ -270,12 +323,12 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
                     return;
                 };
                 for sys in systems {
-                    let w = &sys.world;
-                    for s in w.pool.alive_slots() {
-                        let (p, v) = (w.pool.position[s], w.pool.velocity[s]);
+                    let w = &sys.sim;
+                    for s in w.alive_slots() {
+                        let (p, v) = (w.position(s), w.velocity(s));
                         let mut row = vec![
-                            num(w.t),
-                            w.pool.id[s].to_string(),
+                            num(w.time()),
+                            w.id(s).to_string(),
                             num(p.x),
                             num(p.y),
                             num(p.z),
@@ -291,15 +344,10 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
                 }
             };
             let (result, views) = match &a.out {
-                None => (
-                    scene
-                        .run_systems(&mut rows)
-                        .with_context(|| format!("{file}: the run failed"))?,
-                    None,
-                ),
+                None => (scene.run_systems(&mut rows).with_context(failed)?, None),
                 Some(dir) => {
                     let rec = record(&scene, a.frames.map(|n| n as usize), &mut rows)
-                        .with_context(|| format!("{file}: the run failed"))?;
+                        .with_context(failed)?;
                     let stem = a
                         .file
                         .file_stem()
@@ -353,6 +401,11 @@ struct SpringBodyOut {
 /// (`stepwise_particles::cloth_scene`), reported by body, and with `--out` drawn as lines.
 fn run_springs(a: &RunArgs, file: &str, scene: &Scene) -> Result<()> {
     use stepwise_particles::cloth_scene::SpringBodies;
+    if let Some(PathArg::Fused) = a.path {
+        anyhow::bail!(
+            "--path fused: {file} has spring bodies (`springs`), which Baraff–Witkin's implicit step integrates, not the fused particle path"
+        );
+    }
     if a.trajectory.is_some() {
         anyhow::bail!(
             "--trajectory: {file} has spring bodies (`springs`), which write no trajectory CSV; use --json or --out"

@@ -9,6 +9,7 @@ use std::path::Path;
 use stepwise_particles::frames::{Frame, Recorder};
 use stepwise_particles::scene::{System, View};
 use stepwise_particles::visual::{Rgb, VisualMaterial};
+use stepwise_particles::world::ParticleView;
 use stepwise_particles::{Scene, SceneResult, Shape};
 
 /// A scene run with its recorded frames.
@@ -51,14 +52,9 @@ pub fn record(
         if names.is_empty() {
             names = systems.iter().map(|s| s.name.clone()).collect();
             materials = systems.iter().map(|s| s.material.clone()).collect();
-            shapes = systems[0]
-                .world
-                .colliders()
-                .iter()
-                .map(|c| c.shape)
-                .collect();
+            shapes = systems[0].sim.colliders().iter().map(|c| c.shape).collect();
         }
-        recorder.observe(systems[0].world.t, systems.iter().map(|s| &s.world));
+        recorder.observe(systems[0].sim.time(), systems.iter().map(|s| &s.sim));
         also(systems, output);
     })?;
     Ok(SceneRecording {

@@ -1,9 +1,10 @@
 //! Frame snapshots for views: the living particles of each system at chosen times, each with a short
-//! trail of its recent positions. Recording only reads the worlds; drawing is someone else's job.
+//! trail of its recent positions. Recording only reads the worlds (through [`ParticleView`], so flat and
+//! fused worlds alike); drawing is someone else's job.
 
 use crate::Vec3;
 use crate::pool::ParticleId;
-use crate::world::World;
+use crate::world::ParticleView;
 
 /// One particle in a frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,15 +83,19 @@ impl Recorder {
     /// Shows the recorder the worlds (one per system, always in the same order) at their common time `t`:
     /// call it at the start and after every frame step. It records a frame at the first call at or after
     /// each frame time (to rounding) and remembers positions for the trails.
-    pub fn observe<'a>(&mut self, t: f64, worlds: impl IntoIterator<Item = &'a World>) {
-        let worlds: Vec<&World> = worlds.into_iter().collect();
+    pub fn observe<'a, W: ParticleView + 'a>(
+        &mut self,
+        t: f64,
+        worlds: impl IntoIterator<Item = &'a W>,
+    ) {
+        let worlds: Vec<&W> = worlds.into_iter().collect();
         let due =
             self.next < self.times.len() && t >= self.times[self.next] - 1e-9 * (1.0 + t.abs());
         if due {
             let systems = worlds
                 .iter()
                 .enumerate()
-                .map(|(k, w)| self.snapshot(k, w))
+                .map(|(k, w)| self.snapshot(k, *w))
                 .collect();
             self.frames.push(Frame { t, systems });
             while self.next < self.times.len()
@@ -114,18 +119,16 @@ impl Recorder {
             let snap = &mut hist[ring];
             snap.clear();
             snap.extend(
-                (0..w.pool.capacity())
-                    .map(|s| (w.pool.alive[s].then_some(w.pool.id[s]), w.pool.position[s])),
+                (0..w.slot_count()).map(|s| (w.is_alive(s).then(|| w.id(s)), w.position(s))),
             );
         }
         self.taken += 1;
     }
 
-    fn snapshot(&self, k: usize, w: &World) -> Vec<FrameParticle> {
-        w.pool
-            .alive_slots()
+    fn snapshot<W: ParticleView>(&self, k: usize, w: &W) -> Vec<FrameParticle> {
+        w.alive_slots()
             .map(|s| {
-                let id = w.pool.id[s];
+                let id = w.id(s);
                 let mut trail = Vec::new();
                 if let Some(hist) = self.history.get(k) {
                     // Walk back from the latest snapshot while the slot still held this particle.
@@ -139,9 +142,9 @@ impl Recorder {
                 }
                 FrameParticle {
                     id,
-                    position: w.pool.position[s],
-                    age: w.pool.age[s],
-                    radius: w.pool.radius[s],
+                    position: w.position(s),
+                    age: w.age(s),
+                    radius: w.radius(s),
                     trail,
                 }
             })

@@ -821,6 +821,16 @@ impl FusedWorld {
         self.age[slot]
     }
 
+    /// Radius of slot `slot` \[m\].
+    pub fn radius(&self, slot: usize) -> f64 {
+        self.radius[slot]
+    }
+
+    /// Whether slot `slot` holds a living particle (`false` beyond the capacity).
+    pub fn is_alive(&self, slot: usize) -> bool {
+        self.alive.get(slot).copied().unwrap_or(false)
+    }
+
     /// Adds a particle in the lowest free slot; `None` when the pool is full.
     pub fn spawn(&mut self, init: &ParticleInit) -> Option<ParticleId> {
         let Reverse(slot) = self.free.pop()?;

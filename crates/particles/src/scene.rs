@@ -4,10 +4,13 @@
 use crate::collider::Shape;
 use crate::emit::{Burst, Emitter, EmitterShape, Sample, Schedule};
 use crate::force::{Falloff, Force, MagnetSource};
+use crate::fused::{FusedOptions, FusedWorld};
 use crate::impulse::Material;
 use crate::pool::{ParticleId, ParticleInit};
 use crate::visual::{Rgb, VisualKey, VisualMaterial};
-use crate::world::{Collider, CollisionRecord, WhenFull, World, WorldOptions, WorldStats};
+use crate::world::{
+    Collider, CollisionRecord, ParticleView, WhenFull, World, WorldOptions, WorldStats,
+};
 use crate::{Error, Vec3};
 use serde::Deserialize;
 use stepwise_ode::Scheme;
@@ -190,14 +193,179 @@ pub const SYSTEM_COLORS: [Rgb; 6] = [
     Rgb(86, 180, 233),
 ];
 
-/// A built particle system: its name, its world (pool, emitters, forces, the scene's colliders) and look.
+/// A built particle system: its name, its simulation (pool, emitters, forces, the scene's colliders) on the
+/// path it runs on, and its look.
 pub struct System {
     /// Name (`"default"` for a scene without `systems`).
     pub name: String,
-    /// The simulation.
-    pub world: World,
+    /// The simulation, flat or fused; observers read it through [`ParticleView`].
+    pub sim: Sim,
+    /// Why the system runs on the flat path (`None` on the fused path).
+    pub flat_reason: Option<String>,
     /// Colour and size over age.
     pub material: VisualMaterial,
+}
+
+impl System {
+    /// The flat-path world, if the system runs on the flat path.
+    pub fn world(&self) -> Option<&World> {
+        self.sim.as_flat()
+    }
+}
+
+/// `integrator.path`: which stepping path the systems take — `"auto"` (the default: the fused per-particle
+/// path for every system it can run, the flat-vector path for the others), `"fused"` (every system on the
+/// fused path, an error naming the reason if one cannot be) or `"flat"` (every system on the flat path).
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PathSpec {
+    /// Fused where eligible, flat elsewhere.
+    #[default]
+    Auto,
+    /// Fused for every system, or an error.
+    Fused,
+    /// Flat for every system.
+    Flat,
+}
+
+impl PathSpec {
+    /// The name as written in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            PathSpec::Auto => "auto",
+            PathSpec::Fused => "fused",
+            PathSpec::Flat => "flat",
+        }
+    }
+}
+
+/// The path a system runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SimPath {
+    /// [`World`]: one ODE over the flat state vector, for coupled systems too.
+    Flat,
+    /// [`FusedWorld`]: one pass per step over structure-of-arrays storage, local forces only.
+    Fused,
+}
+
+impl SimPath {
+    /// `"flat"` or `"fused"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimPath::Flat => "flat",
+            SimPath::Fused => "fused",
+        }
+    }
+}
+
+/// A system's simulation on one of the two paths (both give the same trajectories for the same scheme).
+pub enum Sim {
+    /// The flat-vector path.
+    Flat(World),
+    /// The fused per-particle path.
+    Fused(Box<FusedWorld>),
+}
+
+/// Evaluates `$e` with `$w` bound to the world (`&World` or `&FusedWorld`) inside the [`Sim`] `$sim`.
+macro_rules! on_sim {
+    ($sim:expr, $w:ident => $e:expr) => {
+        match $sim {
+            Sim::Flat($w) => $e,
+            Sim::Fused(b) => {
+                let $w: &FusedWorld = b;
+                $e
+            }
+        }
+    };
+}
+
+impl Sim {
+    /// Which path this is.
+    pub fn path(&self) -> SimPath {
+        match self {
+            Sim::Flat(_) => SimPath::Flat,
+            Sim::Fused(_) => SimPath::Fused,
+        }
+    }
+
+    /// One frame step of `h` ([`World::step`] or [`FusedWorld::step`]).
+    pub fn step(&mut self, h: f64) -> Result<(), Error> {
+        match self {
+            Sim::Flat(w) => w.step(h),
+            Sim::Fused(w) => w.step(h),
+        }
+    }
+
+    /// Sets the clock (the scene driver lands each step on its frame time exactly).
+    pub fn set_time(&mut self, t: f64) {
+        match self {
+            Sim::Flat(w) => w.t = t,
+            Sim::Fused(w) => w.t = t,
+        }
+    }
+
+    /// The frame step.
+    pub fn dt(&self) -> f64 {
+        on_sim!(self, w => w.dt())
+    }
+
+    /// The flat world, if on the flat path.
+    pub fn as_flat(&self) -> Option<&World> {
+        match self {
+            Sim::Flat(w) => Some(w),
+            Sim::Fused(_) => None,
+        }
+    }
+
+    /// The fused world, if on the fused path.
+    pub fn as_fused(&self) -> Option<&FusedWorld> {
+        match self {
+            Sim::Flat(_) => None,
+            Sim::Fused(w) => Some(w),
+        }
+    }
+}
+
+impl ParticleView for Sim {
+    fn time(&self) -> f64 {
+        on_sim!(self, w => w.t)
+    }
+    fn slot_count(&self) -> usize {
+        on_sim!(self, w => ParticleView::slot_count(w))
+    }
+    fn living(&self) -> usize {
+        on_sim!(self, w => ParticleView::living(w))
+    }
+    fn is_alive(&self, slot: usize) -> bool {
+        on_sim!(self, w => ParticleView::is_alive(w, slot))
+    }
+    fn id(&self, slot: usize) -> ParticleId {
+        on_sim!(self, w => ParticleView::id(w, slot))
+    }
+    fn position(&self, slot: usize) -> Vec3 {
+        on_sim!(self, w => ParticleView::position(w, slot))
+    }
+    fn velocity(&self, slot: usize) -> Vec3 {
+        on_sim!(self, w => ParticleView::velocity(w, slot))
+    }
+    fn age(&self, slot: usize) -> f64 {
+        on_sim!(self, w => ParticleView::age(w, slot))
+    }
+    fn radius(&self, slot: usize) -> f64 {
+        on_sim!(self, w => ParticleView::radius(w, slot))
+    }
+    fn collisions(&self) -> &[CollisionRecord] {
+        on_sim!(self, w => &w.collisions)
+    }
+    fn stats(&self) -> &WorldStats {
+        on_sim!(self, w => &w.stats)
+    }
+    fn colliders(&self) -> &[Collider] {
+        on_sim!(self, w => ParticleView::colliders(w))
+    }
+    fn state_hash(&self) -> u64 {
+        on_sim!(self, w => ParticleView::state_hash(w))
+    }
 }
 
 /// One system's view of the scene's top-level keys or of a `systems` entry.
@@ -421,6 +589,9 @@ pub struct IntegratorSpec {
     /// Trajectory output interval \[s\] (default: dt).
     #[serde(default)]
     pub output_dt: Option<f64>,
+    /// Stepping path (default `"auto"`); see [`PathSpec`].
+    #[serde(default)]
+    pub path: Option<PathSpec>,
 }
 
 /// One entry of `particles`.
@@ -725,6 +896,10 @@ impl Scene {
         crate::cloth_scene::validate(self)?;
         for r in self.system_refs()? {
             self.system_parts(&r, &scheme, &forces, &colliders)?;
+        }
+        if self.path() == PathSpec::Fused {
+            // A scene that asks for the fused path must be able to take it (this builds every system).
+            self.build_systems_on(PathSpec::Fused)?;
         }
         Ok(())
     }
@@ -1062,8 +1237,9 @@ impl Scene {
         Ok((scheme, options, forces, colliders))
     }
 
-    /// Builds every system's world at t = 0 with its particles and emitters (allocates).
-    pub fn build_systems(&self) -> Result<Vec<System>, Error> {
+    /// Every system's flat world at t = 0 with its particles and emitters, its JSON path prefix, name and
+    /// look (allocates).
+    fn flat_systems(&self) -> Result<Vec<(String, String, World, VisualMaterial)>, Error> {
         let (scheme, options, forces, colliders) = self.common_parts()?;
         let mut systems = Vec::new();
         for r in self.system_refs()? {
@@ -1076,41 +1252,96 @@ impl Scene {
             }
             world.set_emitters(emitters, r.seed, when_full);
             world.set_particle_collisions(pair);
+            systems.push((r.prefix, r.name.to_string(), world, look));
+        }
+        Ok(systems)
+    }
+
+    /// The path `integrator.path` asks for (default auto).
+    pub fn path(&self) -> PathSpec {
+        self.integrator.path.unwrap_or_default()
+    }
+
+    /// Builds every system at t = 0 with its particles and emitters, on the path `integrator.path` asks for
+    /// (allocates).
+    pub fn build_systems(&self) -> Result<Vec<System>, Error> {
+        self.build_systems_on(self.path())
+    }
+
+    /// Builds every system at t = 0 on `path`: with auto, each system whose world the fused path takes (no
+    /// particle collisions, a kick–drift splitting or explicit Runge–Kutta scheme, at most
+    /// [`crate::fused::MAX_COLLIDERS`] colliders) runs fused and the others flat; with fused, a system it
+    /// cannot take is an error at `integrator.path` saying why.
+    pub fn build_systems_on(&self, path: PathSpec) -> Result<Vec<System>, Error> {
+        let flat = self.flat_systems()?;
+        let named = !self.systems.is_empty();
+        let mut systems = Vec::with_capacity(flat.len());
+        for (prefix, name, world, look) in flat {
+            let (sim, flat_reason) = match path {
+                PathSpec::Flat => (Sim::Flat(world), Some("the flat path was asked for".into())),
+                PathSpec::Auto | PathSpec::Fused => match fused_of(&world, &prefix) {
+                    Ok(f) => (Sim::Fused(Box::new(f)), None),
+                    Err(why) if path == PathSpec::Auto => (Sim::Flat(world), Some(why)),
+                    Err(why) => {
+                        let who = if named {
+                            format!("system '{name}' ({})", prefix.trim_end_matches('.'))
+                        } else {
+                            "this scene".to_string()
+                        };
+                        return Err(Error::invalid(
+                            "integrator.path",
+                            format!(
+                                "\"fused\" cannot run {who}: {why}; use \"auto\" (fused where it can, flat \
+                                 elsewhere) or \"flat\""
+                            ),
+                        ));
+                    }
+                },
+            };
             systems.push(System {
-                name: r.name.to_string(),
-                world,
+                name,
+                sim,
+                flat_reason,
                 material: look,
             });
         }
         Ok(systems)
     }
 
-    /// Builds the world of the first system at t = 0 (all of a scene without `systems`) (allocates).
+    /// Builds the flat world of the first system at t = 0 (all of a scene without `systems`) (allocates).
     pub fn build(&self) -> Result<World, Error> {
-        let mut systems = self.build_systems()?;
-        Ok(systems.swap_remove(0).world)
+        let mut systems = self.flat_systems()?;
+        Ok(systems.swap_remove(0).2)
     }
 
-    /// Runs the scene to `duration` (the last step shortened to land on it), calling `sample(world)` at t = 0
-    /// and at every output instant, once per system in scene order.
+    /// Runs the scene on the flat path to `duration` (the last step shortened to land on it), calling
+    /// `sample(world)` at t = 0 and at every output instant, once per system in scene order. The results
+    /// equal those of [`Scene::run_systems`] on either path.
     pub fn run(&self, mut sample: impl FnMut(&World)) -> Result<SceneResult, Error> {
-        self.run_systems(|systems, output| {
+        self.run_systems_on(PathSpec::Flat, |systems, output| {
             if output {
-                for s in systems {
-                    sample(&s.world);
+                for w in systems.iter().filter_map(System::world) {
+                    sample(w);
                 }
             }
         })
     }
 
-    /// Runs the scene to `duration`, every system in step, calling `observe(systems, output)` at t = 0 and
-    /// after every frame step; `output` says whether this is an output instant (`integrator.output_dt`).
-    pub fn run_systems(
+    /// Runs the scene to `duration` on the path `integrator.path` asks for, every system in step, calling
+    /// `observe(systems, output)` at t = 0 and after every frame step; `output` says whether this is an
+    /// output instant (`integrator.output_dt`).
+    pub fn run_systems(&self, observe: impl FnMut(&[System], bool)) -> Result<SceneResult, Error> {
+        self.run_systems_on(self.path(), observe)
+    }
+
+    /// [`Scene::run_systems`] on `path` (see [`Scene::build_systems_on`]).
+    pub fn run_systems_on(
         &self,
+        path: PathSpec,
         mut observe: impl FnMut(&[System], bool),
     ) -> Result<SceneResult, Error> {
-        let mut systems = self.build_systems()?;
-        let dt = systems[0].world.dt();
+        let mut systems = self.build_systems_on(path)?;
+        let dt = systems[0].sim.dt();
         let out_dt = self.integrator.output_dt.unwrap_or(dt);
         let n = stepwise_ode::FixedOptions::new(dt, self.duration)
             .map_err(Error::Ode)?
@@ -1120,9 +1351,8 @@ impl Scene {
         for i in 1..=n {
             let t_next = if i == n { self.duration } else { i as f64 * dt };
             for s in &mut systems {
-                let w = &mut s.world;
-                w.step(t_next - w.t)?;
-                w.t = t_next;
+                s.sim.step(t_next - s.sim.time())?;
+                s.sim.set_time(t_next);
             }
             // Output at the first frame at or after each output instant (to rounding).
             let output = t_next >= next_out * (1.0 - 1e-9) || i == n;
@@ -1135,6 +1365,37 @@ impl Scene {
         }
         Ok(SceneResult::of(&systems))
     }
+}
+
+/// Threads of a fused world with `capacity` slots: one below the size where a pass forks (a pool of idle
+/// threads would cost without helping), else the machine's.
+fn fused_options(capacity: usize) -> FusedOptions {
+    let o = FusedOptions::default();
+    if capacity < o.parallel_threshold {
+        FusedOptions::serial()
+    } else {
+        o
+    }
+}
+
+/// `world` (before its first step) on the fused path, or why it must stay flat; `prefix` is its JSON path
+/// prefix (`""` or `"systems[i]."`).
+fn fused_of(world: &World, prefix: &str) -> Result<FusedWorld, String> {
+    if world.particle_material().is_some() {
+        return Err(format!(
+            "{prefix}particle_collisions is on, which couples its particles (only the flat path integrates \
+             particle-particle impacts)"
+        ));
+    }
+    world
+        .to_fused(fused_options(world.pool.capacity()))
+        .map_err(|e| match e {
+            // The caller says what to use instead.
+            Error::InvalidInput { field, what } => {
+                format!("{field}: {}", what.trim_end_matches("; use the flat path"))
+            }
+            other => other.to_string(),
+        })
 }
 
 /// The forces of `specs`, validated; `prefix` is their JSON path prefix (`""` or `"systems[i]."`).
@@ -1302,6 +1563,10 @@ pub struct ParticleState {
 pub struct SystemSummary {
     /// Name.
     pub name: String,
+    /// The path it ran on.
+    pub path: SimPath,
+    /// Why it ran on the flat path (`None` on the fused path).
+    pub flat_reason: Option<String>,
     /// Its world's counters.
     pub stats: WorldStats,
     /// Its world's [`World::state_hash`].
@@ -1336,13 +1601,13 @@ impl SceneResult {
         let mut tagged: Vec<(usize, CollisionRecord)> = systems
             .iter()
             .enumerate()
-            .flat_map(|(k, s)| s.world.collisions.iter().map(move |c| (k, *c)))
+            .flat_map(|(k, s)| s.sim.collisions().iter().map(move |c| (k, *c)))
             .collect();
         // Stable: equal times keep system order.
         tagged.sort_by(|a, b| a.1.t.total_cmp(&b.1.t));
         let mut stats = WorldStats::default();
         for s in systems {
-            let w = &s.world.stats;
+            let w = s.sim.stats();
             stats.steps = stats.steps.max(w.steps);
             stats.substeps += w.substeps;
             stats.collisions += w.collisions;
@@ -1355,11 +1620,11 @@ impl SceneResult {
             stats.pair_collisions += w.pair_collisions;
         }
         let hash = match systems {
-            [one] => one.world.state_hash(),
+            [one] => one.sim.state_hash(),
             many => {
                 let mut h: u64 = 0xcbf2_9ce4_8422_2325;
                 for s in many {
-                    for b in s.world.state_hash().to_le_bytes() {
+                    for b in s.sim.state_hash().to_le_bytes() {
                         h ^= u64::from(b);
                         h = h.wrapping_mul(0x0100_0000_01b3);
                     }
@@ -1367,23 +1632,23 @@ impl SceneResult {
                 h
             }
         };
-        let w0 = &systems[0].world;
+        let w0 = &systems[0].sim;
         SceneResult {
-            t: w0.t,
-            steps: w0.stats.steps,
+            t: w0.time(),
+            steps: w0.stats().steps,
             collisions: tagged.iter().map(|(_, c)| *c).collect(),
             collision_systems: tagged.iter().map(|(k, _)| *k).collect(),
             particles: systems
                 .iter()
                 .enumerate()
                 .flat_map(|(k, s)| {
-                    let w = &s.world;
-                    w.pool.alive_slots().map(move |slot| ParticleState {
-                        id: w.pool.id[slot],
+                    let w = &s.sim;
+                    w.alive_slots().map(move |slot| ParticleState {
+                        id: w.id(slot),
                         system: k,
-                        position: w.pool.position[slot],
-                        velocity: w.pool.velocity[slot],
-                        age: w.pool.age[slot],
+                        position: w.position(slot),
+                        velocity: w.velocity(slot),
+                        age: w.age(slot),
                     })
                 })
                 .collect(),
@@ -1393,9 +1658,11 @@ impl SceneResult {
                 .iter()
                 .map(|s| SystemSummary {
                     name: s.name.clone(),
-                    stats: s.world.stats,
-                    hash: s.world.state_hash(),
-                    living: s.world.pool.len(),
+                    path: s.sim.path(),
+                    flat_reason: s.flat_reason.clone(),
+                    stats: *s.sim.stats(),
+                    hash: s.sim.state_hash(),
+                    living: s.sim.living(),
                 })
                 .collect(),
         }

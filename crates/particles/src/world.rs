@@ -363,6 +363,11 @@ impl World {
         self.particle_material = material;
     }
 
+    /// The material between particles if particle–particle collisions are on.
+    pub fn particle_material(&self) -> Option<Material> {
+        self.particle_material
+    }
+
     /// Births every emitter particle due by the current time `t` (idempotent at a fixed time; `step` calls it
     /// at the start of each frame step). Emitters draw in their order from the one generator; a particle
     /// whose every tried position is inside an obstacle (radius included) is dropped and counted.
@@ -1160,4 +1165,134 @@ pub(crate) fn check_world_inputs(
         }
     }
     Ok(())
+}
+
+/// What observers read of a simulation, on either path: [`World`] (flat) and
+/// [`FusedWorld`](crate::fused::FusedWorld) (fused) both implement it, so frames, trajectories and run
+/// summaries are written the same way whichever path stepped the particles. Slots are pool slots: both paths
+/// put the same particles in the same slots.
+pub trait ParticleView {
+    /// Current time \[s\].
+    fn time(&self) -> f64;
+    /// Number of slots.
+    fn slot_count(&self) -> usize;
+    /// Living particles.
+    fn living(&self) -> usize;
+    /// Whether slot `slot` holds a living particle.
+    fn is_alive(&self, slot: usize) -> bool;
+    /// Unique id of slot `slot`.
+    fn id(&self, slot: usize) -> ParticleId;
+    /// Position of slot `slot` \[m\].
+    fn position(&self, slot: usize) -> Vec3;
+    /// Velocity of slot `slot` \[m/s\].
+    fn velocity(&self, slot: usize) -> Vec3;
+    /// Age of slot `slot` \[s\].
+    fn age(&self, slot: usize) -> f64;
+    /// Radius of slot `slot` \[m\].
+    fn radius(&self, slot: usize) -> f64;
+    /// Every impact so far, in time order.
+    fn collisions(&self) -> &[CollisionRecord];
+    /// Work and emission counters.
+    fn stats(&self) -> &WorldStats;
+    /// The colliders.
+    fn colliders(&self) -> &[Collider];
+    /// The hash of the living particles' ids, positions and velocities ([`World::state_hash`]).
+    fn state_hash(&self) -> u64;
+    /// Slots of the living particles, in slot order.
+    fn alive_slots(&self) -> impl Iterator<Item = usize> + '_
+    where
+        Self: Sized,
+    {
+        (0..self.slot_count()).filter(|&s| self.is_alive(s))
+    }
+}
+
+impl ParticleView for World {
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn slot_count(&self) -> usize {
+        self.pool.capacity()
+    }
+    fn living(&self) -> usize {
+        self.pool.len()
+    }
+    fn is_alive(&self, slot: usize) -> bool {
+        self.pool.alive.get(slot).copied().unwrap_or(false)
+    }
+    fn id(&self, slot: usize) -> ParticleId {
+        self.pool.id[slot]
+    }
+    fn position(&self, slot: usize) -> Vec3 {
+        self.pool.position[slot]
+    }
+    fn velocity(&self, slot: usize) -> Vec3 {
+        self.pool.velocity[slot]
+    }
+    fn age(&self, slot: usize) -> f64 {
+        self.pool.age[slot]
+    }
+    fn radius(&self, slot: usize) -> f64 {
+        self.pool.radius[slot]
+    }
+    fn collisions(&self) -> &[CollisionRecord] {
+        &self.collisions
+    }
+    fn stats(&self) -> &WorldStats {
+        &self.stats
+    }
+    fn colliders(&self) -> &[Collider] {
+        World::colliders(self)
+    }
+    fn state_hash(&self) -> u64 {
+        World::state_hash(self)
+    }
+    fn alive_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        self.pool.alive_slots()
+    }
+}
+
+impl ParticleView for crate::fused::FusedWorld {
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn slot_count(&self) -> usize {
+        self.capacity()
+    }
+    fn living(&self) -> usize {
+        self.len()
+    }
+    fn is_alive(&self, slot: usize) -> bool {
+        crate::fused::FusedWorld::is_alive(self, slot)
+    }
+    fn id(&self, slot: usize) -> ParticleId {
+        crate::fused::FusedWorld::id(self, slot)
+    }
+    fn position(&self, slot: usize) -> Vec3 {
+        crate::fused::FusedWorld::position(self, slot)
+    }
+    fn velocity(&self, slot: usize) -> Vec3 {
+        crate::fused::FusedWorld::velocity(self, slot)
+    }
+    fn age(&self, slot: usize) -> f64 {
+        crate::fused::FusedWorld::age(self, slot)
+    }
+    fn radius(&self, slot: usize) -> f64 {
+        crate::fused::FusedWorld::radius(self, slot)
+    }
+    fn collisions(&self) -> &[CollisionRecord] {
+        &self.collisions
+    }
+    fn stats(&self) -> &WorldStats {
+        &self.stats
+    }
+    fn colliders(&self) -> &[Collider] {
+        crate::fused::FusedWorld::colliders(self)
+    }
+    fn state_hash(&self) -> u64 {
+        crate::fused::FusedWorld::state_hash(self)
+    }
+    fn alive_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        crate::fused::FusedWorld::alive_slots(self)
+    }
 }
