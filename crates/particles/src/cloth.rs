@@ -1050,6 +1050,12 @@ impl Problem for SpringSystem {
         true
     }
 
+    /// The same J on a sparsity pattern, for the ODE crate's sparse solvers: see
+    /// [`SpringSystem::sparse_jacobian_into`].
+    fn sparse_jacobian(&self, t: f64, y: &[f64], pattern: &Pattern, values: &mut [f64]) -> bool {
+        self.sparse_jacobian_into(t, y, pattern, values)
+    }
+
     fn second_order(&self) -> Option<&dyn SecondOrder> {
         Some(self)
     }

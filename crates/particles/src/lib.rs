@@ -37,6 +37,7 @@
 
 pub mod baraff_witkin;
 pub mod cloth;
+mod cloth_ode;
 pub mod cloth_scene;
 pub mod collider;
 pub mod emit;
