@@ -306,7 +306,41 @@ fn criterion_groups(c: &mut Criterion) {
     }
 }
 
+/// `PEER_PROFILE="<solver> <case> <tol>"` (solver one of ours-dopri5, peer-dopri5, ours-dop853,
+/// peer-dop853): repeats that one run for about 3 s and exits, for `perf record`.
+fn profile(spec: &str) {
+    let w: Vec<&str> = spec.split_whitespace().collect();
+    let solver = match w.first().copied() {
+        Some("ours-dopri5") => Solver::OursDopri5,
+        Some("peer-dopri5") => Solver::PeerDopri5,
+        Some("ours-dop853") => Solver::OursDop853,
+        Some("peer-dop853") => Solver::PeerDop853,
+        other => panic!("PEER_PROFILE: unknown solver {other:?}"),
+    };
+    let case = cases()
+        .into_iter()
+        .find(|c| Some(c.name) == w.get(1).copied())
+        .expect("PEER_PROFILE: case arenstorf or kepler");
+    let tol: f64 = w
+        .get(2)
+        .and_then(|x| x.parse().ok())
+        .expect("PEER_PROFILE: tolerance");
+    let start = Instant::now();
+    let mut runs = 0u64;
+    while start.elapsed().as_secs_f64() < 3.0 {
+        black_box(run(solver, &case, tol));
+        runs += 1;
+    }
+    println!(
+        "{spec}: {runs} runs, {:.2} µs each",
+        start.elapsed().as_secs_f64() / runs as f64 * 1e6
+    );
+}
+
 fn main() {
+    if let Ok(spec) = std::env::var("PEER_PROFILE") {
+        return profile(&spec);
+    }
     if let Ok(info) = std::fs::read_to_string("/proc/cpuinfo") {
         if let Some(model) = info.lines().find(|l| l.starts_with("model name")) {
             println!("CPU: {}", model.split(':').nth(1).unwrap_or("").trim());

@@ -516,11 +516,30 @@ pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
     opts: &AdaptiveOptions,
     events: &mut [Event<'_>],
 ) -> Result<Solution> {
+    // An embedded pair runs on its concrete solver type, so the step loop calls `attempt` directly
+    // (inlined) instead of through the trait object the implicit solvers need.
+    if scheme.embedded().is_some() {
+        let mut solver = adaptive_solver(scheme, problem, t0, y0, opts.controller)?;
+        return collect(problem, &mut solver, t_end, opts, events);
+    }
     let mut solver = adaptive_stepper(scheme, problem, t0, y0, opts.controller)?;
-    let mut c = Collector::new(y0.len(), !opts.t_eval.is_empty());
-    let out = integrate_adaptive_with_events(problem, solver.as_mut(), t_end, opts, events, |s| {
-        c.push(s)
-    })?;
+    collect(problem, solver.as_mut(), t_end, opts, events)
+}
+
+/// Runs `solver` to `t_end` and stores the solution.
+fn collect<P, S>(
+    problem: &P,
+    solver: &mut S,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    events: &mut [Event<'_>],
+) -> Result<Solution>
+where
+    P: Problem + ?Sized,
+    S: AdaptiveStepper<P> + ?Sized,
+{
+    let mut c = Collector::new(solver.y().len(), !opts.t_eval.is_empty());
+    let out = integrate_adaptive_with_events(problem, solver, t_end, opts, events, |s| c.push(s))?;
     c.tr.stats = out.stats;
     Ok(Solution {
         trajectory: c.tr,

@@ -325,3 +325,38 @@ fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {
     }
     r
 }
+
+/// A built-in pair's step coefficients as compile-time constants, for the solver's specialised step
+/// (monomorphised per pair: the stage sums unroll with every coefficient known and every zero term dropped
+/// at compile time). Each impl points at the same cited constants its scheme's `TABLEAU` is built from, so
+/// the specialised and the generic step are bit-identical (tested).
+pub(crate) trait ConstPair {
+    /// Number of step stages s (at most [`MAX_CONST_STAGES`]).
+    const S: usize;
+    /// The step matrix A, s × s, row-major.
+    const A: &'static [f64];
+    /// The nodes c.
+    const C: &'static [f64];
+    /// The weights b.
+    const B: &'static [f64];
+    /// bᵢ − b̂ᵢ, formed as the generic loop forms it ([`difference`]).
+    const E: &'static [f64];
+    /// First same as last.
+    const FSAL: bool;
+    /// DOP853's 3rd-order weights b̃ for the blended estimate; empty for the difference estimate.
+    const B_TILDE: &'static [f64];
+}
+
+/// The largest stage count the specialised step unrolls.
+pub(crate) const MAX_CONST_STAGES: usize = 12;
+
+/// bᵢ − b̂ᵢ at compile time (the same IEEE subtraction the generic loop makes at construction).
+pub(crate) const fn difference<const S: usize>(b: &[f64; S], b_hat: &[f64; S]) -> [f64; S] {
+    let mut e = [0.0; S];
+    let mut i = 0;
+    while i < S {
+        e[i] = b[i] - b_hat[i];
+        i += 1;
+    }
+    e
+}

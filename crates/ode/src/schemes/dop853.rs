@@ -18,20 +18,7 @@ use std::borrow::Cow;
 /// transcribed in SciPy's `dop853_coefficients.py`.
 pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
     method: ButcherTableau::from_static("dop853", 8, 12, &A, &B, &C),
-    b_hat: Cow::Borrowed(&[
-        B[0] - ER[0],
-        B[1] - ER[1],
-        B[2] - ER[2],
-        B[3] - ER[3],
-        B[4] - ER[4],
-        B[5] - ER[5],
-        B[6] - ER[6],
-        B[7] - ER[7],
-        B[8] - ER[8],
-        B[9] - ER[9],
-        B[10] - ER[10],
-        B[11] - ER[11],
-    ]),
+    b_hat: Cow::Borrowed(&B_HAT),
     embedded_order: 5,
     fsal: false,
     error: ErrorEstimate::Blended {
@@ -113,6 +100,12 @@ const ER: [f64; 12] = [
     -0.2235530786388629525884427845e-1,
 ];
 
+/// The 5th-order embedded weights b̂ = b − ER.
+const B_HAT: [f64; 12] = crate::tableau_embedded::difference(&B, &ER);
+
+/// b − b̂ as the generic loop forms it (equal to ER up to rounding).
+const E: [f64; 12] = crate::tableau_embedded::difference(&B, &B_HAT);
+
 /// BHH1, BHH2, BHH3 of dop853.f: the 3rd-order weights b̃ (on stages 1, 9 and 12).
 const BHH: [f64; 12] = [
     0.244094488188976377952755905512,
@@ -148,3 +141,16 @@ const DENSE_D: [f64; 64] = [
     0.19985053242002433820987653617e+2, 0.0, 0.0, 0.0, 0.0, -0.38703730874935176555105901742e+3, -0.18917813819516756882830838328e+3, 0.52780815920542364900561016686e+3, -0.11573902539959630126141871134e+2, 0.68812326946963000169666922661e+1, -0.10006050966910838403183860980e+1, 0.77771377980534432092869265740, -0.27782057523535084065932004339e+1, -0.60196695231264120758267380846e+2, 0.84320405506677161018159903784e+2, 0.11992291136182789328035130030e+2,
     -0.25693933462703749003312586129e+2, 0.0, 0.0, 0.0, 0.0, -0.15418974869023643374053993627e+3, -0.23152937917604549567536039109e+3, 0.35763911791061412378285349910e+3, 0.93405324183624310003907691704e+2, -0.37458323136451633156875139351e+2, 0.10409964950896230045147246184e+3, 0.29840293426660503123344363579e+2, -0.43533456590011143754432175058e+2, 0.96324553959188282948394950600e+2, -0.39177261675615439165231486172e+2, -0.14972683625798562581422125276e+3,
 ];
+
+/// DOP853's coefficients for the solver's specialised step (the constants above).
+pub(crate) struct Pair;
+
+impl crate::tableau_embedded::ConstPair for Pair {
+    const S: usize = 12;
+    const A: &'static [f64] = &A;
+    const C: &'static [f64] = &C;
+    const B: &'static [f64] = &B;
+    const E: &'static [f64] = &E;
+    const FSAL: bool = false;
+    const B_TILDE: &'static [f64] = &BHH;
+}

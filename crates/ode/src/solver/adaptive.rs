@@ -4,7 +4,7 @@
 use super::{Stepper, check_start, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
-use crate::tableau_embedded::{EmbeddedTableau, ErrorEstimate};
+use crate::tableau_embedded::{ConstPair, EmbeddedTableau, ErrorEstimate, MAX_CONST_STAGES};
 use crate::{Error, Problem, Result, Stats};
 use std::sync::{Arc, OnceLock};
 
@@ -116,6 +116,9 @@ pub struct AdaptiveRk {
     controller: Controller,
     last_step: Option<f64>,
     stats: Stats,
+    /// Take the specialised step when the pair and the dimension have one (off only in the tests that
+    /// compare both paths).
+    specialised: bool,
 }
 
 /// The coefficients of a checked pair in the form the loop uses: sparse rows, nodes, weights, error terms,
@@ -136,6 +139,15 @@ struct PairData {
     dense_terms: Vec<Vec<(usize, f64)>>,
     degree: usize,
     end: usize,
+    /// The built-in pair whose specialised step applies (the coefficients equal its constants).
+    fast: Option<Fast>,
+}
+
+/// The built-in pairs with a specialised, monomorphised step ([`ConstPair`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fast {
+    Dopri5,
+    Dop853,
 }
 
 /// The stage m at t + h, the terms (j, bⱼ − aₘⱼ) of y₁ − Yₘ, and the boundary.
@@ -240,6 +252,56 @@ fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64]
     }
 }
 
+/// How many non-zero terms a constant stage sum has (decided at compile time in [`const_sum`]).
+#[derive(Clone, Copy)]
+enum Terms {
+    None,
+    One(usize, f64),
+    Many,
+}
+
+/// Stage j of dimension N.
+#[inline(always)]
+fn stage<const N: usize>(k: &[f64], j: usize) -> &[f64; N] {
+    k[j * N..][..N].try_into().expect("length N")
+}
+
+/// Σⱼ coef[j]·kⱼ over j < len (at most [`MAX_CONST_STAGES`]) for constant `coef`: unrolled, zero terms left
+/// out, summed left to right from the first non-zero term ([`lincomb_small`]'s order). Also says how many
+/// terms there were, for [`combine`]'s single-term form.
+#[inline(always)]
+fn const_sum<const N: usize>(coef: &[f64], len: usize, k: &[f64]) -> ([f64; N], Terms) {
+    let mut acc = [0.0; N];
+    let mut terms = Terms::None;
+    macro_rules! term {
+        ($($j:literal)*) => {
+            $(if $j < len {
+                if let Some(&a) = coef.get($j) {
+                    if a != 0.0 {
+                        let kj = stage::<N>(k, $j);
+                        match terms {
+                            Terms::None => {
+                                for l in 0..N {
+                                    acc[l] = a * kj[l];
+                                }
+                                terms = Terms::One($j, a);
+                            }
+                            _ => {
+                                for l in 0..N {
+                                    acc[l] += a * kj[l];
+                                }
+                                terms = Terms::Many;
+                            }
+                        }
+                    }
+                }
+            })*
+        };
+    }
+    term!(0 1 2 3 4 5 6 7 8 9 10 11);
+    (acc, terms)
+}
+
 /// Hairer's boundary for the stiffness test of the built-in pairs: a little inside the real stability
 /// interval (DOPRI5 [−3.31, 0], DOP853 [−6.2, 0]); other pairs have no test (their constants are not
 /// Hairer's, and we have not calibrated any).
@@ -292,6 +354,7 @@ impl PairData {
             dense_terms,
             degree,
             end: tableau.end_stage(),
+            fast: None,
         })
     }
 }
@@ -311,19 +374,22 @@ fn same_coefficients(x: &EmbeddedTableau, y: &EmbeddedTableau) -> bool {
 /// checked and derived now.
 fn pair_data(tableau: &EmbeddedTableau) -> Result<Arc<PairData>> {
     use crate::schemes::{bs3, dop853, dopri5, tsit5, vern7};
-    static BUILT_IN: [(&EmbeddedTableau, OnceLock<Arc<PairData>>); 5] = [
-        (&dopri5::TABLEAU, OnceLock::new()),
-        (&dop853::TABLEAU, OnceLock::new()),
-        (&tsit5::TABLEAU, OnceLock::new()),
-        (&bs3::TABLEAU, OnceLock::new()),
-        (&vern7::TABLEAU, OnceLock::new()),
+    type Cell = OnceLock<Arc<PairData>>;
+    static BUILT_IN: [(&EmbeddedTableau, Option<Fast>, Cell); 5] = [
+        (&dopri5::TABLEAU, Some(Fast::Dopri5), OnceLock::new()),
+        (&dop853::TABLEAU, Some(Fast::Dop853), OnceLock::new()),
+        (&tsit5::TABLEAU, None, OnceLock::new()),
+        (&bs3::TABLEAU, None, OnceLock::new()),
+        (&vern7::TABLEAU, None, OnceLock::new()),
     ];
-    for (built_in, cell) in &BUILT_IN {
+    for (built_in, fast, cell) in &BUILT_IN {
         if same_coefficients(tableau, built_in) {
             if let Some(d) = cell.get() {
                 return Ok(Arc::clone(d));
             }
-            let d = Arc::new(PairData::derive(tableau)?);
+            let mut d = PairData::derive(tableau)?;
+            d.fast = *fast;
+            let d = Arc::new(d);
             return Ok(Arc::clone(cell.get_or_init(|| d)));
         }
     }
@@ -364,6 +430,7 @@ impl AdaptiveRk {
             controller: Controller::new(params),
             last_step: None,
             stats: Stats::default(),
+            specialised: data.fast.is_some(),
             data,
             tableau,
         })
@@ -414,8 +481,9 @@ impl AdaptiveRk {
     fn start<P: Problem + ?Sized>(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
         check_start(problem, t0, y0)?;
         if self.n != y0.len() {
-            let params = *self.controller.params();
+            let (params, sp) = (*self.controller.params(), self.specialised);
             *self = AdaptiveRk::with_controller(self.tableau.clone(), y0.len(), params)?;
+            self.specialised &= sp;
         }
         self.t = t0;
         self.y.copy_from_slice(y0);
@@ -561,6 +629,156 @@ impl AdaptiveRk {
         self.stats.steps += 1;
     }
 
+    /// Stages, y₁ and the error norm: the pair's specialised step for a built-in pair on a system of up
+    /// to 8 components, else the generic loop (the same arithmetic in the same order either way).
+    fn stages_and_error<P: Problem + ?Sized>(
+        &mut self,
+        problem: &P,
+        h: f64,
+        tol: &Tolerances,
+    ) -> f64 {
+        macro_rules! fast {
+            ($pair:ty; $($n:literal)*) => {
+                match self.n {
+                    $($n => return self.const_step::<P, $pair, $n>(problem, h, tol),)*
+                    _ => {}
+                }
+            };
+        }
+        if self.specialised {
+            use crate::schemes::{dop853, dopri5};
+            match self.data.fast {
+                Some(Fast::Dopri5) => fast!(dopri5::Pair; 1 2 3 4 5 6 7 8),
+                Some(Fast::Dop853) => fast!(dop853::Pair; 1 2 3 4 5 6 7 8),
+                None => {}
+            }
+        }
+        self.ensure_k0(problem);
+        self.stages(problem, h);
+        self.error_norm(h, tol)
+    }
+
+    /// [`stages`](Self::stages) and [`error_norm`](Self::error_norm) for pair C and dimension N, with every
+    /// loop unrolled at compile time: each stage sum is a run of multiply–adds on arrays held in registers,
+    /// with C's coefficients as constants and its zero terms left out, summed left to right from the first
+    /// non-zero term exactly as [`combine`] and [`lincomb_into`] do.
+    #[inline(always)]
+    fn const_step<P: Problem + ?Sized, C: ConstPair, const N: usize>(
+        &mut self,
+        problem: &P,
+        h: f64,
+        tol: &Tolerances,
+    ) -> f64 {
+        debug_assert!(C::S <= MAX_CONST_STAGES && self.n == N);
+        if self.k0 == K0::AtEnd {
+            // The FSAL (or end-stage) slope becomes stage 1: a copy of N values in registers.
+            let k_end = *stage::<N>(&self.k, self.data.end);
+            self.k[..N].copy_from_slice(&k_end);
+            self.k0 = K0::Valid;
+        } else {
+            self.ensure_k0(problem);
+        }
+        let y: [f64; N] = self.y[..N].try_into().expect("dimension N");
+        macro_rules! stages {
+            ($($i:literal)*) => {
+                $(if $i < C::S {
+                    self.const_stage::<P, C, N, $i>(problem, h, &y);
+                })*
+            };
+        }
+        stages!(1 2 3 4 5 6 7 8 9 10 11);
+        self.stats.rhs_evals += (C::S - 1) as u64;
+        let k = &self.k[..C::S * N];
+        let y_new: [f64; N] = if C::FSAL {
+            self.y_new[..N].try_into().expect("dimension N")
+        } else {
+            // As dop853.f: the weighted slope sum first, then y₁ = y + h·sum.
+            let (bk, _) = const_sum::<N>(C::B, C::S, k);
+            self.ytmp[..N].copy_from_slice(&bk);
+            let mut y1 = [0.0; N];
+            for l in 0..N {
+                y1[l] = y[l] + h * bk[l];
+            }
+            self.y_new[..N].copy_from_slice(&y1);
+            y1
+        };
+        let (sum, _) = const_sum::<N>(C::E, C::S, k);
+        let scalars = tol.scalars();
+        let scale = |l: usize| match scalars {
+            Some((rtol, atol)) => atol + rtol * y[l].abs().max(y_new[l].abs()),
+            None => tol.scale(l, y[l], y_new[l]),
+        };
+        if C::B_TILDE.is_empty() {
+            let mut acc = 0.0;
+            for l in 0..N {
+                let e = sum[l] * h;
+                let sk = scale(l);
+                acc += (e / sk) * (e / sk);
+            }
+            (acc / N as f64).sqrt()
+        } else {
+            let bk = &self.ytmp[..N];
+            let (mut err5, mut err3) = (0.0, 0.0);
+            for l in 0..N {
+                let sk = scale(l);
+                // E₃ = Σ bᵢkᵢ − Σ b̃ᵢkᵢ, subtracted term by term as dop853.f does.
+                let mut e3 = bk[l];
+                macro_rules! tilde {
+                    ($($j:literal)*) => {
+                        $(if let Some(&a) = C::B_TILDE.get($j) {
+                            if a != 0.0 {
+                                e3 -= a * k[$j * N + l];
+                            }
+                        })*
+                    };
+                }
+                tilde!(0 1 2 3 4 5 6 7 8 9 10 11);
+                err3 += (e3 / sk) * (e3 / sk);
+                let e5 = sum[l];
+                err5 += (e5 / sk) * (e5 / sk);
+            }
+            let mut deno = err5 + 0.01 * err3;
+            if deno <= 0.0 {
+                deno = 1.0;
+            }
+            h.abs() * err5 * (1.0 / (N as f64 * deno)).sqrt()
+        }
+    }
+
+    /// Stage I of pair C on dimension N: its argument y + h Σⱼ aᵢⱼkⱼ (as [`combine`] forms it) and
+    /// kᵢ = f(t + cᵢh, ·); the FSAL stage's argument is y₁ and is kept in `y_new`.
+    #[inline(always)]
+    fn const_stage<P: Problem + ?Sized, C: ConstPair, const N: usize, const I: usize>(
+        &mut self,
+        problem: &P,
+        h: f64,
+        y: &[f64; N],
+    ) {
+        let (done, rest) = self.k.split_at_mut(I * N);
+        let row = &C::A[I * C::S..I * C::S + I];
+        let (sum, terms) = const_sum::<N>(row, I, done);
+        let mut z = *y;
+        match terms {
+            Terms::None => {}
+            Terms::One(j, a) => {
+                let (kj, ha) = (stage::<N>(done, j), h * a);
+                for l in 0..N {
+                    z[l] += ha * kj[l];
+                }
+            }
+            Terms::Many => {
+                for l in 0..N {
+                    z[l] += h * sum[l];
+                }
+            }
+        }
+        let ti = self.t + C::C[I] * h;
+        problem.rhs(ti, &z, &mut rest[..N]);
+        if C::FSAL && I == C::S - 1 {
+            self.y_new[..N].copy_from_slice(&z);
+        }
+    }
+
     fn check_state(&self) -> Result<()> {
         if let Some(component) = self.y.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
@@ -613,11 +831,9 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
 
     fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
         check_step(self.tableau.name(), h)?;
-        self.ensure_k0(problem);
         self.has_step = false;
         self.dense.invalidate();
-        self.stages(problem, h);
-        let err = self.error_norm(h, tol);
+        let err = self.stages_and_error(problem, h, tol);
         let (ok, h_next) = self.controller.decide(h, err, h_max);
         if ok {
             self.accept(problem, h, true);
@@ -768,4 +984,86 @@ pub(crate) fn hairer_initial_step<P: Problem + ?Sized>(
     };
     let h = (100.0 * h.abs()).min(h1).min(h_max);
     if h.is_finite() && h > 0.0 { h } else { 1e-6 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::Tolerance;
+    use crate::schemes::{dop853, dopri5};
+    use crate::zoo;
+
+    /// Every attempt's error, every step's state and the counts, with and without the specialised step.
+    fn run<P: Problem>(
+        p: &P,
+        tableau: &EmbeddedTableau,
+        y0: &[f64],
+        t_end: f64,
+        tol: &Tolerances,
+        specialised: bool,
+    ) -> (Vec<u64>, Stats) {
+        let mut s = AdaptiveRk::new(tableau.clone(), y0.len()).unwrap();
+        assert!(s.specialised, "{} has a specialised step", tableau.name());
+        s.specialised = specialised;
+        AdaptiveStepper::reset(&mut s, p, 0.0, y0).unwrap();
+        let mut h = s.initial_step(p, tol, t_end);
+        let mut bits = vec![h.to_bits()];
+        while s.t < t_end {
+            h = h.min(t_end - s.t);
+            let (err, h_next) = match s.attempt(p, h, tol, t_end).unwrap() {
+                Attempt::Accepted { err, h_next, .. } | Attempt::Rejected { err, h_next, .. } => {
+                    (err, h_next)
+                }
+            };
+            bits.push(err.to_bits());
+            bits.extend(s.y.iter().map(|x| x.to_bits()));
+            h = h_next;
+        }
+        (bits, s.stats)
+    }
+
+    #[test]
+    fn specialised_step_is_bit_identical_to_the_generic_loop() {
+        let scalar = |x: f64| Tolerances {
+            rtol: Tolerance::Scalar(x),
+            atol: Tolerance::Scalar(x),
+        };
+        let lorenz = zoo::Lorenz::CLASSIC;
+        let a = zoo::Arenstorf::HAIRER;
+        let k = zoo::Kepler { e: 0.5 };
+        let ky0 = zoo::get("kepler").unwrap().y0;
+        let logistic = zoo::Logistic::SEED;
+        for tableau in [&dopri5::TABLEAU, &dop853::TABLEAU] {
+            for tol in [scalar(1e-4), scalar(1e-9)] {
+                let cases: [(Vec<u64>, Stats); 2] = [
+                    run(&a, tableau, &zoo::Arenstorf::Y0, 17.0652, &tol, true),
+                    run(&a, tableau, &zoo::Arenstorf::Y0, 17.0652, &tol, false),
+                ];
+                assert_eq!(cases[0], cases[1], "{} arenstorf", tableau.name());
+                assert!(cases[0].1.steps > 30);
+                assert_eq!(
+                    run(&k, tableau, &ky0, 5.0, &tol, true),
+                    run(&k, tableau, &ky0, 5.0, &tol, false)
+                );
+                let l0 = [1.0, 1.0, 1.0];
+                assert_eq!(
+                    run(&lorenz, tableau, &l0, 2.0, &tol, true),
+                    run(&lorenz, tableau, &l0, 2.0, &tol, false)
+                );
+                assert_eq!(
+                    run(&logistic, tableau, &[10.0], 2.0, &tol, true),
+                    run(&logistic, tableau, &[10.0], 2.0, &tol, false)
+                );
+            }
+            let per = Tolerances {
+                rtol: Tolerance::PerComponent(vec![1e-6, 1e-7, 1e-5]),
+                atol: Tolerance::PerComponent(vec![1e-9, 1e-6, 1e-8]),
+            };
+            let l0 = [1.0, 1.0, 1.0];
+            assert_eq!(
+                run(&lorenz, tableau, &l0, 2.0, &per, true),
+                run(&lorenz, tableau, &l0, 2.0, &per, false)
+            );
+        }
+    }
 }
