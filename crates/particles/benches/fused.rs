@@ -157,6 +157,28 @@ impl Copy {
         black_box(&self.dst);
         start.elapsed()
     }
+    /// The same copy in two halves on the two threads of `pool` (what two cores get from the memory
+    /// system, which bounds what two threads of the fused pass can get).
+    fn run2(&mut self, pool: &rayon::ThreadPool) -> Duration {
+        let mid = self.src.len() / 2;
+        let (s0, s1) = black_box(&self.src[..]).split_at(mid);
+        let (d0, d1) = self.dst.split_at_mut(mid);
+        let start = Instant::now();
+        pool.install(|| {
+            rayon::join(|| d0.copy_from_slice(s0), || d1.copy_from_slice(s1));
+        });
+        let el = start.elapsed();
+        black_box(&self.dst);
+        el
+    }
+}
+
+/// A pool of two threads for the two-thread copy and access pattern.
+fn pool2() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("thread pool")
 }
 
 /// The fused pass's memory traffic without its arithmetic: per element, read six state arrays, mass,
@@ -213,6 +235,62 @@ impl Pattern {
         black_box(&self.next);
         start.elapsed()
     }
+    /// `run(false)` in two halves of the slots, on the two threads of `pool`.
+    fn run2(&mut self, pool: &rayon::ThreadPool) -> Duration {
+        let h = N / 2;
+        let (m, r) = (&self.m[..], &self.r[..]);
+        let (f0, f1) = (&self.flags[0][..], &self.flags[1][..]);
+        let cur: [&[f64]; 6] = std::array::from_fn(|c| &self.cur[c][..]);
+        let [a, b, c, d, e, f] = self.next.each_mut().map(|v| v.split_at_mut(h));
+        let (lo, hi) = (
+            [a.0, b.0, c.0, d.0, e.0, f.0],
+            [a.1, b.1, c.1, d.1, e.1, f.1],
+        );
+        let start = Instant::now();
+        pool.install(|| {
+            rayon::join(
+                || {
+                    pattern_into(
+                        cur.map(|s| &s[..h]),
+                        lo,
+                        &m[..h],
+                        &r[..h],
+                        &f0[..h],
+                        &f1[..h],
+                    )
+                },
+                || {
+                    pattern_into(
+                        cur.map(|s| &s[h..]),
+                        hi,
+                        &m[h..],
+                        &r[h..],
+                        &f0[h..],
+                        &f1[h..],
+                    )
+                },
+            )
+        });
+        let el = start.elapsed();
+        black_box(&self.next);
+        el
+    }
+}
+
+/// `Pattern::run(false)`'s loops over a range of slots.
+fn pattern_into(
+    cur: [&[f64]; 6],
+    next: [&mut [f64]; 6],
+    m: &[f64],
+    r: &[f64],
+    f0: &[u8],
+    f1: &[u8],
+) {
+    for (src, dst) in cur.into_iter().zip(next) {
+        for i in 0..src.len() {
+            dst[i] = src[i] + 1e-9 * (m[i] + r[i]) + f64::from(f0[i] + f1[i]);
+        }
+    }
 }
 
 const VARIANTS: [(&str, &str, bool, Option<usize>); 6] = [
@@ -268,36 +346,56 @@ fn rounds(n_rounds: usize) {
     let mut r_flat_se = Vec::new();
     let mut r_flat_euler = Vec::new();
     let mut pattern = Pattern::new();
-    let mut pat = [Vec::new(), Vec::new()];
+    let mut pat = [Vec::new(), Vec::new(), Vec::new()];
+    let pool = pool2();
+    let mut bw2 = Vec::new();
+    let mut r_copy2 = Vec::new();
+    let mut r_pat2 = Vec::new();
+    let mut r_scaling = Vec::new();
     for _ in 0..n_rounds {
         for (k, in_place) in [false, true].into_iter().enumerate() {
             pat[k].push(N as f64 / pattern.run(in_place).as_secs_f64());
         }
+        pat[2].push(N as f64 / pattern.run2(&pool).as_secs_f64());
         let b = (0..3)
             .map(|_| copy.bytes() / copy.run().as_secs_f64())
             .fold(0.0, f64::max);
         bw.push(b);
+        let b2 = (0..3)
+            .map(|_| copy.bytes() / copy.run2(&pool).as_secs_f64())
+            .fold(0.0, f64::max);
+        bw2.push(b2);
+        r_copy2.push(b2 / b);
+        let (p1, p2) = (pat[0].last().unwrap(), pat[2].last().unwrap());
+        r_pat2.push(p2 / p1);
         let mut r = [0.0; VARIANTS.len()];
         for (i, s) in subjects.iter_mut().enumerate() {
             r[i] = (STEPS * N) as f64 / s.run(STEPS).as_secs_f64();
             rate[i].push(r[i]);
         }
         r_threads.push(r[1] / r[0]);
+        r_scaling.push((r[1] / r[0]) / (b2 / b));
         r_limit.push(r[0] / (b / FUSED_BYTES));
         r_flat_se.push(r[2] / r[3]);
         r_flat_euler.push(r[4] / r[5]);
     }
     let bw = median(&mut bw);
+    let bw2 = median(&mut bw2);
     println!(
         "{n_rounds} interleaved rounds of {STEPS} steps, N = {N} (medians)\n\
-         streaming copy: {:.2} GB/s (read + written) -> limit {:.1} M particle-steps/s at {FUSED_BYTES} B",
+         streaming copy: {:.2} GB/s (read + written) -> limit {:.1} M particle-steps/s at {FUSED_BYTES} B\n\
+         streaming copy on 2 threads: {:.2} GB/s -> {:.1} M particle-steps/s",
         bw / 1e9,
-        bw / FUSED_BYTES / 1e6
+        bw / FUSED_BYTES / 1e6,
+        bw2 / 1e9,
+        bw2 / FUSED_BYTES / 1e6
     );
     println!(
-        "access pattern only, component by component: into new arrays {:.1} M/s, in place {:.1} M/s",
+        "access pattern only, component by component: into new arrays {:.1} M/s, in place {:.1} M/s, \
+         into new arrays on 2 threads {:.1} M/s",
         median(&mut pat[0]) / 1e6,
-        median(&mut pat[1]) / 1e6
+        median(&mut pat[1]) / 1e6,
+        median(&mut pat[2]) / 1e6
     );
     for (v, r) in VARIANTS.iter().zip(rate.iter_mut()) {
         println!("{:<42} {:8.2} M particle-steps/s", v.0, median(r) / 1e6);
@@ -310,9 +408,55 @@ fn rounds(n_rounds: usize) {
         median(&mut r_flat_se),
         median(&mut r_flat_euler)
     );
+    println!(
+        "two threads / one (median per round): copy {:.2}; access pattern {:.2}; fused {:.2}; \
+         fused's scaling / the copy's {:.2}",
+        median(&mut r_copy2),
+        median(&mut r_pat2),
+        median(&mut r_threads),
+        median(&mut r_scaling)
+    );
+}
+
+/// `FUSED_PROFILE=k[,steps]`: builds variant `k` of [`VARIANTS`] alone and steps it `steps` times (default
+/// 100), for `perf record` to see one path without the others.
+fn profile(spec: &str) {
+    let mut it = spec.split(',');
+    let k: usize = it
+        .next()
+        .and_then(|s| s.parse().ok())
+        .expect("FUSED_PROFILE=k[,steps]");
+    let steps: usize = it.next().and_then(|s| s.parse().ok()).unwrap_or(100);
+    let v = &VARIANTS[k];
+    let mut s = build(v);
+    let cpu0 = cpu_seconds();
+    let el = s.run(steps);
+    let cpu = cpu_seconds().zip(cpu0).map(|(b, a)| b - a);
+    let per_s = |t: f64| (steps * N) as f64 / t / 1e6;
+    println!(
+        "{}: {steps} steps, {:.2} M particle-steps/s wall, {} per CPU second",
+        v.0,
+        per_s(el.as_secs_f64()),
+        cpu.map_or("?".into(), |c| format!("{:.2} M", per_s(c)))
+    );
+}
+
+/// User + system CPU time of this process (Linux `/proc/self/stat`, at 100 ticks per second): on a machine
+/// others are loading, the CPU-time rate of a one-thread variant is steadier than the wall-clock one.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let mut f = stat.rsplit_once(')')?.1.split_whitespace();
+    // Fields 14 and 15 of stat(5), counted after the command name's closing parenthesis.
+    let utime: f64 = f.nth(11)?.parse().ok()?;
+    let stime: f64 = f.next()?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }
 
 fn benches(c: &mut Criterion) {
+    if let Ok(spec) = std::env::var("FUSED_PROFILE") {
+        profile(&spec);
+        return;
+    }
     let n_rounds = std::env::var("FUSED_ROUNDS")
         .ok()
         .and_then(|s| s.parse().ok())

@@ -217,6 +217,7 @@ type Lanes3 = [[f64; LANES]; 3];
 
 /// Per-task buffers (allocated on the stack once per task, not per chunk).
 struct Scratch {
+    /// Runge–Kutta stage states (a splitting works in the pass's targets directly).
     p: Lanes3,
     v: Lanes3,
     f: Lanes3,
@@ -242,44 +243,94 @@ struct Ctx<'a> {
     shapes: &'a [Shape],
     resting: &'a [Resting],
     rest_len: &'a [u8],
+    /// Some slot rests on a collider; when none does, the pass never reads `rest_len` (a stream saved).
+    any_resting: bool,
     alive: &'a [bool],
     mass: &'a [f64],
     radius: &'a [f64],
+    lifetime: &'a [f64],
     cur: [&'a [f64]; 6],
     h: f64,
     search: bool,
+    /// `Some(h)`: the pass also ages every slot by the frame step h (done once per step, by its first pass,
+    /// so the ages need no separate sweep); `lifetimes` says whether to look for deaths too.
+    age_by: Option<f64>,
+    /// Some living slot has a finite lifetime (else the death test, and its two streams, are skipped).
+    lifetimes: bool,
 }
 
-/// The earliest contact found (fraction of the step, slot, collider) and the exact searches run.
-type Hit = (Option<(f64, usize, usize)>, u64);
+/// What a pass found: the earliest contact (fraction of the step, slot, collider), the exact searches run,
+/// and whether a living particle outlived its lifetime while ageing.
+#[derive(Clone, Copy, Default)]
+struct Hit {
+    first: Option<(f64, usize, usize)>,
+    tests: u64,
+    died: bool,
+}
 
 fn earlier(a: Hit, b: Hit) -> Hit {
-    let best = match (a.0, b.0) {
+    let first = match (a.first, b.first) {
         (Some(x), Some(y)) => Some(if (y.0, y.1) < (x.0, x.1) { y } else { x }),
         (x, y) => x.or(y),
     };
-    (best, a.1 + b.1)
+    Hit {
+        first,
+        tests: a.tests + b.tests,
+        died: a.died | b.died,
+    }
 }
 
-/// Splits six output slices at `mid`.
-fn split6(out: [&mut [f64]; 6], mid: usize) -> ([&mut [f64]; 6], [&mut [f64]; 6]) {
-    let [a, b, c, d, e, f] = out.map(|s| s.split_at_mut(mid));
-    (
-        [a.0, b.0, c.0, d.0, e.0, f.0],
-        [a.1, b.1, c.1, d.1, e.1, f.1],
-    )
+/// The arrays a pass writes, over a range of slots: the six state components (into the target arrays) and
+/// the ages (in place).
+struct Out<'a> {
+    state: [&'a mut [f64]; 6],
+    age: &'a mut [f64],
 }
 
-/// Runs a pass over slots `base..base + out[0].len()`, forking in halves down to `grain` slots.
-fn run(ctx: Ctx<'_>, base: usize, out: [&mut [f64]; 6], grain: usize) -> Hit {
-    let n = out[0].len();
+impl<'a> Out<'a> {
+    fn len(&self) -> usize {
+        self.age.len()
+    }
+
+    /// Splits at `mid`.
+    fn split(self, mid: usize) -> (Out<'a>, Out<'a>) {
+        let [a, b, c, d, e, f] = self.state.map(|s| s.split_at_mut(mid));
+        let (age_lo, age_hi) = self.age.split_at_mut(mid);
+        (
+            Out {
+                state: [a.0, b.0, c.0, d.0, e.0, f.0],
+                age: age_lo,
+            },
+            Out {
+                state: [a.1, b.1, c.1, d.1, e.1, f.1],
+                age: age_hi,
+            },
+        )
+    }
+
+    /// Takes the first `len` slots off the front.
+    fn take_front(&mut self, len: usize) -> Out<'a> {
+        let state = std::array::from_fn(|c| {
+            let (head, tail) = std::mem::take(&mut self.state[c]).split_at_mut(len);
+            self.state[c] = tail;
+            head
+        });
+        let (head, tail) = std::mem::take(&mut self.age).split_at_mut(len);
+        self.age = tail;
+        Out { state, age: head }
+    }
+}
+
+/// Runs a pass over slots `base..base + out.len()`, forking in halves down to `grain` slots.
+fn run(ctx: Ctx<'_>, base: usize, out: Out<'_>, grain: usize) -> Hit {
+    let n = out.len();
     if n <= grain {
         // On the worker's stack (50 kB of its 2 MB): a task allocates nothing.
         let mut scratch = SCRATCH;
         return run_serial(ctx, base, out, &mut scratch);
     }
     let mid = (n / 2).div_ceil(LANES) * LANES;
-    let (lo, hi) = split6(out, mid);
+    let (lo, hi) = out.split(mid);
     let (a, b) = rayon::join(
         || run(ctx, base, lo, grain),
         || run(ctx, base + mid, hi, grain),
@@ -287,36 +338,41 @@ fn run(ctx: Ctx<'_>, base: usize, out: [&mut [f64]; 6], grain: usize) -> Hit {
     earlier(a, b)
 }
 
-fn run_serial(ctx: Ctx<'_>, base: usize, out: [&mut [f64]; 6], sc: &mut Scratch) -> Hit {
-    let n = out[0].len();
-    let mut out = out;
-    let mut hit: Hit = (None, 0);
+fn run_serial(ctx: Ctx<'_>, base: usize, mut out: Out<'_>, sc: &mut Scratch) -> Hit {
+    let n = out.len();
+    let mut hit = Hit::default();
     let mut lo = 0;
     while lo < n {
         let len = LANES.min(n - lo);
-        let chunk: [&mut [f64]; 6] = std::array::from_fn(|c| {
-            let o: &mut [f64] = std::mem::take(&mut out[c]);
-            let (head, tail) = o.split_at_mut(len);
-            out[c] = tail;
-            head
-        });
-        let h = chunk_pass(ctx, base + lo, len, chunk, sc, hit.0);
+        let chunk = out.take_front(len);
+        let h = chunk_pass(ctx, base + lo, len, chunk, sc, hit.first);
         hit = earlier(hit, h);
         lo += len;
     }
     hit
 }
 
-/// The forces on particles `lo..lo + n` at the states in `sc.p`, `sc.v`, as accelerations in `a`: f = Σ Fⱼ
-/// force by force (each a vectorisable loop for the common laws), then a = f / m, then the resting clamp
-/// for the few particles resting on a collider — the flat path's arithmetic, to the bit.
-fn accelerations(ctx: &Ctx<'_>, lo: usize, n: usize, sc: &mut Scratch) {
+/// Borrows three of a chunk's arrays.
+fn view3<'b>(a: &'b [&mut [f64]]) -> [&'b [f64]; 3] {
+    [&*a[0], &*a[1], &*a[2]]
+}
+
+/// The forces on particles `lo..lo + n` at states (p, v), as accelerations in `a` (`f` is the sum's
+/// buffer): f = Σ Fⱼ force by force (each a vectorisable loop for the common laws), then a = f / m, then
+/// the resting clamp for the few particles resting on a collider — the flat path's arithmetic, to the bit.
+fn accelerations(
+    ctx: &Ctx<'_>,
+    lo: usize,
+    n: usize,
+    p: [&[f64]; 3],
+    v: [&[f64]; 3],
+    f: &mut Lanes3,
+    a: &mut Lanes3,
+) {
     let m = &ctx.mass[lo..lo + n];
-    let [px, py, pz] = &sc.p;
-    let [vx, vy, vz] = &sc.v;
-    let (px, py, pz) = (&px[..n], &py[..n], &pz[..n]);
-    let (vx, vy, vz) = (&vx[..n], &vy[..n], &vz[..n]);
-    let [fx, fy, fz] = &mut sc.f;
+    let [px, py, pz] = p.map(|s| &s[..n]);
+    let [vx, vy, vz] = v.map(|s| &s[..n]);
+    let [fx, fy, fz] = f;
     let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
     fx.fill(0.0);
     fy.fill(0.0);
@@ -353,12 +409,15 @@ fn accelerations(ctx: &Ctx<'_>, lo: usize, n: usize, sc: &mut Scratch) {
             }
         }
     }
-    let [ax, ay, az] = &mut sc.a;
+    let [ax, ay, az] = a;
     let (ax, ay, az) = (&mut ax[..n], &mut ay[..n], &mut az[..n]);
     for i in 0..n {
         ax[i] = fx[i] / m[i];
         ay[i] = fy[i] / m[i];
         az[i] = fz[i] / m[i];
+    }
+    if !ctx.any_resting {
+        return;
     }
     let rest_len = &ctx.rest_len[lo..lo + n];
     for i in 0..n {
@@ -375,204 +434,275 @@ fn accelerations(ctx: &Ctx<'_>, lo: usize, n: usize, sc: &mut Scratch) {
     }
 }
 
-/// Integrates particles `lo..lo + n` (n ≤ LANES) over `ctx.h` into `out`, and, if `ctx.search`, finds
-/// their earliest contact along the step.
-fn chunk_pass(
-    ctx: Ctx<'_>,
+/// A kick–drift splitting over one chunk, straight from the step's start in `ctx.cur` into the targets
+/// `po`, `vo`: the first kick and the first drift read the start and write the targets (v₀ + b h a is the
+/// flat path's `v += b h a` to the bit), later ones update the targets in place.
+fn chunk_splitting(
+    ctx: &Ctx<'_>,
     lo: usize,
     n: usize,
-    out: [&mut [f64]; 6],
+    kicks: &[f64],
+    drifts: &[f64],
+    po: &mut [&mut [f64]],
+    vo: &mut [&mut [f64]],
     sc: &mut Scratch,
-    before: Option<(f64, usize, usize)>,
-) -> Hit {
+) {
     let h = ctx.h;
-    for c in 0..3 {
-        sc.p[c][..n].copy_from_slice(&ctx.cur[c][lo..lo + n]);
-        sc.v[c][..n].copy_from_slice(&ctx.cur[3 + c][lo..lo + n]);
-    }
-    match ctx.kernel {
-        Kernel::Splitting { kicks, drifts } => {
-            let m = drifts.len();
-            for s in 0..=m {
-                let Some(&b) = kicks.get(s) else { break };
-                if b != 0.0 {
-                    accelerations(&ctx, lo, n, sc);
-                    let bh = b * h;
-                    for c in 0..3 {
-                        let (v, a) = (&mut sc.v[c][..n], &sc.a[c][..n]);
-                        for i in 0..n {
-                            v[i] += bh * a[i];
-                        }
+    let p0: [&[f64]; 3] = std::array::from_fn(|c| &ctx.cur[c][lo..lo + n]);
+    let v0: [&[f64]; 3] = std::array::from_fn(|c| &ctx.cur[3 + c][lo..lo + n]);
+    // Whether p and v already live in the targets.
+    let (mut p_out, mut v_out) = (false, false);
+    let m = drifts.len();
+    for s in 0..=m {
+        let Some(&b) = kicks.get(s) else { break };
+        if b != 0.0 {
+            let p = if p_out { view3(po) } else { p0 };
+            let v = if v_out { view3(vo) } else { v0 };
+            accelerations(ctx, lo, n, p, v, &mut sc.f, &mut sc.a);
+            let bh = b * h;
+            for c in 0..3 {
+                let (v, a) = (&mut vo[c][..n], &sc.a[c][..n]);
+                if v_out {
+                    for i in 0..n {
+                        v[i] += bh * a[i];
+                    }
+                } else {
+                    let v0 = &v0[c][..n];
+                    for i in 0..n {
+                        v[i] = v0[i] + bh * a[i];
                     }
                 }
-                if s < m {
-                    let ah = drifts[s] * h;
-                    for c in 0..3 {
-                        let (p, v) = (&mut sc.p[c][..n], &sc.v[c][..n]);
+            }
+            v_out = true;
+        }
+        if s < m {
+            if !v_out {
+                for c in 0..3 {
+                    vo[c].copy_from_slice(v0[c]);
+                }
+                v_out = true;
+            }
+            let ah = drifts[s] * h;
+            for c in 0..3 {
+                let (p, v) = (&mut po[c][..n], &vo[c][..n]);
+                if p_out {
+                    for i in 0..n {
+                        p[i] += ah * v[i];
+                    }
+                } else {
+                    let p0 = &p0[c][..n];
+                    for i in 0..n {
+                        p[i] = p0[i] + ah * v[i];
+                    }
+                }
+            }
+            p_out = true;
+        }
+    }
+    // A consistent splitting has a drift, so p and v are both in the targets by now.
+    debug_assert!(p_out && v_out);
+}
+
+/// An explicit Runge–Kutta tableau over one chunk, stage states in the scratch buffers, the result into
+/// the targets `out`, with the flat path's groupings (`explicit_rk::combine` and `accumulate`).
+fn chunk_rk(
+    ctx: &Ctx<'_>,
+    lo: usize,
+    n: usize,
+    stages: usize,
+    coefs: &[(usize, f64)],
+    row_start: &[usize],
+    weights: &[(usize, f64)],
+    out: &mut [&mut [f64]; 6],
+    sc: &mut Scratch,
+) {
+    let h = ctx.h;
+    for st in 0..stages {
+        let row = &coefs[row_start[st]..row_start[st + 1]];
+        // Stage state Y = y + h Σ aᵢⱼ kⱼ.
+        for c in 0..6 {
+            let y = &ctx.cur[c][lo..lo + n];
+            let k = &sc.k;
+            let o = if c < 3 {
+                &mut sc.p[c][..n]
+            } else {
+                &mut sc.v[c - 3][..n]
+            };
+            match *row {
+                [] => o.copy_from_slice(y),
+                [(j0, a0)] => {
+                    let (k0, ha) = (&k[j0][c][..n], h * a0);
+                    for i in 0..n {
+                        o[i] = y[i] + ha * k0[i];
+                    }
+                }
+                [(j0, a0), (j1, a1)] => {
+                    let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                    for i in 0..n {
+                        o[i] = y[i] + h * (a0 * k0[i] + a1 * k1[i]);
+                    }
+                }
+                [(j0, a0), (j1, a1), (j2, a2)] => {
+                    let (k0, k1, k2) = (&k[j0][c][..n], &k[j1][c][..n], &k[j2][c][..n]);
+                    for i in 0..n {
+                        o[i] = y[i] + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i]);
+                    }
+                }
+                [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
+                    let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                    let (k2, k3) = (&k[j2][c][..n], &k[j3][c][..n]);
+                    for i in 0..n {
+                        o[i] = y[i] + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
+                    }
+                }
+                _ => {
+                    o.copy_from_slice(y);
+                    for &(j, a) in row {
+                        let (kj, ha) = (&k[j][c][..n], h * a);
                         for i in 0..n {
-                            p[i] += ah * v[i];
+                            o[i] += ha * kj[i];
                         }
                     }
                 }
             }
+        }
+        {
+            let Scratch { p, v, f, a, .. } = &mut *sc;
+            let p = [&p[0][..], &p[1][..], &p[2][..]];
+            let v = [&v[0][..], &v[1][..], &v[2][..]];
+            accelerations(ctx, lo, n, p, v, f, a);
+        }
+        for c in 0..3 {
+            sc.k[st][c] = sc.v[c];
+            sc.k[st][3 + c] = sc.a[c];
+        }
+    }
+    // y += h Σ bⱼ kⱼ, straight into the targets.
+    for c in 0..6 {
+        let y = &mut out[c][..n];
+        y.copy_from_slice(&ctx.cur[c][lo..lo + n]);
+        let k = &sc.k;
+        match *weights {
+            [(j0, b0), (j1, b1), (j2, b2), (j3, b3)] => {
+                let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                let (k2, k3) = (&k[j2][c][..n], &k[j3][c][..n]);
+                for i in 0..n {
+                    y[i] += h * (b0 * k0[i] + b1 * k1[i] + b2 * k2[i] + b3 * k3[i]);
+                }
+            }
+            [(j0, b0), (j1, b1), (j2, b2)] => {
+                let (k0, k1, k2) = (&k[j0][c][..n], &k[j1][c][..n], &k[j2][c][..n]);
+                for i in 0..n {
+                    y[i] += h * (b0 * k0[i] + b1 * k1[i] + b2 * k2[i]);
+                }
+            }
+            [(j0, b0), (j1, b1)] => {
+                let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
+                for i in 0..n {
+                    y[i] += h * (b0 * k0[i] + b1 * k1[i]);
+                }
+            }
+            _ => {
+                for &(j, b) in weights {
+                    let (kj, hb) = (&k[j][c][..n], h * b);
+                    for i in 0..n {
+                        y[i] += hb * kj[i];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Integrates particles `lo..lo + n` (n ≤ LANES) over `ctx.h` into `out`, finds their earliest contact
+/// along the step if `ctx.search`, and ages them if `ctx.age_by` asks.
+fn chunk_pass(
+    ctx: Ctx<'_>,
+    lo: usize,
+    n: usize,
+    out: Out<'_>,
+    sc: &mut Scratch,
+    before: Option<(f64, usize, usize)>,
+) -> Hit {
+    let Out { mut state, age } = out;
+    match ctx.kernel {
+        Kernel::Splitting { kicks, drifts } => {
+            let (po, vo) = state.split_at_mut(3);
+            chunk_splitting(&ctx, lo, n, kicks, drifts, po, vo, sc);
         }
         Kernel::Rk {
             stages,
             coefs,
             row_start,
             weights,
-        } => {
-            for st in 0..*stages {
-                let row = &coefs[row_start[st]..row_start[st + 1]];
-                // Stage state Y = y + h Σ aᵢⱼ kⱼ with the flat path's grouping (`explicit_rk::combine`).
-                for c in 0..6 {
-                    let y = &ctx.cur[c][lo..lo + n];
-                    let mut o = [0.0; LANES];
-                    let o = &mut o[..n];
-                    let k = &sc.k;
-                    match *row {
-                        [] => o.copy_from_slice(y),
-                        [(j0, a0)] => {
-                            let (k0, ha) = (&k[j0][c][..n], h * a0);
-                            for i in 0..n {
-                                o[i] = y[i] + ha * k0[i];
-                            }
-                        }
-                        [(j0, a0), (j1, a1)] => {
-                            let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
-                            for i in 0..n {
-                                o[i] = y[i] + h * (a0 * k0[i] + a1 * k1[i]);
-                            }
-                        }
-                        [(j0, a0), (j1, a1), (j2, a2)] => {
-                            let (k0, k1, k2) = (&k[j0][c][..n], &k[j1][c][..n], &k[j2][c][..n]);
-                            for i in 0..n {
-                                o[i] = y[i] + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i]);
-                            }
-                        }
-                        [(j0, a0), (j1, a1), (j2, a2), (j3, a3)] => {
-                            let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
-                            let (k2, k3) = (&k[j2][c][..n], &k[j3][c][..n]);
-                            for i in 0..n {
-                                o[i] =
-                                    y[i] + h * (a0 * k0[i] + a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
-                            }
-                        }
-                        _ => {
-                            o.copy_from_slice(y);
-                            for &(j, a) in row {
-                                let (kj, ha) = (&k[j][c][..n], h * a);
-                                for i in 0..n {
-                                    o[i] += ha * kj[i];
-                                }
-                            }
-                        }
-                    }
-                    if c < 3 {
-                        sc.p[c][..n].copy_from_slice(o);
-                    } else {
-                        sc.v[c - 3][..n].copy_from_slice(o);
-                    }
-                }
-                accelerations(&ctx, lo, n, sc);
-                for c in 0..3 {
-                    sc.k[st][c] = sc.v[c];
-                    sc.k[st][3 + c] = sc.a[c];
-                }
+        } => chunk_rk(
+            &ctx, lo, n, *stages, coefs, row_start, weights, &mut state, sc,
+        ),
+    }
+    let mut hit = Hit::default();
+    if ctx.search && !ctx.shapes.is_empty() {
+        let [x, y, z, u, v, w] = &state;
+        (hit.first, hit.tests) = chunk_contacts(&ctx, lo, n, [x, y, z], [u, v, w], before);
+    }
+    if let Some(h) = ctx.age_by {
+        // Dead slots age too (branch-free; `spawn` resets the age).
+        for a in age.iter_mut() {
+            *a += h;
+        }
+        if ctx.lifetimes {
+            let (life, alive) = (&ctx.lifetime[lo..lo + n], &ctx.alive[lo..lo + n]);
+            let mut died = false;
+            for i in 0..n {
+                died |= alive[i] & (age[i] > life[i]);
             }
-            // y += h Σ bⱼ kⱼ with the grouping of `explicit_rk::accumulate`.
-            for c in 0..6 {
-                let mut y = [0.0; LANES];
-                let y = &mut y[..n];
-                y.copy_from_slice(&ctx.cur[c][lo..lo + n]);
-                let k = &sc.k;
-                match *weights.as_slice() {
-                    [(j0, b0), (j1, b1), (j2, b2), (j3, b3)] => {
-                        let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
-                        let (k2, k3) = (&k[j2][c][..n], &k[j3][c][..n]);
-                        for i in 0..n {
-                            y[i] += h * (b0 * k0[i] + b1 * k1[i] + b2 * k2[i] + b3 * k3[i]);
-                        }
-                    }
-                    [(j0, b0), (j1, b1), (j2, b2)] => {
-                        let (k0, k1, k2) = (&k[j0][c][..n], &k[j1][c][..n], &k[j2][c][..n]);
-                        for i in 0..n {
-                            y[i] += h * (b0 * k0[i] + b1 * k1[i] + b2 * k2[i]);
-                        }
-                    }
-                    [(j0, b0), (j1, b1)] => {
-                        let (k0, k1) = (&k[j0][c][..n], &k[j1][c][..n]);
-                        for i in 0..n {
-                            y[i] += h * (b0 * k0[i] + b1 * k1[i]);
-                        }
-                    }
-                    _ => {
-                        for &(j, b) in weights {
-                            let (kj, hb) = (&k[j][c][..n], h * b);
-                            for i in 0..n {
-                                y[i] += hb * kj[i];
-                            }
-                        }
-                    }
-                }
-                if c < 3 {
-                    sc.p[c][..n].copy_from_slice(y);
-                } else {
-                    sc.v[c - 3][..n].copy_from_slice(y);
-                }
-            }
+            hit.died = died;
         }
     }
-    let mut hit: Hit = (None, 0);
-    if ctx.search && !ctx.shapes.is_empty() {
-        hit = chunk_contacts(&ctx, lo, n, sc, before);
-    }
-    let [ox, oy, oz, ovx, ovy, ovz] = out;
-    ox.copy_from_slice(&sc.p[0][..n]);
-    oy.copy_from_slice(&sc.p[1][..n]);
-    oz.copy_from_slice(&sc.p[2][..n]);
-    ovx.copy_from_slice(&sc.v[0][..n]);
-    ovy.copy_from_slice(&sc.v[1][..n]);
-    ovz.copy_from_slice(&sc.v[2][..n]);
     hit
 }
 
-/// The earliest contact of particles `lo..lo + n` from `ctx.cur` to the integrated `sc.p`, `sc.v` (the flat
-/// path's `earliest_contact`, behind the Bernstein-hull bound of the module docs). The bound is computed for
-/// the whole chunk in straight-line loops, shape by shape, into a bit mask of candidate colliders per
-/// particle; the exact searches then run in the flat path's order (particle, then collider), with its running
-/// limit carried in from `before`, so the contact found is the flat path's to the bit.
+/// The earliest contact of particles `lo..lo + n` from `ctx.cur` to the integrated (p1, v1) (the flat
+/// path's `earliest_contact`, behind the Bernstein-hull bound of the module docs), and the exact searches
+/// run. The bound is computed for the whole chunk in straight-line loops, shape by shape, into a bit mask of
+/// candidate colliders per particle; the exact searches then run in the flat path's order (particle, then
+/// collider), with its running limit carried in from `before`, so the contact found is the flat path's to
+/// the bit.
 fn chunk_contacts(
     ctx: &Ctx<'_>,
     lo: usize,
     n: usize,
-    sc: &Scratch,
+    p1: [&[f64]; 3],
+    v1: [&[f64]; 3],
     before: Option<(f64, usize, usize)>,
-) -> Hit {
+) -> (Option<(f64, usize, usize)>, u64) {
     let h = ctx.h;
+    let (h3, ninth) = (h / 3.0, 1.0 / 9.0);
     let c0 = |c: usize| &ctx.cur[c][lo..lo + n];
     let (x0, y0, z0) = (c0(0), c0(1), c0(2));
     let (u0, v0, w0) = (c0(3), c0(4), c0(5));
-    let (x1, y1, z1) = (&sc.p[0][..n], &sc.p[1][..n], &sc.p[2][..n]);
-    let (u1, v1, w1) = (&sc.v[0][..n], &sc.v[1][..n], &sc.v[2][..n]);
+    let [x1, y1, z1] = p1.map(|s| &s[..n]);
+    let [u1, v1, w1] = v1.map(|s| &s[..n]);
     let radius = &ctx.radius[lo..lo + n];
-    // slack = R + r + margin: a pair whose distance at p0 exceeds it cannot touch during the step. The
+    // A pair can touch during the step only if d(p0) − base ≤ R, with base = r + margin and R the hull
+    // radius of the module docs, tested as e ≤ 0 or e² ≤ R² (1 + 1e-12), which needs no square root. The
     // margin is ten times the exact search's tolerance 1e-13 (1 + max |p| + r), with 1-norms bounding the
-    // 2-norms, so rounding in the bound cannot hide a contact.
-    let mut slack = [0.0; LANES];
-    let slack = &mut slack[..n];
+    // 2-norms, and the factor on R² covers the rounding of R² itself (and of h / 3, 1 / 9 against the
+    // divisions), so rounding in the bound cannot hide a contact.
+    let mut base = [0.0; LANES];
+    let mut reach2 = [0.0; LANES];
+    let (base, reach2) = (&mut base[..n], &mut reach2[..n]);
     for i in 0..n {
         let (dx, dy, dz) = (x1[i] - x0[i], y1[i] - y0[i], z1[i] - z0[i]);
         let (mx, my, mz) = (h * u0[i], h * v0[i], h * w0[i]);
-        let (ex, ey, ez) = (
-            dx - h * u1[i] / 3.0,
-            dy - h * v1[i] / 3.0,
-            dz - h * w1[i] / 3.0,
+        let (ex, ey, ez) = (dx - h3 * u1[i], dy - h3 * v1[i], dz - h3 * w1[i]);
+        // Comparisons rather than f64::max (whose NaN rule costs three instructions a lane).
+        let (q0, q1, q2) = (
+            (mx * mx + my * my + mz * mz) * ninth,
+            ex * ex + ey * ey + ez * ez,
+            dx * dx + dy * dy + dz * dz,
         );
-        let reach = ((mx * mx + my * my + mz * mz) / 9.0)
-            .max(ex * ex + ey * ey + ez * ez)
-            .max(dx * dx + dy * dy + dz * dz)
-            .sqrt();
+        let q = if q1 > q0 { q1 } else { q0 };
+        reach2[i] = if q2 > q { q2 } else { q } * (1.0 + 1e-12);
         let scale = 1.0
             + x0[i].abs()
             + y0[i].abs()
@@ -581,8 +711,13 @@ fn chunk_contacts(
             + y1[i].abs()
             + z1[i].abs()
             + radius[i];
-        slack[i] = reach + radius[i] + 1e-12 * scale;
+        base[i] = radius[i] + 1e-12 * scale;
     }
+    // `|`, not `||`: both tests in every lane, no branch, so the loops below vectorise.
+    let near = |d: f64, i: usize| {
+        let e = d - base[i];
+        (e <= 0.0) | (e * e <= reach2[i])
+    };
     let mut cand = [0u64; LANES];
     let cand = &mut cand[..n];
     for (k, shape) in ctx.shapes.iter().enumerate() {
@@ -593,7 +728,7 @@ fn chunk_contacts(
                     let d = normal.x * (x0[i] - origin.x)
                         + normal.y * (y0[i] - origin.y)
                         + normal.z * (z0[i] - origin.z);
-                    cand[i] |= if d <= slack[i] { bit } else { 0 };
+                    cand[i] |= if near(d, i) { bit } else { 0 };
                 }
             }
             Shape::Sphere { center, radius: rs } | Shape::SphereInside { center, radius: rs } => {
@@ -602,19 +737,23 @@ fn chunk_contacts(
                     let (dx, dy, dz) = (x0[i] - center.x, y0[i] - center.y, z0[i] - center.z);
                     let r = (dx * dx + dy * dy + dz * dz).sqrt();
                     let d = if inside { rs - r } else { r - rs };
-                    cand[i] |= if d <= slack[i] { bit } else { 0 };
+                    cand[i] |= if near(d, i) { bit } else { 0 };
                 }
             }
             _ => {
                 for i in 0..n {
                     let d = shape.contact(&Vec3::new(x0[i], y0[i], z0[i])).distance;
-                    cand[i] |= if d <= slack[i] { bit } else { 0 };
+                    cand[i] |= if near(d, i) { bit } else { 0 };
                 }
             }
         }
     }
     let mut best = before;
     let mut tests = 0;
+    // Far from every collider, the common case: one vectorised reduction instead of a scan with branches.
+    if cand.iter().fold(0, |acc, &b| acc | b) == 0 {
+        return (best, tests);
+    }
     for i in 0..n {
         let slot = lo + i;
         let mut bits = cand[i];
@@ -670,8 +809,14 @@ pub struct FusedWorld {
     lifetime: Vec<f64>,
     id: Vec<ParticleId>,
     alive: Vec<bool>,
-    /// Number of colliders each slot rests on (the hot loop reads this byte, not the set).
+    /// Number of colliders each slot rests on (the hot loop reads this byte, not the set); written only
+    /// through `sync_rest_len`, which keeps `resting_count`.
     rest_len: Vec<u8>,
+    /// Slots with `rest_len > 0`, living or not: at 0 the step skips its resting sweeps and the pass never
+    /// reads `rest_len`.
+    resting_count: usize,
+    /// Living slots with a finite lifetime: at 0 the ageing needs no death test.
+    finite_lives: usize,
     resting: Vec<Resting>,
     rest_since: Vec<f64>,
     free: BinaryHeap<Reverse<usize>>,
@@ -744,6 +889,8 @@ impl FusedWorld {
             id: vec![0; capacity],
             alive: vec![false; capacity],
             rest_len: vec![0; capacity],
+            resting_count: 0,
+            finite_lives: 0,
             resting: vec![Resting::default(); capacity],
             rest_since: zeros(),
             free: (0..capacity).map(Reverse).collect(),
@@ -845,10 +992,11 @@ impl FusedWorld {
         self.radius[slot] = init.radius;
         self.age[slot] = 0.0;
         self.lifetime[slot] = init.lifetime;
+        self.finite_lives += usize::from(init.lifetime < f64::INFINITY);
         self.id[slot] = id;
         self.alive[slot] = true;
         self.resting[slot] = Resting::default();
-        self.rest_len[slot] = 0;
+        self.sync_rest_len(slot);
         self.end = self.end.max(slot + 1);
         Some(id)
     }
@@ -856,6 +1004,7 @@ impl FusedWorld {
     fn kill(&mut self, slot: usize) {
         if self.alive[slot] {
             self.alive[slot] = false;
+            self.finite_lives -= usize::from(self.lifetime[slot] < f64::INFINITY);
             self.free.push(Reverse(slot));
         }
     }
@@ -912,8 +1061,17 @@ impl FusedWorld {
         Ok(())
     }
 
-    /// One pass over slots `0..end` from `cur` into `next` over `h`, searching contacts if `search`.
-    fn pass(&mut self, h: f64, search: bool) -> Hit {
+    /// `rest_len[slot]` from `resting[slot]`, keeping `resting_count`.
+    fn sync_rest_len(&mut self, slot: usize) {
+        let len = self.resting[slot].len as u8;
+        let was = self.rest_len[slot];
+        self.resting_count = self.resting_count + usize::from(len > 0) - usize::from(was > 0);
+        self.rest_len[slot] = len;
+    }
+
+    /// One pass over slots `0..end` from `cur` into `next` over `h`, searching contacts if `search`, and
+    /// ageing every slot by `age_by` if given.
+    fn pass(&mut self, h: f64, search: bool, age_by: Option<f64>) -> Hit {
         let end = self.end;
         let ctx = Ctx {
             kernel: &self.kernel,
@@ -921,14 +1079,21 @@ impl FusedWorld {
             shapes: &self.shapes,
             resting: &self.resting,
             rest_len: &self.rest_len,
+            any_resting: self.resting_count > 0,
             alive: &self.alive,
             mass: &self.mass,
             radius: &self.radius,
+            lifetime: &self.lifetime,
             cur: self.cur.each_ref().map(Vec::as_slice),
             h,
             search,
+            age_by,
+            lifetimes: self.finite_lives > 0,
         };
-        let out = self.next.each_mut().map(|v| &mut v[..end]);
+        let out = Out {
+            state: self.next.each_mut().map(|v| &mut v[..end]),
+            age: &mut self.age[..end],
+        };
         let hit = match &self.threads {
             Some(pool) if end >= self.parallel_threshold => {
                 // A few tasks per thread so that a slow core (the machine is shared) does not hold up the rest.
@@ -939,7 +1104,7 @@ impl FusedWorld {
         };
         self.stats.rhs_evals += self.kernel.evals();
         self.stats.substeps += 1;
-        self.stats.pair_tests += hit.1;
+        self.stats.pair_tests += hit.tests;
         hit
     }
 
@@ -983,18 +1148,24 @@ impl FusedWorld {
             self.emit()?;
         }
         let t_start = self.t;
-        self.resting_friction(|_| 0.5 * h);
-        for s in 0..self.end {
-            if self.rest_len[s] > 0 {
-                self.rest_since[s] = t_start;
+        if self.resting_count > 0 {
+            self.resting_friction(|_| 0.5 * h);
+            for s in 0..self.end {
+                if self.rest_len[s] > 0 {
+                    self.rest_since[s] = t_start;
+                }
             }
         }
         let t_end = self.t + h;
         let mut impacts = 0;
+        // The first pass ages the particles (nothing in the step reads an age; deaths wait for its end).
+        let mut age_by = Some(h);
+        let mut died = false;
         while self.t < t_end && !self.is_empty() {
             let hh = t_end - self.t;
-            let (hit, _) = self.pass(hh, true);
-            let Some((s, slot, k)) = hit else {
+            let hit = self.pass(hh, true, age_by.take());
+            died |= hit.died;
+            let Some((s, slot, k)) = hit.first else {
                 self.keep();
                 self.t = t_end;
                 break;
@@ -1009,21 +1180,30 @@ impl FusedWorld {
             // The whole system to the contact time (the flat path's semantics), then the impulse there.
             let hc = s * hh;
             if hc > 0.0 {
-                self.pass(hc, false);
+                self.pass(hc, false, None);
                 self.keep();
             }
             self.t += hc;
             self.resolve_impact(slot, k, t_end);
         }
         self.t = t_end;
-        self.update_resting();
-        self.resting_friction(|since| 0.5 * (t_end - since));
+        if self.resting_count > 0 {
+            self.update_resting();
+            self.resting_friction(|since| 0.5 * (t_end - since));
+        }
         self.stats.steps += 1;
-        self.age_by(h);
+        if let Some(h) = age_by {
+            // No pass ran (an empty pool, or a step below the time's resolution).
+            died = self.age_by(h);
+        }
+        if died {
+            self.bury();
+        }
         Ok(())
     }
 
-    fn age_by(&mut self, h: f64) {
+    /// Ages every slot by `h` outside a pass; whether a living particle outlived its lifetime.
+    fn age_by(&mut self, h: f64) -> bool {
         let mut died = false;
         let (age, life, alive) = (
             &mut self.age[..self.end],
@@ -1035,15 +1215,18 @@ impl FusedWorld {
             age[i] += h;
             died |= alive[i] & (age[i] > life[i]);
         }
-        if died {
-            for s in 0..self.end {
-                if self.alive[s] && self.age[s] > self.lifetime[s] {
-                    self.kill(s);
-                }
+        died
+    }
+
+    /// Kills the particles that outlived their lifetimes.
+    fn bury(&mut self) {
+        for s in 0..self.end {
+            if self.alive[s] && self.age[s] > self.lifetime[s] {
+                self.kill(s);
             }
-            while self.end > 0 && !self.alive[self.end - 1] {
-                self.end -= 1;
-            }
+        }
+        while self.end > 0 && !self.alive[self.end - 1] {
+            self.end -= 1;
         }
     }
 
@@ -1074,7 +1257,7 @@ impl FusedWorld {
                 self.rest_since[slot] = self.t;
             }
             self.resting[slot].insert(k);
-            self.rest_len[slot] = self.resting[slot].len as u8;
+            self.sync_rest_len(slot);
             let an = self.free_acceleration(slot, &pi, &after).dot(&c.normal);
             after -= friction_kick(
                 &after,
@@ -1129,7 +1312,7 @@ impl FusedWorld {
                 if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed
                 {
                     self.resting[s].remove(k);
-                    self.rest_len[s] = self.resting[s].len as u8;
+                    self.sync_rest_len(s);
                 }
             }
         }

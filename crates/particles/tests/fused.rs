@@ -9,6 +9,9 @@ fn scene_path(name: &str) -> String {
     format!("{}/../../scenes/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The bound: fused and flat agree "to rounding", max position difference under 1e-12 relative.
+const REL: f64 = 1e-12;
+
 /// What a comparison saw.
 #[derive(Debug, Default)]
 struct Agreement {
@@ -19,10 +22,30 @@ struct Agreement {
     collisions: usize,
     max_alive: usize,
     resting_seen: bool,
+    /// max |t_fused − t_flat| / max(1 s, t_flat) over the impacts both paths had, in order.
+    max_impact_dt: f64,
+    /// The first step after which the impact lists differ in length or in (particle, collider).
+    impacts_differ_at: Option<usize>,
+    /// Sub-steps (one per contact split, plus one a step) equal in both paths.
+    substeps_equal: bool,
+}
+
+impl Agreement {
+    /// Fused and flat agree to rounding: the 1e-12 on positions, the same impacts (the same
+    /// particles on the same colliders, at times within 1e-12) and the same contact splits.
+    #[track_caller]
+    fn assert_to_rounding(&self, what: &str) {
+        assert!(
+            self.impacts_differ_at.is_none() && self.substeps_equal,
+            "{what}: impacts differ: {self:?}"
+        );
+        assert!(self.max_rel < REL, "{what}: positions: {self:?}");
+        assert!(self.max_impact_dt <= REL, "{what}: impact times: {self:?}");
+    }
 }
 
 /// Steps both paths `steps` frames and compares them after every frame: the same ids in the same slots
-/// (so births, deaths and slot reuse agree), positions within the returned relative difference.
+/// (so births, deaths and slot reuse agree; asserted), and records how far positions and impacts differ.
 #[track_caller]
 fn compare(flat: &mut World, fused: &mut FusedWorld, steps: usize) -> Agreement {
     let h = flat.dt();
@@ -40,59 +63,78 @@ fn compare(flat: &mut World, fused: &mut FusedWorld, steps: usize) -> Agreement 
             let d = (fused.position(s) - p).norm() / p.norm().max(1.0);
             out.max_rel = out.max_rel.max(d);
         }
-        if flat.collisions.len() != fused.collisions.len() {
-            let k = flat
+        let same_impacts = flat.collisions.len() == fused.collisions.len()
+            && flat
                 .collisions
                 .iter()
                 .zip(&fused.collisions)
-                .position(|(a, b)| a != b);
-            let k = k.unwrap_or(flat.collisions.len().min(fused.collisions.len()));
-            panic!(
-                "impacts differ at step {step}: flat {:?} fused {:?}",
-                flat.collisions.get(k),
-                fused.collisions.get(k)
-            );
+                .all(|(a, b)| (a.particle, a.collider) == (b.particle, b.collider));
+        if !same_impacts && out.impacts_differ_at.is_none() {
+            out.impacts_differ_at = Some(step);
         }
         out.max_alive = out.max_alive.max(slots.len());
         if flat.state_hash() == fused.state_hash() {
             out.identical_steps += 1;
         }
     }
-    assert_eq!(
-        flat.collisions.len(),
-        fused.collisions.len(),
-        "impact counts"
-    );
     for (a, b) in flat.collisions.iter().zip(&fused.collisions) {
-        assert_eq!((a.particle, a.collider), (b.particle, b.collider));
-        assert!((a.t - b.t).abs() <= 1e-12 * a.t.max(1.0), "{a:?} vs {b:?}");
+        out.max_impact_dt = out.max_impact_dt.max((a.t - b.t).abs() / a.t.max(1.0));
     }
     assert_eq!(flat.stats.emitted, fused.stats.emitted);
-    assert_eq!(flat.stats.substeps, fused.stats.substeps);
+    out.substeps_equal = flat.stats.substeps == fused.stats.substeps;
     out.collisions = flat.collisions.len();
     out.resting_seen = flat.collisions.iter().any(|c| c.rebound_speed == 0.0);
     out
 }
 
-#[test]
-fn fountain_fused_and_flat_agree_over_1000_steps() {
-    // scenes/fountain.json at a third of its rate (and pool), so that 1000 steps of both paths take well
-    // under a second: the flat path re-integrates the whole system at every one of thousands of impacts.
+/// scenes/fountain.json at a third of its rate (and pool), so that 1000 steps of both paths take well
+/// under a second (the flat path re-integrates the whole system at every one of thousands of impacts),
+/// with its gravity scaled by `g_scale`.
+fn fountain(g_scale: f64) -> Scene {
     let mut json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(scene_path("fountain.json")).unwrap())
             .unwrap();
     json["emitters"][0]["rate"] = 30.into();
     json["pool"]["capacity"] = 150.into();
-    let sc = Scene::from_json(&json.to_string(), "fountain.json at rate 30").unwrap();
-    let mut flat = sc.build().unwrap();
+    assert_eq!(json["forces"][0]["type"], "gravity");
+    let gy = json["forces"][0]["g"][1].as_f64().unwrap();
+    json["forces"][0]["g"][1] = (gy * g_scale).into();
+    Scene::from_json(&json.to_string(), "fountain.json at rate 30").unwrap()
+}
+
+#[test]
+fn fountain_fused_and_flat_agree_over_1000_steps() {
+    let mut flat = fountain(1.0).build().unwrap();
     let mut fused = flat.to_fused(FusedOptions::serial()).unwrap();
     let a = compare(&mut flat, &mut fused, 1000);
     // A real fountain: births, bounces, rest on the ground, deaths and reused slots all happened.
     assert!(a.collisions > 1000, "{a:?}");
     assert!(a.max_alive > 30 && a.resting_seen, "{a:?}");
     assert!(flat.stats.emitted > 500, "{:?}", flat.stats);
-    assert!(a.max_rel < 1e-12, "{a:?}");
+    a.assert_to_rounding("fountain");
     eprintln!("fountain: {a:?}");
+}
+
+/// The comparison can fail: a fused world whose gravity is off by 1e-10 (relative) breaks the 1e-12 bound
+/// within a few hundred steps, while everything that does not depend on gravity (births, slots, ids, ages)
+/// still agrees.
+#[test]
+fn a_gravity_off_by_1e_10_breaks_the_agreement() {
+    let mut flat = fountain(1.0).build().unwrap();
+    let mut fused = fountain(1.0 + 1e-10)
+        .build()
+        .unwrap()
+        .to_fused(FusedOptions::serial())
+        .unwrap();
+    let a = compare(&mut flat, &mut fused, 300);
+    assert!(a.collisions > 100, "{a:?}");
+    // Positions off by about 1e-10 of the fall, impacts by about 1e-10 of their times.
+    assert!(a.max_rel > 100.0 * REL && a.max_rel < 1e-6, "{a:?}");
+    assert!(
+        a.max_impact_dt > REL || a.impacts_differ_at.is_some(),
+        "{a:?}"
+    );
+    eprintln!("gravity × (1 + 1e-10): {a:?}");
 }
 
 /// A fountain over a ball with drag and wind (explicit Runge–Kutta schemes), and with gravity alone
@@ -137,7 +179,7 @@ fn spheres_drag_and_schemes_agree() {
         // The pool fills (replace-oldest) and particles hit the ball and the ground.
         assert!(sphere_hits > 10 && a.collisions > 100, "{scheme}: {a:?}");
         assert!(flat.stats.replaced > 0, "{scheme}: {:?}", flat.stats);
-        assert!(a.max_rel < 1e-12, "{scheme}: {a:?}");
+        a.assert_to_rounding(scheme);
         eprintln!("{scheme}: {sphere_hits} sphere hits, {a:?}");
     }
 }
@@ -158,7 +200,7 @@ fn two_threads_agree_and_are_reproducible() {
     let a = compare(&mut flat, &mut fused, 40);
     // Over 256 living slots: the passes forked into at least two tasks.
     assert!(a.max_alive > 400 && a.collisions > 40, "{a:?}");
-    assert!(a.max_rel < 1e-12, "{a:?}");
+    a.assert_to_rounding("two threads");
     for _ in 0..40 {
         again.step(0.01).unwrap();
     }
