@@ -726,3 +726,226 @@ fn spring_scenes_refuse_other_schemes_and_trajectories() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--trajectory"));
     assert!(!csv.exists());
 }
+
+/// `scene run --json` output without the keys that say which path ran (what must not depend on it).
+fn without_path(mut d: Value) -> Value {
+    for s in d["systems"].as_array_mut().unwrap() {
+        let s = s.as_object_mut().unwrap();
+        s.remove("path");
+        s.remove("flat_reason");
+    }
+    d
+}
+
+fn paths(d: &Value) -> Vec<String> {
+    d["systems"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["path"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// `a` and `b` agree: equal strings, integers and structure, floats to 1e-12 relative (to at least 1); the
+/// keys `skip` are not compared.
+#[track_caller]
+fn assert_close(a: &Value, b: &Value, at: &str, skip: &[&str]) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let keys = |o: &serde_json::Map<String, Value>| {
+                let mut k: Vec<String> = o
+                    .keys()
+                    .filter(|k| !skip.contains(&k.as_str()))
+                    .cloned()
+                    .collect();
+                k.sort();
+                k
+            };
+            assert_eq!(keys(x), keys(y), "{at}: keys differ");
+            for k in keys(x) {
+                assert_close(&x[&k], &y[&k], &format!("{at}.{k}"), skip);
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: lengths differ");
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                assert_close(u, v, &format!("{at}[{i}]"), skip);
+            }
+        }
+        (Value::Number(x), Value::Number(y)) if x.is_f64() || y.is_f64() => {
+            let (u, v) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (u - v).abs() <= 1e-12 * u.abs().max(v.abs()).max(1.0),
+                "{at}: {u} vs {v}"
+            );
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+/// The four example scenes have local forces and fused-path schemes: auto runs every system fused, and the
+/// JSON (impacts, final particles, counters), the trajectory CSV and the drawn frames are those of the flat
+/// path — to 1e-12 relative, and when the results agree to the bit (equal hashes) the frames are
+/// byte-identical too (serde_json writes the shortest round-trip form, so equal text is equal bits).
+#[test]
+fn example_scenes_run_fused_under_auto_with_the_flat_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut impacts, mut identical) = (0, 0);
+    for name in ["fountain", "waterfall", "vortex", "snow"] {
+        let p = shortened(dir.path(), &scenes().join(format!("{name}.json")), 1.0);
+        let mut out = Vec::new();
+        for path in ["auto", "flat"] {
+            let csv = dir.path().join(format!("{name}-{path}.csv"));
+            let views = dir.path().join(format!("{name}-{path}"));
+            let d = run_json(&[
+                "scene",
+                "run",
+                &p,
+                "--json",
+                "--path",
+                path,
+                "--trajectory",
+                csv.to_str().unwrap(),
+                "--out",
+                views.to_str().unwrap(),
+                "--frames",
+                "3",
+            ]);
+            let svg = std::fs::read(views.join(format!("{name}-002.svg"))).unwrap();
+            out.push((d, std::fs::read(&csv).unwrap(), svg));
+        }
+        let [(auto, auto_csv, auto_svg), (flat, flat_csv, flat_svg)] =
+            <[_; 2]>::try_from(out).unwrap();
+        assert!(
+            paths(&auto).iter().all(|p| p == "fused"),
+            "{name}: auto should pick fused: {}",
+            auto["systems"]
+        );
+        assert!(paths(&flat).iter().all(|p| p == "flat"));
+        assert!(auto["systems"][0].get("flat_reason").is_none());
+        assert!(flat["systems"][0]["flat_reason"].is_string());
+        impacts += auto["collisions"].as_array().unwrap().len();
+        assert!(!auto["particles"].as_array().unwrap().is_empty(), "{name}");
+        // The views' own record of where they went differs; the frames themselves must not.
+        let skip = ["path", "flat_reason", "views", "state_hash"];
+        assert_close(&auto, &flat, name, &skip);
+        let rows = |csv: &[u8]| -> Vec<Value> {
+            String::from_utf8_lossy(csv)
+                .lines()
+                .map(|l| {
+                    l.split(',')
+                        .map(|x| x.parse::<f64>().map_or(Value::from(x), Value::from))
+                        .collect()
+                })
+                .collect()
+        };
+        assert_close(
+            &Value::from(rows(&auto_csv)),
+            &Value::from(rows(&flat_csv)),
+            name,
+            &[],
+        );
+        if auto["state_hash"] == flat["state_hash"] {
+            assert!(
+                auto_csv == flat_csv,
+                "{name}: trajectories differ in the bits"
+            );
+            assert!(auto_svg == flat_svg, "{name}: frames differ");
+            identical += 1;
+        }
+    }
+    // Impacts were compared, not just empty lists.
+    assert!(impacts > 100, "only {impacts} impacts");
+    eprintln!("{identical} of 4 scenes bit-identical on both paths, {impacts} impacts compared");
+}
+
+/// Particle–particle collisions couple a system: auto keeps it flat (saying why) while a local system beside
+/// it runs fused; forcing fused on it is exit 1 naming `integrator.path` and the reason, from the command
+/// line and from the scene file (with its line). A Verlet scheme stays flat too.
+#[test]
+fn coupled_or_verlet_systems_stay_flat_and_refuse_fused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = r#"{"format_version": 1, "seed": 3, "duration": 0.3,
+  "integrator": {"scheme": "rk4", "dt": 0.01},
+  "forces": [{"type": "gravity", "g": [0, -9.81, 0]}],
+  "colliders": [{"type": "plane", "origin": [0, 0, 0], "normal": [0, 1, 0]}],
+  "systems": [
+    {"name": "free", "emitters": [{"shape": {"type": "point", "at": [0, 1, 0]}, "speed": 1.0,
+      "spread": 0.5, "radius": 0.02, "rate": 100}]},
+    {"name": "grains", "particle_collisions": true,
+     "emitters": [{"shape": {"type": "box", "min": [-0.2, 0.5, -0.2], "max": [0.2, 0.9, 0.2]},
+      "radius": 0.03, "rate": 200}]}
+  ]}"#;
+    let file = write(dir.path(), "mixed.json", scene);
+    let auto = run_json(&["scene", "run", &file, "--json"]);
+    assert_eq!(paths(&auto), ["fused", "flat"]);
+    let why = auto["systems"][1]["flat_reason"].as_str().unwrap();
+    assert!(why.contains("systems[1].particle_collisions"), "{why}");
+    let flat = run_json(&["scene", "run", &file, "--json", "--path", "flat"]);
+    assert_eq!(without_path(auto), without_path(flat));
+    let table = stepwise(&["scene", "run", &file]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains("system free:") && text.contains("path fused"),
+        "{text}"
+    );
+    assert!(
+        text.contains("path flat (systems[1].particle_collisions"),
+        "{text}"
+    );
+
+    let forced = stepwise(&["scene", "run", &file, "--path", "fused"]);
+    assert_eq!(forced.status.code(), Some(1));
+    assert!(forced.stdout.is_empty());
+    let err = String::from_utf8_lossy(&forced.stderr);
+    for want in [
+        "--path fused",
+        "integrator.path",
+        "'grains'",
+        "particle_collisions",
+    ] {
+        assert!(err.contains(want), "missing {want:?} in: {err}");
+    }
+    let in_file = write(
+        dir.path(),
+        "mixed-fused.json",
+        &scene.replace("\"dt\": 0.01}", "\"dt\": 0.01,\n  \"path\": \"fused\"}"),
+    );
+    let o = stepwise(&["scene", "run", &in_file]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for want in ["line 3", "integrator.path", "particle_collisions"] {
+        assert!(err.contains(want), "missing {want:?} in: {err}");
+    }
+    // The scene's own choice holds, and the command line overrides it.
+    let flat_file = write(
+        dir.path(),
+        "mixed-flat.json",
+        &scene.replace("\"dt\": 0.01}", "\"dt\": 0.01, \"path\": \"flat\"}"),
+    );
+    let d = run_json(&["scene", "run", &flat_file, "--json"]);
+    assert_eq!(paths(&d), ["flat", "flat"]);
+    let d = run_json(&["scene", "run", &flat_file, "--json", "--path", "auto"]);
+    assert_eq!(paths(&d), ["fused", "flat"]);
+    let bad = write(
+        dir.path(),
+        "bad-path.json",
+        &scene.replace("\"dt\": 0.01}", "\"dt\": 0.01, \"path\": \"fast\"}"),
+    );
+    let o = stepwise(&["scene", "run", &bad]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("integrator.path"));
+
+    // velocity-verlet is not a per-particle map the fused path runs.
+    let minimal = write(dir.path(), "minimal.json", MINIMAL);
+    let d = run_json(&["scene", "run", &minimal, "--json"]);
+    assert_eq!(paths(&d), ["flat"]);
+    let why = d["systems"][0]["flat_reason"].as_str().unwrap();
+    assert!(
+        why.contains("integrator.scheme") && why.contains("velocity-verlet"),
+        "{why}"
+    );
+    let o = stepwise(&["scene", "run", &minimal, "--path", "fused"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("velocity-verlet"));
+}
