@@ -28,12 +28,13 @@ const DT: f64 = 1.0 / 60.0;
 /// Steps timed per variant and round (after one untimed step that packs the flat path's state).
 const STEPS: usize = 5;
 
-/// Bytes a fused pass moves per particle-step, counted like the copy's (bytes read + bytes written):
-/// x, y, z, vx, vy, vz, mass, radius read (64) plus the alive and resting-count bytes (2); the six
-/// components written (48); and the ageing loop's alive flag, age and lifetime read and age written (25).
-/// Not counted: the write-allocate reads of the target arrays (48 more), which a copy through memcpy
-/// avoids with non-temporal stores.
-const FUSED_BYTES: f64 = 66.0 + 48.0 + 25.0;
+/// Bytes a fused step moves per particle-step here, counted like the copy's (bytes read + bytes written):
+/// x, y, z, vx, vy, vz, mass and radius read (64) and the six components written (48), and the ageing the
+/// pass does on the way, the age read and written (16). Not read in this bench, so not counted: the
+/// lifetime and alive flag (9 B more when some living particle has a finite lifetime, for the death test),
+/// and the resting counts (1 B, only when some particle rests). Not counted either: the write-allocate
+/// reads of the target arrays (48 more), which a copy through memcpy avoids with non-temporal stores.
+const FUSED_BYTES: f64 = 64.0 + 48.0 + 16.0;
 
 fn forces(drag: bool) -> Vec<Force> {
     let mut f = vec![Force::Gravity {

@@ -224,6 +224,14 @@ struct Scratch {
     a: Lanes3,
     /// Runge–Kutta stage derivatives: `k[i][0..3]` velocity, `k[i][3..6]` acceleration.
     k: [[[f64; LANES]; 6]; MAX_STAGES],
+    bound: Bound,
+}
+
+/// The contact bound's per-particle values (see `chunk_contacts`), overwritten by every chunk.
+struct Bound {
+    base: [f64; LANES],
+    reach2: [f64; LANES],
+    cand: [u64; LANES],
 }
 
 /// Zeroed buffers.
@@ -233,6 +241,11 @@ const SCRATCH: Scratch = Scratch {
     f: [[0.0; LANES]; 3],
     a: [[0.0; LANES]; 3],
     k: [[[0.0; LANES]; 6]; MAX_STAGES],
+    bound: Bound {
+        base: [0.0; LANES],
+        reach2: [0.0; LANES],
+        cand: [0; LANES],
+    },
 };
 
 /// What a pass reads: the whole pool, indexed by slot.
@@ -374,38 +387,17 @@ fn accelerations(
     let [vx, vy, vz] = v.map(|s| &s[..n]);
     let [fx, fy, fz] = f;
     let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
-    fx.fill(0.0);
-    fy.fill(0.0);
-    fz.fill(0.0);
-    for force in ctx.forces {
-        match *force {
-            Force::Gravity { g } => {
-                for i in 0..n {
-                    fx[i] += m[i] * g.x;
-                    fy[i] += m[i] * g.y;
-                    fz[i] += m[i] * g.z;
-                }
-            }
-            Force::LinearDrag { k, wind } => {
-                let nk = -k;
-                for i in 0..n {
-                    fx[i] += nk * (vx[i] - wind.x);
-                    fy[i] += nk * (vy[i] - wind.y);
-                    fz[i] += nk * (vz[i] - wind.z);
-                }
-            }
-            ref other => {
-                for i in 0..n {
-                    let f = other.force(
-                        &Vec3::new(px[i], py[i], pz[i]),
-                        &Vec3::new(vx[i], vy[i], vz[i]),
-                        m[i],
-                        ctx.shapes,
-                    );
-                    fx[i] += f.x;
-                    fy[i] += f.y;
-                    fz[i] += f.z;
-                }
+    let (p, v) = ([px, py, pz], [vx, vy, vz]);
+    match ctx.forces {
+        [] => {
+            fx.fill(0.0);
+            fy.fill(0.0);
+            fz.fill(0.0);
+        }
+        [first, rest @ ..] => {
+            add_force::<true>(first, ctx.shapes, m, p, v, [fx, fy, fz]);
+            for force in rest {
+                add_force::<false>(force, ctx.shapes, m, p, v, [fx, fy, fz]);
             }
         }
     }
@@ -430,6 +422,56 @@ fn accelerations(
                 ctx.shapes,
             );
             (ax[i], ay[i], az[i]) = (a.x, a.y, a.z);
+        }
+    }
+}
+
+/// Adds one force to the sums `f` (`FIRST`: starts them, as 0 + F, which is the flat path's
+/// `Vec3::zeros() + F` to the bit, signed zeros included, without zeroing the buffers first).
+fn add_force<const FIRST: bool>(
+    force: &Force,
+    shapes: &[Shape],
+    m: &[f64],
+    [px, py, pz]: [&[f64]; 3],
+    [vx, vy, vz]: [&[f64]; 3],
+    [fx, fy, fz]: [&mut [f64]; 3],
+) {
+    let n = m.len();
+    let put = |s: &mut f64, t: f64| {
+        if FIRST {
+            *s = 0.0 + t;
+        } else {
+            *s += t;
+        }
+    };
+    match *force {
+        Force::Gravity { g } => {
+            for i in 0..n {
+                put(&mut fx[i], m[i] * g.x);
+                put(&mut fy[i], m[i] * g.y);
+                put(&mut fz[i], m[i] * g.z);
+            }
+        }
+        Force::LinearDrag { k, wind } => {
+            let nk = -k;
+            for i in 0..n {
+                put(&mut fx[i], nk * (vx[i] - wind.x));
+                put(&mut fy[i], nk * (vy[i] - wind.y));
+                put(&mut fz[i], nk * (vz[i] - wind.z));
+            }
+        }
+        ref other => {
+            for i in 0..n {
+                let f = other.force(
+                    &Vec3::new(px[i], py[i], pz[i]),
+                    &Vec3::new(vx[i], vy[i], vz[i]),
+                    m[i],
+                    shapes,
+                );
+                put(&mut fx[i], f.x);
+                put(&mut fy[i], f.y);
+                put(&mut fz[i], f.z);
+            }
         }
     }
 }
@@ -642,7 +684,8 @@ fn chunk_pass(
     let mut hit = Hit::default();
     if ctx.search && !ctx.shapes.is_empty() {
         let [x, y, z, u, v, w] = &state;
-        (hit.first, hit.tests) = chunk_contacts(&ctx, lo, n, [x, y, z], [u, v, w], before);
+        (hit.first, hit.tests) =
+            chunk_contacts(&ctx, lo, n, [x, y, z], [u, v, w], before, &mut sc.bound);
     }
     if let Some(h) = ctx.age_by {
         // Dead slots age too (branch-free; `spawn` resets the age).
@@ -674,6 +717,7 @@ fn chunk_contacts(
     p1: [&[f64]; 3],
     v1: [&[f64]; 3],
     before: Option<(f64, usize, usize)>,
+    bound: &mut Bound,
 ) -> (Option<(f64, usize, usize)>, u64) {
     let h = ctx.h;
     let (h3, ninth) = (h / 3.0, 1.0 / 9.0);
@@ -688,9 +732,8 @@ fn chunk_contacts(
     // margin is ten times the exact search's tolerance 1e-13 (1 + max |p| + r), with 1-norms bounding the
     // 2-norms, and the factor on R² covers the rounding of R² itself (and of h / 3, 1 / 9 against the
     // divisions), so rounding in the bound cannot hide a contact.
-    let mut base = [0.0; LANES];
-    let mut reach2 = [0.0; LANES];
-    let (base, reach2) = (&mut base[..n], &mut reach2[..n]);
+    let Bound { base, reach2, cand } = bound;
+    let (base, reach2, cand) = (&mut base[..n], &mut reach2[..n], &mut cand[..n]);
     for i in 0..n {
         let (dx, dy, dz) = (x1[i] - x0[i], y1[i] - y0[i], z1[i] - z0[i]);
         let (mx, my, mz) = (h * u0[i], h * v0[i], h * w0[i]);
@@ -718,17 +761,17 @@ fn chunk_contacts(
         let e = d - base[i];
         (e <= 0.0) | (e * e <= reach2[i])
     };
-    let mut cand = [0u64; LANES];
-    let cand = &mut cand[..n];
     for (k, shape) in ctx.shapes.iter().enumerate() {
         let bit = 1u64 << k;
+        // The first collider overwrites the previous chunk's masks (no zeroing pass), the others add theirs.
+        let keep = if k == 0 { 0 } else { !0u64 };
         match *shape {
             Shape::Plane { origin, normal } => {
                 for i in 0..n {
                     let d = normal.x * (x0[i] - origin.x)
                         + normal.y * (y0[i] - origin.y)
                         + normal.z * (z0[i] - origin.z);
-                    cand[i] |= if near(d, i) { bit } else { 0 };
+                    cand[i] = (cand[i] & keep) | if near(d, i) { bit } else { 0 };
                 }
             }
             Shape::Sphere { center, radius: rs } | Shape::SphereInside { center, radius: rs } => {
@@ -737,13 +780,13 @@ fn chunk_contacts(
                     let (dx, dy, dz) = (x0[i] - center.x, y0[i] - center.y, z0[i] - center.z);
                     let r = (dx * dx + dy * dy + dz * dz).sqrt();
                     let d = if inside { rs - r } else { r - rs };
-                    cand[i] |= if near(d, i) { bit } else { 0 };
+                    cand[i] = (cand[i] & keep) | if near(d, i) { bit } else { 0 };
                 }
             }
             _ => {
                 for i in 0..n {
                     let d = shape.contact(&Vec3::new(x0[i], y0[i], z0[i])).distance;
-                    cand[i] |= if near(d, i) { bit } else { 0 };
+                    cand[i] = (cand[i] & keep) | if near(d, i) { bit } else { 0 };
                 }
             }
         }
