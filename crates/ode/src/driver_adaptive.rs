@@ -458,10 +458,13 @@ pub(crate) struct Collector {
 
 impl Collector {
     pub(crate) fn new(dim: usize, dense_only: bool) -> Self {
+        // Room for the first (up to 32) steps, at most 32 KB of states, up front: a short run on a small
+        // system then stores its solution without regrowing.
+        let first = (4096 / dim.max(1)).clamp(1, 32);
         Self {
             tr: Trajectory {
-                t: Vec::new(),
-                y: Vec::new(),
+                t: Vec::with_capacity(first),
+                y: Vec::with_capacity(first * dim),
                 dim,
                 stats: Stats::default(),
             },

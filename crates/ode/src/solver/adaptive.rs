@@ -361,12 +361,37 @@ impl PairData {
 
 /// Equal in everything [`PairData`] depends on (all but the controller constants).
 fn same_coefficients(x: &EmbeddedTableau, y: &EmbeddedTableau) -> bool {
-    x.method == y.method
+    // A built-in pair's constants usually share their static storage: then only the scalars differ.
+    let same = |a: &[f64], b: &[f64]| std::ptr::eq(a, b) || a == b;
+    x.method.name == y.method.name
+        && x.method.order == y.method.order
+        && x.method.stages == y.method.stages
+        && same(&x.method.a, &y.method.a)
+        && same(&x.method.b, &y.method.b)
+        && same(&x.method.c, &y.method.c)
+        && same(&x.b_hat, &y.b_hat)
         && x.b_hat == y.b_hat
         && x.embedded_order == y.embedded_order
         && x.fsal == y.fsal
         && x.error == y.error
-        && x.dense == y.dense
+        && same_dense(&x.dense, &y.dense)
+}
+
+/// [`ContinuousExtension`](crate::tableau_embedded::ContinuousExtension) equality, by address first.
+fn same_dense(
+    x: &crate::tableau_embedded::ContinuousExtension,
+    y: &crate::tableau_embedded::ContinuousExtension,
+) -> bool {
+    use crate::tableau_embedded::DenseForm;
+    let same = |a: &[f64], b: &[f64]| std::ptr::eq(a, b) || a == b;
+    let form = match (x.form, y.form) {
+        (DenseForm::Hairer { d: a }, DenseForm::Hairer { d: b }) => same(a, b),
+        (DenseForm::Monomial { r: a, degree: p }, DenseForm::Monomial { r: b, degree: q }) => {
+            p == q && same(a, b)
+        }
+        _ => false,
+    };
+    form && x.order == y.order && same(x.extra_c, y.extra_c) && same(x.extra_a, y.extra_a)
 }
 
 /// The loop's data for `tableau`: for a pair equal to a built-in one, checked and derived once per process
