@@ -182,16 +182,16 @@ fn pool2() -> rayon::ThreadPool {
         .expect("thread pool")
 }
 
-/// The fused pass's memory traffic without its arithmetic: per element, read six state arrays, mass,
-/// radius and two byte arrays, and write six arrays, either into separate targets (as the fused pass does,
-/// which keeps the step's start for a contact split) or in place. Shows what this access pattern gets from
-/// the memory system, beside the two-stream copy.
+/// The fused pass's memory traffic without its arithmetic, the same streams as the bench's pass (128 B per
+/// element): read six state arrays, mass and radius, write six arrays, either into separate targets (as the
+/// fused pass does, which keeps the step's start for a contact split) or in place, and age an array in
+/// place. Shows what this access pattern gets from the memory system, beside the two-stream copy.
 struct Pattern {
     cur: [Vec<f64>; 6],
     next: [Vec<f64>; 6],
     m: Vec<f64>,
     r: Vec<f64>,
-    flags: [Vec<u8>; 2],
+    age: Vec<f64>,
 }
 
 impl Pattern {
@@ -202,74 +202,46 @@ impl Pattern {
             next: std::array::from_fn(|_| v(0.0)),
             m: v(0.01),
             r: v(0.01),
-            flags: [vec![1; N], vec![0; N]],
+            age: v(0.0),
         }
     }
     fn run(&mut self, in_place: bool) -> Duration {
         let start = Instant::now();
-        let (m, r, f0, f1) = (
-            &self.m[..],
-            &self.r[..],
-            &self.flags[0][..],
-            &self.flags[1][..],
-        );
-        for c in 0..6 {
-            // Component by component is the best case for the prefetchers (four streams at a time); the
-            // fused pass has all sixteen open at once.
-            let src = &self.cur[c][..N];
-            let dst = if in_place {
-                None
-            } else {
-                Some(&mut self.next[c][..N])
-            };
-            if let Some(dst) = dst {
-                for i in 0..N {
-                    dst[i] = src[i] + 1e-9 * (m[i] + r[i]) + f64::from(f0[i] + f1[i]);
-                }
-            } else {
+        if in_place {
+            let (m, r) = (&self.m[..], &self.r[..]);
+            for c in 0..6 {
                 let dst = &mut self.cur[c][..N];
                 for i in 0..N {
-                    dst[i] += 1e-9 * (m[i] + r[i]) + f64::from(f0[i] + f1[i]);
+                    dst[i] += 1e-9 * (m[i] + r[i]);
                 }
             }
+            for a in &mut self.age {
+                *a += DT;
+            }
+        } else {
+            let cur = std::array::from_fn(|c| &self.cur[c][..]);
+            let next = self.next.each_mut().map(|v| &mut v[..]);
+            pattern_into(cur, next, &self.m, &self.r, &mut self.age);
         }
-        black_box(&self.next);
+        black_box((&self.next, &self.cur));
         start.elapsed()
     }
     /// `run(false)` in two halves of the slots, on the two threads of `pool`.
     fn run2(&mut self, pool: &rayon::ThreadPool) -> Duration {
         let h = N / 2;
         let (m, r) = (&self.m[..], &self.r[..]);
-        let (f0, f1) = (&self.flags[0][..], &self.flags[1][..]);
         let cur: [&[f64]; 6] = std::array::from_fn(|c| &self.cur[c][..]);
         let [a, b, c, d, e, f] = self.next.each_mut().map(|v| v.split_at_mut(h));
         let (lo, hi) = (
             [a.0, b.0, c.0, d.0, e.0, f.0],
             [a.1, b.1, c.1, d.1, e.1, f.1],
         );
+        let (age_lo, age_hi) = self.age.split_at_mut(h);
         let start = Instant::now();
         pool.install(|| {
             rayon::join(
-                || {
-                    pattern_into(
-                        cur.map(|s| &s[..h]),
-                        lo,
-                        &m[..h],
-                        &r[..h],
-                        &f0[..h],
-                        &f1[..h],
-                    )
-                },
-                || {
-                    pattern_into(
-                        cur.map(|s| &s[h..]),
-                        hi,
-                        &m[h..],
-                        &r[h..],
-                        &f0[h..],
-                        &f1[h..],
-                    )
-                },
+                || pattern_into(cur.map(|s| &s[..h]), lo, &m[..h], &r[..h], age_lo),
+                || pattern_into(cur.map(|s| &s[h..]), hi, &m[h..], &r[h..], age_hi),
             )
         });
         let el = start.elapsed();
@@ -278,19 +250,16 @@ impl Pattern {
     }
 }
 
-/// `Pattern::run(false)`'s loops over a range of slots.
-fn pattern_into(
-    cur: [&[f64]; 6],
-    next: [&mut [f64]; 6],
-    m: &[f64],
-    r: &[f64],
-    f0: &[u8],
-    f1: &[u8],
-) {
+/// `Pattern::run(false)`'s loops over a range of slots: component by component, the best case for the
+/// prefetchers (four streams at a time; the fused pass has fifteen open at once).
+fn pattern_into(cur: [&[f64]; 6], next: [&mut [f64]; 6], m: &[f64], r: &[f64], age: &mut [f64]) {
     for (src, dst) in cur.into_iter().zip(next) {
         for i in 0..src.len() {
-            dst[i] = src[i] + 1e-9 * (m[i] + r[i]) + f64::from(f0[i] + f1[i]);
+            dst[i] = src[i] + 1e-9 * (m[i] + r[i]);
         }
+    }
+    for a in age {
+        *a += DT;
     }
 }
 
