@@ -261,7 +261,7 @@ impl SimPath {
 /// A system's simulation on one of the two paths (both give the same trajectories for the same scheme).
 pub enum Sim {
     /// The flat-vector path.
-    Flat(World),
+    Flat(Box<World>),
     /// The fused per-particle path.
     Fused(Box<FusedWorld>),
 }
@@ -270,7 +270,10 @@ pub enum Sim {
 macro_rules! on_sim {
     ($sim:expr, $w:ident => $e:expr) => {
         match $sim {
-            Sim::Flat($w) => $e,
+            Sim::Flat(b) => {
+                let $w: &World = b;
+                $e
+            }
             Sim::Fused(b) => {
                 let $w: &FusedWorld = b;
                 $e
@@ -1278,10 +1281,13 @@ impl Scene {
         let mut systems = Vec::with_capacity(flat.len());
         for (prefix, name, world, look) in flat {
             let (sim, flat_reason) = match path {
-                PathSpec::Flat => (Sim::Flat(world), Some("the flat path was asked for".into())),
+                PathSpec::Flat => (
+                    Sim::Flat(Box::new(world)),
+                    Some("the flat path was asked for".into()),
+                ),
                 PathSpec::Auto | PathSpec::Fused => match fused_of(&world, &prefix) {
                     Ok(f) => (Sim::Fused(Box::new(f)), None),
-                    Err(why) if path == PathSpec::Auto => (Sim::Flat(world), Some(why)),
+                    Err(why) if path == PathSpec::Auto => (Sim::Flat(Box::new(world)), Some(why)),
                     Err(why) => {
                         let who = if named {
                             format!("system '{name}' ({})", prefix.trim_end_matches('.'))
