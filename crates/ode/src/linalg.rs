@@ -364,8 +364,62 @@ pub struct SparseCholesky {
     values: Vec<f64>,
     symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
     l_values: Vec<f64>,
+    /// The factor in single precision instead of `l_values` (see [`SparseCholesky::single_precision`]).
+    single: Option<SingleFactor>,
     scratch: MemBuffer,
     factored: bool,
+}
+
+/// Storage of a single-precision factorization: the matrix, its factor and a right-hand side in f32.
+struct SingleFactor {
+    values: Vec<f32>,
+    l_values: Vec<f32>,
+    rhs: Vec<f32>,
+}
+
+/// LLᵀ of `values` (lower triangle on `pattern`) into `l_values`, in T = f64 or f32.
+fn llt_numeric<T: faer::traits::RealField>(
+    symbolic: &faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    pattern: &crate::sparsity::Pattern,
+    values: &[T],
+    l_values: &mut [T],
+    scratch: &mut MemBuffer,
+) -> Result<(), NotPositiveDefinite> {
+    use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+    let n = pattern.n();
+    let sym =
+        SymbolicSparseColMatRef::new_checked(n, n, pattern.col_ptr(), None, pattern.row_idx());
+    let a = SparseColMatRef::new(sym, values);
+    symbolic
+        .factorize_numeric_llt(
+            l_values,
+            a,
+            faer::Side::Lower,
+            Default::default(),
+            Par::Seq,
+            MemStack::new(scratch),
+            Default::default(),
+        )
+        .map(|_| ())
+        .map_err(
+            |faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }| {
+                NotPositiveDefinite { pivot: index }
+            },
+        )
+}
+
+/// b ← (LLᵀ)⁻¹ b in T = f64 or f32.
+fn llt_solve<T: faer::traits::RealField>(
+    symbolic: &faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    l_values: &[T],
+    b: &mut [T],
+    scratch: &mut MemBuffer,
+) {
+    use faer::sparse::linalg::cholesky::LltRef;
+    let n = b.len();
+    let llt = LltRef::new(symbolic, l_values);
+    let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+    llt.solve_in_place_with_conj(faer::Conj::No, rhs, Par::Seq, MemStack::new(scratch));
 }
 
 impl std::fmt::Debug for SparseCholesky {
@@ -373,7 +427,8 @@ impl std::fmt::Debug for SparseCholesky {
         f.debug_struct("SparseCholesky")
             .field("n", &self.pattern.n())
             .field("nnz_lower", &self.values.len())
-            .field("nnz_factor", &self.l_values.len())
+            .field("nnz_factor", &self.factor_nnz())
+            .field("single_precision", &self.single.is_some())
             .field("factored", &self.factored)
             .finish_non_exhaustive()
     }
@@ -398,6 +453,8 @@ impl SparseCholesky {
         let lower = crate::sparsity::Pattern::from_entries(n, &entries)?;
         let sym =
             SymbolicSparseColMatRef::new_checked(n, n, lower.col_ptr(), None, lower.row_idx());
+        // AMD: on the 64×64 cloth a geometric nested dissection (straight two-row separators, tried)
+        // needed 1.7× the flops of AMD's ordering (3.6e8 against 2.2e8 multiply-adds).
         let symbolic = factorize_symbolic_cholesky(
             sym,
             faer::Side::Lower,
@@ -412,15 +469,41 @@ impl SparseCholesky {
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+            symbolic.factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f32>(1, Par::Seq),
         ]);
         Ok(Self {
             values: vec![0.0; lower.nnz()],
             l_values: vec![0.0; symbolic.len_val()],
+            single: None,
             pattern: lower,
             symbolic,
             scratch: MemBuffer::new(req),
             factored: false,
         })
+    }
+
+    /// This factorization done in single precision: [`factor_in_place`](SparseCholesky::factor_in_place)
+    /// rounds the values to f32 and factors them there, [`solve_in_place`](SparseCholesky::solve_in_place)
+    /// solves there. About twice the speed (twice the SIMD lanes, half the memory traffic), but the
+    /// answer is only as good as f32 rounding times the condition number: use it as the preconditioner
+    /// of an iterative solver in f64 ([`BlockJacobiCg::solve_preconditioned`]), which then converges in
+    /// a few iterations. Allocates.
+    pub fn single_precision(mut self) -> Self {
+        let n = self.pattern.n();
+        self.single = Some(SingleFactor {
+            values: vec![0.0; self.values.len()],
+            l_values: vec![0.0; self.l_values.len()],
+            rhs: vec![0.0; n],
+        });
+        self.l_values = Vec::new();
+        self.factored = false;
+        self
+    }
+
+    /// `true` if factor and solve are in single precision ([`single_precision`](SparseCholesky::single_precision)).
+    pub fn is_single_precision(&self) -> bool {
+        self.single.is_some()
     }
 
     /// Dimension n.
@@ -435,7 +518,31 @@ impl SparseCholesky {
 
     /// Number of stored entries of the factor L (the fill).
     pub fn factor_nnz(&self) -> usize {
-        self.l_values.len()
+        self.symbolic.len_val()
+    }
+
+    /// Multiply–add pairs of one numeric factorization, Σⱼ cⱼ(cⱼ + 1)/2 over the column counts cⱼ of L
+    /// (what the ordering is chosen to minimise), and the number of supernodes (0 if faer chose the
+    /// simplicial factorization).
+    pub fn factor_flops(&self) -> (f64, usize) {
+        use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+        let tri = |c: usize| (c * (c + 1) / 2) as f64;
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let ns = s.n_supernodes();
+                let mut f = 0.0;
+                for k in 0..ns {
+                    let w = s.supernode_end()[k] - s.supernode_begin()[k];
+                    let below = s.supernode(k).pattern().len();
+                    f += (0..w).map(|c| tri(w - c + below)).sum::<f64>();
+                }
+                (f, ns)
+            }
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let cp = s.factor().col_ptr();
+                (cp.windows(2).map(|w| tri(w[1] - w[0])).sum(), 0)
+            }
+        }
     }
 
     /// The lower-triangle values in [`pattern`](SparseCholesky::pattern)'s CSC order; writing them
@@ -447,59 +554,58 @@ impl SparseCholesky {
 
     /// Factors the current values, reusing the symbolic analysis. Never allocates.
     pub fn factor_in_place(&mut self) -> Result<(), NotPositiveDefinite> {
-        use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
         self.factored = false;
         if let Some(k) = self.values.iter().position(|v| !v.is_finite()) {
             let col = self.pattern.col_ptr().partition_point(|&p| p <= k) - 1;
             return Err(NotPositiveDefinite { pivot: col });
         }
-        let n = self.pattern.n();
-        let sym = SymbolicSparseColMatRef::new_checked(
-            n,
-            n,
-            self.pattern.col_ptr(),
-            None,
-            self.pattern.row_idx(),
-        );
-        let a = SparseColMatRef::new(sym, &self.values);
-        let result = self.symbolic.factorize_numeric_llt(
-            &mut self.l_values,
-            a,
-            faer::Side::Lower,
-            Default::default(),
-            Par::Seq,
-            MemStack::new(&mut self.scratch),
-            Default::default(),
-        );
-        match result {
-            Ok(_) => {
-                self.factored = true;
-                Ok(())
+        match self.single.as_mut() {
+            Some(sf) => {
+                for (s, &v) in sf.values.iter_mut().zip(&self.values) {
+                    *s = v as f32;
+                }
+                llt_numeric(
+                    &self.symbolic,
+                    &self.pattern,
+                    &sf.values,
+                    &mut sf.l_values,
+                    &mut self.scratch,
+                )?
             }
-            Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
-                Err(NotPositiveDefinite { pivot: index })
-            }
+            None => llt_numeric(
+                &self.symbolic,
+                &self.pattern,
+                &self.values,
+                &mut self.l_values,
+                &mut self.scratch,
+            )?,
         }
+        self.factored = true;
+        Ok(())
     }
 
-    /// Overwrites `b` with A⁻¹b. Never allocates. Panics if called before a successful factorization or
-    /// with a `b` of the wrong length (programming errors of the caller).
+    /// Overwrites `b` with A⁻¹b (rounded through f32 if [`single_precision`](SparseCholesky::single_precision)).
+    /// Never allocates. Panics if called before a successful factorization or with a `b` of the wrong
+    /// length (programming errors of the caller).
     pub fn solve_in_place(&mut self, b: &mut [f64]) {
-        use faer::sparse::linalg::cholesky::LltRef;
         assert!(
             self.factored,
             "SparseCholesky::solve_in_place before factor_in_place"
         );
         let n = self.pattern.n();
         assert_eq!(b.len(), n, "SparseCholesky::solve_in_place: wrong length");
-        let llt = LltRef::new(&self.symbolic, &self.l_values);
-        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
-        llt.solve_in_place_with_conj(
-            faer::Conj::No,
-            rhs,
-            Par::Seq,
-            MemStack::new(&mut self.scratch),
-        );
+        match self.single.as_mut() {
+            Some(sf) => {
+                for (s, &v) in sf.rhs.iter_mut().zip(b.iter()) {
+                    *s = v as f32;
+                }
+                llt_solve(&self.symbolic, &sf.l_values, &mut sf.rhs, &mut self.scratch);
+                for (v, &s) in b.iter_mut().zip(&sf.rhs) {
+                    *v = f64::from(s);
+                }
+            }
+            None => llt_solve(&self.symbolic, &self.l_values, b, &mut self.scratch),
+        }
     }
 }
 
@@ -831,13 +937,42 @@ impl BlockJacobiCg {
     ) -> Result<CgReport, CgError> {
         let nb = a.block_dim();
         assert!(
-            self.inv_diag.len() == nb && b.len() == 3 * nb && x.len() == 3 * nb,
+            self.inv_diag.len() == nb,
             "BlockJacobiCg::solve: dimensions do not match"
         );
         for i in 0..nb {
             self.inv_diag[i] = inverse3(&a.blocks[a.diag[i]])
                 .ok_or(CgError::SingularPreconditioner { block: i })?;
         }
+        let inv = std::mem::take(&mut self.inv_diag);
+        let result = self.solve_preconditioned(a, b, x, rel_tol, max_iter, &mut |r, z| {
+            Self::precondition(&inv, r, z)
+        });
+        self.inv_diag = inv;
+        result
+    }
+
+    /// As [`solve`](BlockJacobiCg::solve), with the caller's preconditioner: `precond(r, z)` writes
+    /// z ≈ A⁻¹r, and must be symmetric positive definite (e.g. [`SparseCholesky::solve_in_place`] with
+    /// the factor of a nearby matrix: a few iterations then correct the factor's staleness). Never
+    /// allocates (if `precond` does not).
+    ///
+    /// # Panics
+    /// If the dimensions do not match the `nb` of `new` (a programming error).
+    pub fn solve_preconditioned(
+        &mut self,
+        a: &BlockSparse3,
+        b: &[f64],
+        x: &mut [f64],
+        rel_tol: f64,
+        max_iter: usize,
+        precond: &mut dyn FnMut(&[f64], &mut [f64]),
+    ) -> Result<CgReport, CgError> {
+        let nb = a.block_dim();
+        assert!(
+            self.r.len() == 3 * nb && b.len() == 3 * nb && x.len() == 3 * nb,
+            "BlockJacobiCg::solve: dimensions do not match"
+        );
         let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
         let bnorm = dot(b, b).sqrt();
         if bnorm == 0.0 {
@@ -851,10 +986,16 @@ impl BlockJacobiCg {
         for k in 0..b.len() {
             self.r[k] = b[k] - self.q[k];
         }
-        Self::precondition(&self.inv_diag, &self.r, &mut self.z);
+        let mut rel = dot(&self.r, &self.r).sqrt() / bnorm;
+        if rel <= rel_tol {
+            return Ok(CgReport {
+                iterations: 0,
+                relative_residual: rel,
+            });
+        }
+        precond(&self.r, &mut self.z);
         self.p.copy_from_slice(&self.z);
         let mut rz = dot(&self.r, &self.z);
-        let mut rel = dot(&self.r, &self.r).sqrt() / bnorm;
         for it in 0..max_iter {
             if rel <= rel_tol {
                 return Ok(CgReport {
@@ -872,20 +1013,20 @@ impl BlockJacobiCg {
                 x[k] += alpha * self.p[k];
                 self.r[k] -= alpha * self.q[k];
             }
-            Self::precondition(&self.inv_diag, &self.r, &mut self.z);
+            rel = dot(&self.r, &self.r).sqrt() / bnorm;
+            if rel <= rel_tol {
+                return Ok(CgReport {
+                    iterations: it + 1,
+                    relative_residual: rel,
+                });
+            }
+            precond(&self.r, &mut self.z);
             let rz_new = dot(&self.r, &self.z);
             let beta = rz_new / rz;
             rz = rz_new;
             for k in 0..b.len() {
                 self.p[k] = self.z[k] + beta * self.p[k];
             }
-            rel = dot(&self.r, &self.r).sqrt() / bnorm;
-        }
-        if rel <= rel_tol {
-            return Ok(CgReport {
-                iterations: max_iter,
-                relative_residual: rel,
-            });
         }
         Err(CgError::DidNotConverge {
             iterations: max_iter,
@@ -1074,6 +1215,42 @@ mod tests {
             assert!((x[i] - x_dense[i]).abs() < 1e-10 * scale, "cholesky {i}");
             assert!((x_lu[i] - x_dense[i]).abs() < 1e-10 * scale, "lu {i}");
             assert!((x_cg[i] - x_dense[i]).abs() < 1e-8 * scale, "cg {i}");
+        }
+    }
+
+    #[test]
+    fn single_precision_cholesky_preconditions_cg_to_double_precision() {
+        let nb = 40;
+        let a = spd_blocks(nb);
+        let n = 3 * nb;
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7) as f64).sin()).collect();
+        let x_dense = solve(&a.to_dense(), &b).unwrap();
+        let (pat, map) = a.scalar_pattern(true);
+        let mut single = SparseCholesky::new(&pat).unwrap().single_precision();
+        assert!(single.is_single_precision());
+        a.gather_into(&map, single.values_mut());
+        single.factor_in_place().unwrap();
+        // On its own the f32 factor is accurate only to about f32 rounding times the condition number …
+        let mut x32 = b.clone();
+        single.solve_in_place(&mut x32);
+        let scale = x_dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let err32 = x32
+            .iter()
+            .zip(&x_dense)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(err32 > 1e-12 * scale && err32 < 1e-3 * scale, "{err32}");
+        // … as CG's preconditioner it gives the double-precision answer in a few iterations.
+        let mut cg = BlockJacobiCg::new(nb);
+        let mut x = vec![0.0; n];
+        let rep = cg
+            .solve_preconditioned(&a, &b, &mut x, 1e-13, 10, &mut |r, z| {
+                z.copy_from_slice(r);
+                single.solve_in_place(z);
+            })
+            .unwrap();
+        assert!(rep.iterations <= 5, "{rep:?}");
+        for i in 0..n {
+            assert!((x[i] - x_dense[i]).abs() < 1e-11 * scale, "{i}");
         }
     }
 

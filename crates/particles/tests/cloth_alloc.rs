@@ -70,6 +70,10 @@ fn baraff_witkin_steps_allocate_nothing() {
             rel_tol: 1e-8,
             max_iter: 500,
         },
+        LinearSolver::MixedCholesky {
+            rel_tol: 1e-10,
+            max_iter: 50,
+        },
         LinearSolver::Lu,
         LinearSolver::DenseLu,
     ] {
