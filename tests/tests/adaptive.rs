@@ -278,8 +278,9 @@ fn adaptive_error(name: &str, e: &zoo::ZooEntry, tol: f64, t_end: Option<f64>) -
 /// errors made at close approaches that partly cancel, so one point can move a 7-point fit by 0.06 (Tsit5:
 /// 1.21 with decades, 1.15 with half decades). One case misses the band and is held to [0.7, 1.3]: DOP853
 /// on Kepler (0.77), whose 7–24-step runs to t = 5 end before its I controller (exponent 1/8, as dop853.f
-/// and OrdinaryDiffEq's DP8) has grown the step to the error target; over four periods (34–140 steps) the
-/// same pair meets the band, which the test also checks. Run with `--nocapture` for the points.
+/// and OrdinaryDiffEq's DP8) has grown the step to the error target; dop853.f's own loop gives the same
+/// points (`dop853_on_kepler_matches_scipys_translation`). Over four periods (34–140 steps) the same pair
+/// meets the band, which the test also checks. Run with `--nocapture` for the points.
 #[test]
 fn tolerance_proportionality_on_arenstorf_and_kepler() {
     let tols: Vec<f64> = (8..=20).map(|k| 10f64.powf(-f64::from(k) / 2.0)).collect();
@@ -420,4 +421,100 @@ fn dop853_counts_on_arenstorf_and_scipys_translation() {
     };
     let (attempts, accepted, _, evals) = hairer_loop(pair("dop853"), scipy, 1e-4, |h, _| 0.3 * h);
     assert_eq!((accepted, evals), (126, 1909), "attempts {attempts}");
+}
+
+/// DOP853 from HINIT's first step on (t0 = 0, y0) to t_end with a chosen rule for the step after a
+/// rejection (dop853.f's loop otherwise): (accepted, RHS evaluations, final state).
+fn dop853_from_hinit<P: Problem>(
+    p: &P,
+    y0: &[f64],
+    t_end: f64,
+    tol: f64,
+    params: ControllerParams,
+    after_reject: impl Fn(f64, f64) -> f64,
+) -> (u64, u64, Vec<f64>) {
+    let mut s = AdaptiveRk::with_controller(pair("dop853"), y0.len(), params).unwrap();
+    AdaptiveStepper::reset(&mut s, p, 0.0, y0).unwrap();
+    let tol = Tolerances {
+        rtol: tol.into(),
+        atol: tol.into(),
+    };
+    let mut h = s.initial_step(p, &tol, t_end);
+    loop {
+        let t = AdaptiveStepper::<P>::t(&s);
+        let mut last = false;
+        if t + 1.01 * h - t_end > 0.0 {
+            h = t_end - t;
+            last = true;
+        }
+        match s.attempt(p, h, &tol, t_end).unwrap() {
+            Attempt::Accepted { h_next, .. } => {
+                if last {
+                    break;
+                }
+                h = h_next;
+            }
+            Attempt::Rejected { h: hr, h_next, .. } => h = after_reject(hr, h_next),
+        }
+    }
+    let st = AdaptiveStepper::<P>::stats(&s);
+    (st.steps, st.rhs_evals, AdaptiveStepper::<P>::y(&s).to_vec())
+}
+
+/// DOP853 on Kepler (e = 0.5, t = 5) against SciPy 1.17.1's `ode(f).set_integrator('dop853', rtol=tol,
+/// atol=tol, first_step=0, dfactor=0.333)` (its C translation of dop853.f, run here over the 13
+/// half-decade tolerances of the proportionality test; script in docs/adaptive.md). SciPy's translation
+/// differs from dop853.f in one line: after a rejection it shrinks h by FAC1 instead of by
+/// min(1/FAC1, err^(1/8)/0.9)⁻¹. Driven with that rule, ours takes SciPy's accepted steps and evaluations
+/// at every tolerance and ends within 1 % of its error; with dop853.f's rule (ours) the points differ only
+/// from the first rejection on (1e-6). So SciPy's slope (0.805 here) and ours (0.77) differ by the
+/// rejection rule, not by the stages, the error estimate, HINIT or the last step.
+#[test]
+fn dop853_on_kepler_matches_scipys_translation() {
+    let k = zoo::Kepler { e: 0.5 };
+    let (y0, y5) = (k.state_at(0.0), k.state_at(5.0));
+    let tols: Vec<f64> = (8..=20).map(|i| 10f64.powf(-f64::from(i) / 2.0)).collect();
+    // SciPy: accepted steps, f calls and the max-norm error at t = 5.
+    let scipy: [(u64, u64, f64); 13] = [
+        (7, 86, 6.52e-5),
+        (7, 86, 2.26e-5),
+        (8, 98, 8.98e-6),
+        (9, 110, 3.55e-6),
+        (11, 145, 1.63e-6),
+        (12, 157, 5.86e-7),
+        (13, 169, 1.62e-7),
+        (16, 216, 1.15e-7),
+        (19, 263, 1.63e-8),
+        (19, 252, 3.81e-8),
+        (21, 276, 9.41e-9),
+        (28, 393, 1.82e-9),
+        (32, 452, 5.81e-10),
+    ];
+    let fac1 = ControllerParams::DOP853.ratio_min;
+    let (mut ours, mut emulated) = (Vec::new(), Vec::new());
+    for (&tol, &(acc, evals, err)) in tols.iter().zip(&scipy) {
+        let (a, n, y) =
+            dop853_from_hinit(&k, &y0, 5.0, tol, ControllerParams::DOP853, |h, _| fac1 * h);
+        let e = max_diff(&y, &y5);
+        assert_eq!((a, n), (acc, evals), "tol {tol:.0e}");
+        assert!(
+            (e / err - 1.0).abs() < 0.01,
+            "tol {tol:.0e}: {e:.3e} vs SciPy's {err:.2e}"
+        );
+        emulated.push(e);
+        let (_, _, y) = dop853_from_hinit(&k, &y0, 5.0, tol, ControllerParams::DOP853, |_, hn| hn);
+        ours.push(max_diff(&y, &y5));
+    }
+    let (s_ours, s_scipy) = (loglog_slope(&tols, &ours), loglog_slope(&tols, &emulated));
+    println!(
+        "DOP853 Kepler t = 5: slope {s_ours:.3} (dop853.f's rejection rule), {s_scipy:.3} (SciPy's)"
+    );
+    assert!(
+        (s_scipy - 0.805).abs() < 0.005,
+        "SciPy-rule slope {s_scipy}"
+    );
+    assert!(
+        (s_ours - 0.772).abs() < 0.005,
+        "dop853.f-rule slope {s_ours}"
+    );
 }
