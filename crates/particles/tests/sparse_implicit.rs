@@ -322,3 +322,29 @@ fn sparse_solvers_reject_what_they_cannot_serve() {
     let e = Stepper::<SpringSystem>::reset(&mut s, &sys, 0.0, &y0).unwrap_err();
     assert!(e.to_string().contains("6×6"), "{e}");
 }
+
+#[test]
+fn sparse_rodas4_uses_the_analytic_sparse_jacobian_when_the_problem_has_one() {
+    use stepwise_ode::schemes::rodas4;
+    use stepwise_ode::solver::Rosenbrock;
+    let (sys, y0) = cloth(Definiteness::Exact);
+    let (h, steps) = (1e-3, 20);
+    let mut analytic = Rosenbrock::new_sparse(rodas4::TABLEAU, sys.sparsity_pattern()).unwrap();
+    let (ya, sa) = run(&mut analytic, &sys, &y0, h, steps);
+    let p = NoSparse(&sys);
+    let mut coloured = Rosenbrock::new_sparse(rodas4::TABLEAU, sys.sparsity_pattern()).unwrap();
+    let (yc, sc) = run(&mut coloured, &p, &y0, h, steps);
+    let mut dense = Rosenbrock::new(rodas4::TABLEAU, sys.dim(), JacobianMethod::Analytic).unwrap();
+    let (yd, _) = run(&mut dense, &sys, &y0, h, steps);
+    // One Jacobian per step either way; only the differences cost evaluations of f.
+    assert_eq!((sa.jac_evals, sa.jac_rhs_evals), (steps as u64, 0));
+    assert_eq!(sc.jac_evals, steps as u64);
+    assert!(sc.jac_rhs_evals >= steps as u64 * 2);
+    // Analytic sparse = analytic dense up to the LUs' rounding; differences are O(√ε) away.
+    let (d_dense, d_fd) = (max_diff(&ya, &yd), max_diff(&ya, &yc));
+    eprintln!(
+        "rodas4 sparse analytic vs dense analytic {d_dense:e}, vs coloured differences {d_fd:e}"
+    );
+    assert!(d_dense < 1e-10, "{d_dense:e}");
+    assert!(d_fd < 1e-5, "{d_fd:e}");
+}

@@ -1612,4 +1612,95 @@ mod tests {
             crate::plot::render_svg(&f.chart, &f.stem).expect("renders");
         }
     }
+
+    /// Cross-check of the study's hand-assembled cloth against the particle crate's `SpringSystem`. The
+    /// same springs and boundary pins through `SpringSystem::new` give the same ω_max. `SpringSystem::cloth`
+    /// is a different system, not a second construction of this one: its springs are at rest length (no
+    /// pre-stretch) and it can pin only corners or one edge, so at rest its exact stiffness k·uuᵀ has no
+    /// out-of-plane part: every z-mode has ω = 0, where the study's pre-stretched cloth has none. Its ω_max
+    /// (an in-plane mode) is still close to the study's: measured 0.13 % below it at k = 10 and 10⁴ N/m on
+    /// the 5 × 5 grid, the net of the two differences (the study's pre-stretch adds k(1 − L/l) = 0.1k
+    /// across every structural and shear spring; its pins hold the whole boundary, not four corners).
+    #[test]
+    fn cloth_omega_max_agrees_with_the_particle_crates_spring_system() {
+        use stepwise_particles::cloth::{
+            AnchorPath, ClothParams, Corner, Pin, SpringKind, SpringSystem,
+        };
+        let cfg = StiffnessConfig::quick();
+        let (side, a, m) = (cfg.cloth_side, cfg.spacing, cfg.mass);
+        let n = side * side;
+        for &k in &cfg.stiffnesses {
+            let cl = Cloth::new(side, a, m, k);
+            let (lambdas, _) = cl.modes();
+            let w_study = lambdas.iter().fold(0.0f64, |w, &l| w.max(l)).sqrt();
+            let w_min_study = lambdas.iter().fold(f64::INFINITY, |w, &l| w.min(l)).sqrt();
+            let pins = (0..n)
+                .filter(|&g| cl.free_index[g].is_none())
+                .map(|g| Pin {
+                    particle: g,
+                    path: AnchorPath::Fixed(cl.rest[g]),
+                })
+                .collect();
+            let sys = SpringSystem::new(
+                cl.rest.clone(),
+                vec![Vec3::zeros(); n],
+                vec![m; n],
+                cl.springs.clone(),
+                pins,
+            )
+            .expect("the study's springs are a valid spring system");
+            let y = sys.initial_state();
+            let (x, v) = y.split_at(y.len() / 2);
+            let w_sys = sys.omega_max(0.0, x, v);
+            assert!(
+                (w_sys / w_study - 1.0).abs() < 1e-10,
+                "k = {k}: study ω_max {w_study} vs SpringSystem::new {w_sys}"
+            );
+            assert!(
+                w_min_study > 0.0,
+                "k = {k}: the study's cloth has a zero mode"
+            );
+            // SpringSystem::cloth on the same grid, stiffnesses and masses, undamped, all four corners pinned.
+            let grid = ClothParams {
+                width: a * (side - 1) as f64,
+                height: a * (side - 1) as f64,
+                nx: side,
+                ny: side,
+                mass: m * n as f64,
+                structural: SpringKind::new(k, 0.0),
+                shear: SpringKind::new(SHEAR_RATIO * k, 0.0),
+                bending: SpringKind::new(BEND_RATIO * k, 0.0),
+                origin: Vec3::zeros(),
+                u_axis: Vec3::x(),
+                v_axis: Vec3::y(),
+                pinned_corners: vec![
+                    Corner::TopLeft,
+                    Corner::TopRight,
+                    Corner::BottomLeft,
+                    Corner::BottomRight,
+                ],
+                pinned_edge: None,
+            };
+            let sc = SpringSystem::cloth(&grid).expect("valid cloth");
+            let y = sc.initial_state();
+            let (x, v) = y.split_at(y.len() / 2);
+            let modes = sc.normal_modes(0.0, x, v);
+            let w_max = modes.last().map_or(0.0, |md| md.omega);
+            let zero = modes.iter().filter(|md| md.omega < 1e-6 * w_max).count();
+            eprintln!(
+                "k = {k}: ω_max {w_study} (study), {w_sys} (SpringSystem::new); SpringSystem::cloth \
+                 ω_max {w_max}, {zero} of {} modes zero",
+                modes.len()
+            );
+            assert!(
+                zero == n - 4,
+                "k = {k}: {zero} zero modes, expected one per free particle ({})",
+                n - 4
+            );
+            assert!(
+                (w_max / w_study - 1.0).abs() < 0.01,
+                "k = {k}: SpringSystem::cloth ω_max {w_max} vs the study's {w_study}"
+            );
+        }
+    }
 }

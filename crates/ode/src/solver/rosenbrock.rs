@@ -221,14 +221,15 @@ pub struct Rosenbrock {
     dense: DenseOutput,
     controller: Controller,
     im: IterationMatrix,
-    /// When set, J comes from compressed finite differences on a sparsity pattern and I − γhJ is
-    /// factored by the sparse LU; the dense `im` is then unused.
+    /// When set, J lives on a sparsity pattern (the problem's sparse Jacobian, or compressed finite
+    /// differences) and I − γhJ is factored by the sparse LU; the dense `im` is then unused.
     sparse: Option<Box<SparseIteration>>,
     method: JacobianMethod,
     stats: Stats,
 }
 
-/// The sparse linear algebra of a Rosenbrock step: J on its pattern (values from [`ColoredFd`]) and the
+/// The sparse linear algebra of a Rosenbrock step: J on its pattern (values from the problem's
+/// [`Problem::sparse_jacobian`] or [`ColoredFd`]) and the
 /// LU of I − γhJ on the pattern with the diagonal, whose symbolic analysis is done once.
 #[derive(Debug)]
 struct SparseIteration {
@@ -331,9 +332,10 @@ impl Rosenbrock {
         })
     }
 
-    /// A solver whose Jacobian has the sparsity `pattern` (declared, or from [`Pattern::detect`]): J is
-    /// estimated by compressed forward differences (as many RHS evaluations as the pattern's columns need
-    /// colours) and I − γhJ is factored by the sparse LU, its symbolic analysis done once here. faer's
+    /// A solver whose Jacobian has the sparsity `pattern` (declared, or from [`Pattern::detect`]): J is the
+    /// problem's [`Problem::sparse_jacobian`] when it provides one, else estimated by compressed forward
+    /// differences (as many RHS evaluations as the pattern's columns need colours), and I − γhJ is factored
+    /// by the sparse LU, its symbolic analysis done once here. faer's
     /// numeric factorization keeps its storage and grows it to the largest fill partial pivoting has
     /// produced, so the first steps may allocate (measured: 32 allocations in the first 100 attempts on the
     /// Brusselator with N = 30, none afterwards; `tests/tests/adaptive_alloc.rs`).
@@ -373,7 +375,15 @@ impl Rosenbrock {
         problem.rhs(t + delta, &self.y, &mut self.ft);
         self.stats.rhs_evals += 2;
         if let Some(sp) = self.sparse.as_mut() {
-            if !sp.jac_fresh {
+            // The problem's analytic sparse Jacobian when it has one, else coloured differences.
+            if !sp.jac_fresh && problem.sparse_jacobian(t, &self.y, sp.cfd.pattern(), &mut sp.jvals)
+            {
+                self.stats.jac_evals += 1;
+                if let Some(k) = sp.jvals.iter().position(|v| !v.is_finite()) {
+                    let component = sp.cfd.pattern().row_idx()[k];
+                    return Err(AttemptFailure::NonFiniteJacobian { component });
+                }
+            } else if !sp.jac_fresh {
                 sp.cfd
                     .jacobian_into(
                         problem,
