@@ -44,7 +44,7 @@
 //! ```
 
 use crate::collider::Shape;
-use crate::emit::{Draw, Emitter, SplitMix64};
+use crate::emit::{Emitter, SplitMix64};
 use crate::force::Force;
 use crate::impulse::obstacle_response;
 use crate::pool::{ParticleId, ParticleInit};
@@ -1052,56 +1052,16 @@ impl FusedWorld {
         }
     }
 
-    /// Births every emitter particle due by the current time (as [`World::emit`](crate::World::emit)).
+    /// Births every emitter particle due by the current time (as [`World::emit`](crate::World::emit), through
+    /// the same loop).
     pub fn emit(&mut self) -> Result<(), Error> {
         let mut emitters = std::mem::take(&mut self.emitters);
-        let result = self.emit_from(&mut emitters);
+        let mut rng = std::mem::replace(&mut self.rng, SplitMix64::new(0));
+        let when_full = self.when_full;
+        let result = crate::world::emit_into(self, &mut emitters, &mut rng, when_full);
         self.emitters = emitters;
+        self.rng = rng;
         result
-    }
-
-    fn emit_from(&mut self, emitters: &mut [Emitter]) -> Result<(), Error> {
-        for e in emitters.iter_mut() {
-            let due = e.schedule.advance_to(self.t)?;
-            for _ in 0..due {
-                let shapes = &self.shapes;
-                let draw = e.draw(&mut self.rng, |p, r| {
-                    shapes.iter().any(|s| s.contact(&p).distance - r < 0.0)
-                });
-                let Draw::Born(b) = draw else {
-                    self.stats.dropped_inside += 1;
-                    continue;
-                };
-                let init = ParticleInit {
-                    position: b.position,
-                    velocity: b.velocity,
-                    mass: b.mass,
-                    radius: b.radius,
-                    lifetime: b.lifetime,
-                };
-                if self.len() == self.capacity() {
-                    match self.when_full {
-                        WhenFull::DropNewest => {
-                            self.stats.dropped_full += 1;
-                            continue;
-                        }
-                        WhenFull::ReplaceOldest => {
-                            let Some(oldest) = self.alive_slots().min_by_key(|&s| self.id[s])
-                            else {
-                                self.stats.dropped_full += 1;
-                                continue;
-                            };
-                            self.kill(oldest);
-                            self.stats.replaced += 1;
-                        }
-                    }
-                }
-                if self.spawn(&init).is_some() {
-                    self.stats.emitted += 1;
-                }
-            }
-        }
-        Ok(())
     }
 
     /// `rest_len[slot]` from `resting[slot]`, keeping `resting_count`.
@@ -1401,5 +1361,29 @@ impl FusedWorld {
             }
         }
         h
+    }
+}
+
+impl crate::world::Spawn for FusedWorld {
+    fn now(&self) -> f64 {
+        self.t
+    }
+    fn inside_obstacle(&self, p: &Vec3, r: f64) -> bool {
+        self.shapes.iter().any(|s| s.contact(p).distance - r < 0.0)
+    }
+    fn fill(&self) -> (usize, usize) {
+        (self.len(), self.capacity())
+    }
+    fn oldest(&self) -> Option<usize> {
+        self.alive_slots().min_by_key(|&s| self.id[s])
+    }
+    fn kill_slot(&mut self, slot: usize) {
+        self.kill(slot);
+    }
+    fn spawn_init(&mut self, init: &ParticleInit) -> Option<ParticleId> {
+        self.spawn(init)
+    }
+    fn counters(&mut self) -> &mut WorldStats {
+        &mut self.stats
     }
 }

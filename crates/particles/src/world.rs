@@ -373,56 +373,12 @@ impl World {
     /// whose every tried position is inside an obstacle (radius included) is dropped and counted.
     pub fn emit(&mut self) -> Result<(), Error> {
         let mut emitters = std::mem::take(&mut self.emitters);
-        let result = self.emit_from(&mut emitters);
+        let mut rng = std::mem::replace(&mut self.rng, SplitMix64::new(0));
+        let when_full = self.when_full;
+        let result = emit_into(self, &mut emitters, &mut rng, when_full);
         self.emitters = emitters;
+        self.rng = rng;
         result
-    }
-
-    fn emit_from(&mut self, emitters: &mut [Emitter]) -> Result<(), Error> {
-        for e in emitters.iter_mut() {
-            let due = e.schedule.advance_to(self.t)?;
-            for _ in 0..due {
-                let shapes = &self.problem.shapes;
-                let draw = e.draw(&mut self.rng, |p, r| {
-                    shapes.iter().any(|s| s.contact(&p).distance - r < 0.0)
-                });
-                let Draw::Born(b) = draw else {
-                    self.stats.dropped_inside += 1;
-                    continue;
-                };
-                let init = ParticleInit {
-                    position: b.position,
-                    velocity: b.velocity,
-                    mass: b.mass,
-                    radius: b.radius,
-                    lifetime: b.lifetime,
-                };
-                if self.pool.len() == self.pool.capacity() {
-                    match self.when_full {
-                        WhenFull::DropNewest => {
-                            self.stats.dropped_full += 1;
-                            continue;
-                        }
-                        WhenFull::ReplaceOldest => {
-                            // Ids grow with birth order, so the lowest living id is the oldest.
-                            let Some(oldest) =
-                                self.pool.alive_slots().min_by_key(|&s| self.pool.id[s])
-                            else {
-                                // A pool of capacity 0 has nothing to replace.
-                                self.stats.dropped_full += 1;
-                                continue;
-                            };
-                            self.pool.kill(oldest);
-                            self.stats.replaced += 1;
-                        }
-                    }
-                }
-                if self.spawn(&init).is_some() {
-                    self.stats.emitted += 1;
-                }
-            }
-        }
-        Ok(())
     }
 
     /// Adds a particle; `None` when the pool is full.
@@ -1165,6 +1121,102 @@ pub(crate) fn check_world_inputs(
         }
     }
     Ok(())
+}
+
+/// What the emission loop ([`emit_into`]) needs of a pool, flat or fused: one loop for both paths, so they
+/// birth the same particles in the same slots.
+pub(crate) trait Spawn {
+    /// Current time \[s\].
+    fn now(&self) -> f64;
+    /// Whether a particle of radius `r` at `p` would start inside an obstacle.
+    fn inside_obstacle(&self, p: &Vec3, r: f64) -> bool;
+    /// Living particles and capacity.
+    fn fill(&self) -> (usize, usize);
+    /// The slot of the oldest living particle (the lowest id: ids grow with birth order).
+    fn oldest(&self) -> Option<usize>;
+    /// Frees `slot`.
+    fn kill_slot(&mut self, slot: usize);
+    /// Adds a particle; `None` when the pool is full.
+    fn spawn_init(&mut self, init: &ParticleInit) -> Option<ParticleId>;
+    /// The counters.
+    fn counters(&mut self) -> &mut WorldStats;
+}
+
+/// Births every particle of `emitters` due by `s.now()`, drawing from `rng` in emitter order: a particle whose
+/// every tried position is inside an obstacle (radius included) is dropped and counted, a full pool drops the
+/// newborn or replaces the oldest by `when_full`.
+pub(crate) fn emit_into<S: Spawn>(
+    s: &mut S,
+    emitters: &mut [Emitter],
+    rng: &mut SplitMix64,
+    when_full: WhenFull,
+) -> Result<(), Error> {
+    for e in emitters.iter_mut() {
+        let due = e.schedule.advance_to(s.now())?;
+        for _ in 0..due {
+            let draw = e.draw(rng, |p, r| s.inside_obstacle(&p, r));
+            let Draw::Born(b) = draw else {
+                s.counters().dropped_inside += 1;
+                continue;
+            };
+            let init = ParticleInit {
+                position: b.position,
+                velocity: b.velocity,
+                mass: b.mass,
+                radius: b.radius,
+                lifetime: b.lifetime,
+            };
+            let (len, capacity) = s.fill();
+            if len == capacity {
+                match when_full {
+                    WhenFull::DropNewest => {
+                        s.counters().dropped_full += 1;
+                        continue;
+                    }
+                    WhenFull::ReplaceOldest => {
+                        let Some(oldest) = s.oldest() else {
+                            // A pool of capacity 0 has nothing to replace.
+                            s.counters().dropped_full += 1;
+                            continue;
+                        };
+                        s.kill_slot(oldest);
+                        s.counters().replaced += 1;
+                    }
+                }
+            }
+            if s.spawn_init(&init).is_some() {
+                s.counters().emitted += 1;
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Spawn for World {
+    fn now(&self) -> f64 {
+        self.t
+    }
+    fn inside_obstacle(&self, p: &Vec3, r: f64) -> bool {
+        self.problem
+            .shapes
+            .iter()
+            .any(|s| s.contact(p).distance - r < 0.0)
+    }
+    fn fill(&self) -> (usize, usize) {
+        (self.pool.len(), self.pool.capacity())
+    }
+    fn oldest(&self) -> Option<usize> {
+        self.pool.alive_slots().min_by_key(|&s| self.pool.id[s])
+    }
+    fn kill_slot(&mut self, slot: usize) {
+        self.pool.kill(slot);
+    }
+    fn spawn_init(&mut self, init: &ParticleInit) -> Option<ParticleId> {
+        self.spawn(init)
+    }
+    fn counters(&mut self) -> &mut WorldStats {
+        &mut self.stats
+    }
 }
 
 /// What observers read of a simulation, on either path: [`World`] (flat) and
