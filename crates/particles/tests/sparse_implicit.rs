@@ -348,3 +348,47 @@ fn sparse_rodas4_uses_the_analytic_sparse_jacobian_when_the_problem_has_one() {
     assert!(d_dense < 1e-10, "{d_dense:e}");
     assert!(d_fd < 1e-5, "{d_fd:e}");
 }
+
+#[test]
+fn a_cloned_sparse_solver_continues_like_the_original() {
+    let (sys, y0) = chain(Definiteness::ClampCompressed);
+    let h = 1.0 / 120.0;
+    // Keep J and the LU across steps (refresh only when Newton contracts slower than 0.9).
+    let keep = ImplicitOptions {
+        jacobian_refresh_rate: 0.9,
+        ..Default::default()
+    };
+    let mut ie =
+        ImplicitRk::sparse_with_options(implicit_euler::TABLEAU, sys.sparsity_pattern(), keep)
+            .unwrap();
+    let mut lie = LinearImplicitEuler::new_sparse(sys.sparsity_pattern()).unwrap();
+    let (_, st) = run(&mut ie, &sys, &y0, h, 5);
+    assert!(st.lu_reuses > 0, "{st:?}");
+    let _ = run(&mut lie, &sys, &y0, h, 5);
+    // The clone rebuilds faer's factorization from the pattern: it must refactor, not reuse a stale key.
+    let (mut ie2, mut lie2) = (ie.clone(), lie.clone());
+    for _ in 0..10 {
+        ie.step(&sys, h).unwrap();
+        ie2.step(&sys, h).unwrap();
+        lie.step(&sys, h).unwrap();
+        lie2.step(&sys, h).unwrap();
+    }
+    let (a, b) = (
+        Stepper::<SpringSystem>::y(&ie),
+        Stepper::<SpringSystem>::y(&ie2),
+    );
+    assert!(
+        max_diff(a, b) < 1e-10,
+        "implicit-euler: {:e}",
+        max_diff(a, b)
+    );
+    let (a, b) = (
+        Stepper::<SpringSystem>::y(&lie),
+        Stepper::<SpringSystem>::y(&lie2),
+    );
+    assert!(
+        max_diff(a, b) < 1e-12,
+        "linear-implicit-euler: {:e}",
+        max_diff(a, b)
+    );
+}

@@ -247,7 +247,9 @@ impl IterationMatrix {
         ratio: f64,
         stats: &mut Stats,
     ) -> Result<(), AttemptFailure> {
-        if let Some((g0, v)) = self.lu_key {
+        // A cloned sparse matrix has its values but no factorization (see its `Clone`).
+        let factored = self.sparse.as_ref().is_none_or(|sp| sp.factored);
+        if let (Some((g0, v)), true) = (self.lu_key, factored) {
             if v == self.jac_version && (gh / g0 - 1.0).abs() <= ratio {
                 stats.lu_reuses += 1;
                 return Ok(());
@@ -304,6 +306,8 @@ struct SparseIterationMatrix {
     requested: JacobianMethod,
     /// Resolved by `prepare` (never `Auto` afterwards).
     method: JacobianMethod,
+    /// `lu` holds the factorization of the current values.
+    factored: bool,
 }
 
 impl Clone for SparseIterationMatrix {
@@ -347,6 +351,7 @@ impl SparseIterationMatrix {
             typical_scale,
             requested: method,
             method,
+            factored: false,
         })
     }
 
@@ -429,7 +434,9 @@ impl SparseIterationMatrix {
         for (&k, &j) in self.map.iter().zip(&self.jvals) {
             vals[k] -= gh * j;
         }
-        self.lu.factor_in_place().map_err(|_| ())
+        let r = self.lu.factor_in_place().map_err(|_| ());
+        self.factored = r.is_ok();
+        r
     }
 }
 
