@@ -319,7 +319,9 @@ where
     let stiff_every = opts
         .stiffness_check
         .filter(|_| solver.stiffness_bound().is_some());
-    let (mut accepted, mut positive, mut negative) = (0u64, 0u32, 0u32);
+    let (mut positive, mut negative) = (0u32, 0u32);
+    // Accepted steps until the next periodic stiffness test (a countdown instead of a division per step).
+    let mut until_test = stiff_every.unwrap_or(0);
     loop {
         let t = solver.t();
         if attempts >= opts.max_steps {
@@ -345,10 +347,15 @@ where
                 h_next, h: h_done, ..
             } => {
                 let t_new = solver.t();
-                accepted += 1;
                 if let Some(every) = stiff_every {
+                    // Every `every`-th accepted step (dopri5.f's MOD(NACCPT, NSTIFF) = 0).
+                    until_test -= 1;
+                    let periodic = until_test == 0;
+                    if periodic {
+                        until_test = every;
+                    }
                     // dopri5.f / dop853.f: IASTI positive tests, reset by NONSTI = 6 negative ones.
-                    if (accepted % every == 0 || positive > 0) && !last {
+                    if (periodic || positive > 0) && !last {
                         if let (Some(hl), Some(bound)) =
                             (solver.h_lambda(), solver.stiffness_bound())
                         {
