@@ -1823,7 +1823,73 @@ fn descend(b: &[u8], i: usize, part: &Part<'_>) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::locate;
+    use super::{PathSpec, Scene, SimPath, locate};
+    use crate::Error;
+
+    /// Two systems over a ground and a ball: `free` (local forces only) and `grains` (particle collisions
+    /// when `coupled`).
+    fn two_systems(coupled: bool) -> Scene {
+        let json = format!(
+            r#"{{"format_version": 1, "seed": 9, "duration": 0.6,
+            "integrator": {{"scheme": "rk4", "dt": 0.01}},
+            "forces": [{{"type": "gravity", "g": [0, -9.81, 0]}}, {{"type": "drag", "k": 0.01}}],
+            "colliders": [{{"type": "plane", "origin": [0, 0, 0], "normal": [0, 1, 0], "restitution": 0.6}},
+                          {{"type": "sphere", "center": [0.2, 0.4, 0], "radius": 0.2}}],
+            "systems": [
+              {{"name": "free", "emitters": [{{"shape": {{"type": "cone", "apex": [0, 0.05, 0],
+                "axis": [0, 1, 0], "half_angle": 0.4}}, "speed": {{"min": 2, "max": 3}}, "radius": 0.01,
+                "lifetime": 0.4, "rate": 200}}], "pool": {{"capacity": 60, "when_full": "replace-oldest"}}}},
+              {{"name": "grains", "particle_collisions": {coupled},
+                "emitters": [{{"shape": {{"type": "box", "min": [-0.3, 0.6, -0.1], "max": [0.3, 0.9, 0.1]}},
+                "radius": 0.02, "rate": 100}}]}}]}}"#
+        );
+        Scene::from_json(&json, "two_systems").unwrap()
+    }
+
+    /// Auto runs the local systems fused and the coupled one flat, with the flat path's results to the bit;
+    /// forced fused on the coupled one is an error at `integrator.path`.
+    #[test]
+    fn auto_dispatches_per_system_and_matches_the_flat_path() {
+        for coupled in [false, true] {
+            let sc = two_systems(coupled);
+            let auto = sc.run_systems(|_, _| {}).unwrap();
+            let flat = sc.run(|_| {}).unwrap();
+            let want = if coupled {
+                [SimPath::Fused, SimPath::Flat]
+            } else {
+                [SimPath::Fused, SimPath::Fused]
+            };
+            assert_eq!(
+                auto.systems.iter().map(|s| s.path).collect::<Vec<_>>(),
+                want
+            );
+            assert!(flat.systems.iter().all(|s| s.path == SimPath::Flat));
+            assert_eq!(auto.hash, flat.hash);
+            assert_eq!(auto.particles, flat.particles);
+            assert_eq!(auto.collisions, flat.collisions);
+            // `pair_tests` counts the exact path searches, which the fused path's hull bound mostly skips.
+            let work = |mut s: crate::WorldStats| {
+                s.pair_tests = 0;
+                s
+            };
+            assert_eq!(work(auto.stats), work(flat.stats));
+            // Births, impacts and replacements all happened, so the comparison saw them.
+            assert!(
+                auto.stats.replaced > 0 && auto.collisions.len() > 20,
+                "{:?}",
+                auto.stats
+            );
+            let fused = sc.run_systems_on(PathSpec::Fused, |_, _| {});
+            match (coupled, fused) {
+                (false, Ok(r)) => assert_eq!(r.hash, flat.hash),
+                (true, Err(Error::InvalidInput { field, what })) => {
+                    assert_eq!(field, "integrator.path");
+                    assert!(what.contains("systems[1].particle_collisions"), "{what}");
+                }
+                (_, other) => panic!("coupled {coupled}: {:?}", other.map(|r| r.hash)),
+            }
+        }
+    }
 
     #[test]
     fn locate_finds_values_and_falls_back_to_the_parent() {
