@@ -364,6 +364,15 @@ pub struct SparseCholesky {
     values: Vec<f64>,
     symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
     l_values: Vec<f64>,
+    /// The lower triangle of P A Pᵀ (P the AMD ordering) that faer factors, with no ordering of its own,
+    /// so that faer does not re-permute A on every factorization; `scatter[k]` is where `values[k]` goes
+    /// in it, `perm[i]` the row of A that is row i of P A Pᵀ.
+    permuted: crate::sparsity::Pattern,
+    scatter: Vec<usize>,
+    perm: Vec<usize>,
+    permuted_values: Vec<f64>,
+    /// The right-hand side in the permuted order.
+    work: Vec<f64>,
     /// The factor in single precision instead of `l_values` (see [`SparseCholesky::single_precision`]).
     single: Option<SingleFactor>,
     scratch: MemBuffer,
@@ -455,17 +464,58 @@ impl SparseCholesky {
             SymbolicSparseColMatRef::new_checked(n, n, lower.col_ptr(), None, lower.row_idx());
         // AMD: on the 64×64 cloth a geometric nested dissection (straight two-row separators, tried)
         // needed 1.7× the flops of AMD's ordering (3.6e8 against 2.2e8 multiply-adds).
-        let symbolic = factorize_symbolic_cholesky(
+        let failed = |e: faer::sparse::FaerError| {
+            crate::Error::invalid(format!(
+                "sparse Cholesky: symbolic analysis of the {n}×{n} pattern failed: {e:?}"
+            ))
+        };
+        let amd = factorize_symbolic_cholesky(
             sym,
             faer::Side::Lower,
             SymmetricOrdering::Amd,
             Default::default(),
         )
-        .map_err(|e| {
-            crate::Error::invalid(format!(
-                "sparse Cholesky: symbolic analysis of the {n}×{n} pattern failed: {e:?}"
-            ))
-        })?;
+        .map_err(failed)?;
+        // Permute once here; the symbolic analysis of P A Pᵀ in its own order is the same elimination
+        // (faer re-permuted A in every numeric factorization: 4 % of a 64×64 cloth step).
+        let perm: Vec<usize> = match amd.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
+        let mut inv = vec![0; n];
+        for (new, &old) in perm.iter().enumerate() {
+            inv[old] = new;
+        }
+        let moved: Vec<(usize, usize)> = entries
+            .iter()
+            .map(|&(i, j)| {
+                let (a, b) = (inv[i], inv[j]);
+                (a.max(b), a.min(b))
+            })
+            .collect();
+        let permuted = crate::sparsity::Pattern::from_entries(n, &moved)?;
+        let scatter = (0..n)
+            .flat_map(|j| lower.col(j).iter().map(move |&i| (i, j)))
+            .map(|(i, j)| {
+                let (a, b) = (inv[i], inv[j]);
+                permuted
+                    .index(a.max(b), a.min(b))
+                    .expect("every entry was moved into the pattern")
+            })
+            .collect();
+        // faer reads a pattern given in its own order as the upper triangle; the numeric factorization
+        // then takes the lower one (the supernodal kernel's side, so it does not transpose either).
+        let upper_entries: Vec<(usize, usize)> = moved.iter().map(|&(r, c)| (c, r)).collect();
+        let upper = crate::sparsity::Pattern::from_entries(n, &upper_entries)?;
+        let psym =
+            SymbolicSparseColMatRef::new_checked(n, n, upper.col_ptr(), None, upper.row_idx());
+        let symbolic = factorize_symbolic_cholesky(
+            psym,
+            faer::Side::Upper,
+            SymmetricOrdering::Identity,
+            Default::default(),
+        )
+        .map_err(failed)?;
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
@@ -475,6 +525,11 @@ impl SparseCholesky {
         Ok(Self {
             values: vec![0.0; lower.nnz()],
             l_values: vec![0.0; symbolic.len_val()],
+            permuted_values: vec![0.0; lower.nnz()],
+            permuted,
+            scatter,
+            perm,
+            work: vec![0.0; n],
             single: None,
             pattern: lower,
             symbolic,
@@ -561,24 +616,29 @@ impl SparseCholesky {
         }
         match self.single.as_mut() {
             Some(sf) => {
-                for (s, &v) in sf.values.iter_mut().zip(&self.values) {
-                    *s = v as f32;
+                for (&k, &v) in self.scatter.iter().zip(&self.values) {
+                    sf.values[k] = v as f32;
                 }
                 llt_numeric(
                     &self.symbolic,
-                    &self.pattern,
+                    &self.permuted,
                     &sf.values,
                     &mut sf.l_values,
                     &mut self.scratch,
                 )?
             }
-            None => llt_numeric(
-                &self.symbolic,
-                &self.pattern,
-                &self.values,
-                &mut self.l_values,
-                &mut self.scratch,
-            )?,
+            None => {
+                for (&k, &v) in self.scatter.iter().zip(&self.values) {
+                    self.permuted_values[k] = v;
+                }
+                llt_numeric(
+                    &self.symbolic,
+                    &self.permuted,
+                    &self.permuted_values,
+                    &mut self.l_values,
+                    &mut self.scratch,
+                )?
+            }
         }
         self.factored = true;
         Ok(())
@@ -596,15 +656,28 @@ impl SparseCholesky {
         assert_eq!(b.len(), n, "SparseCholesky::solve_in_place: wrong length");
         match self.single.as_mut() {
             Some(sf) => {
-                for (s, &v) in sf.rhs.iter_mut().zip(b.iter()) {
-                    *s = v as f32;
+                for (s, &i) in sf.rhs.iter_mut().zip(&self.perm) {
+                    *s = b[i] as f32;
                 }
                 llt_solve(&self.symbolic, &sf.l_values, &mut sf.rhs, &mut self.scratch);
-                for (v, &s) in b.iter_mut().zip(&sf.rhs) {
-                    *v = f64::from(s);
+                for (&s, &i) in sf.rhs.iter().zip(&self.perm) {
+                    b[i] = f64::from(s);
                 }
             }
-            None => llt_solve(&self.symbolic, &self.l_values, b, &mut self.scratch),
+            None => {
+                for (w, &i) in self.work.iter_mut().zip(&self.perm) {
+                    *w = b[i];
+                }
+                llt_solve(
+                    &self.symbolic,
+                    &self.l_values,
+                    &mut self.work,
+                    &mut self.scratch,
+                );
+                for (&w, &i) in self.work.iter().zip(&self.perm) {
+                    b[i] = w;
+                }
+            }
         }
     }
 }
