@@ -29,7 +29,7 @@ pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
 
 /// Step matrix A (7×7, row-major; row 7 is b: FSAL), dopri5.f A21 … A76.
 #[rustfmt::skip]
-const A: [f64; 49] = [
+static A: [f64; 49] = [
     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
     1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
     3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0, 0.0,
@@ -40,7 +40,7 @@ const A: [f64; 49] = [
 ];
 
 /// Weights b (dopri5.f A71 … A76; b₂ = b₇ = 0).
-const B: [f64; 7] = [
+static B: [f64; 7] = [
     35.0 / 384.0,
     0.0,
     500.0 / 1113.0,
@@ -51,10 +51,10 @@ const B: [f64; 7] = [
 ];
 
 /// Nodes c₁ … c₇ (dopri5.f C2 … C6, c₇ = 1).
-const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+static C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
 
 /// Embedded 4th-order weights b̂ (b − b̂ is dopri5.f E1 … E7).
-const B_HAT: [f64; 7] = [
+static B_HAT: [f64; 7] = [
     5179.0 / 57600.0,
     0.0,
     7571.0 / 16695.0,
@@ -65,7 +65,7 @@ const B_HAT: [f64; 7] = [
 ];
 
 /// Hairer's dense-output row d (dopri5.f: D1, D3, D4, D5, D6, D7; D2 = 0).
-const D: [f64; 7] = [
+static D: [f64; 7] = [
     -12715105075.0 / 11282082432.0,
     0.0,
     87487479700.0 / 32700410799.0,
@@ -76,7 +76,7 @@ const D: [f64; 7] = [
 ];
 
 /// b − b̂, as the generic loop forms it.
-const E: [f64; 7] = crate::tableau_embedded::difference(&B, &B_HAT);
+static E: [f64; 7] = crate::tableau_embedded::difference(&B, &B_HAT);
 
 /// DOPRI5's coefficients for the solver's specialised step (the constants above).
 pub(crate) struct Pair;
