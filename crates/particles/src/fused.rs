@@ -73,6 +73,12 @@ pub struct FusedOptions {
     pub threads: usize,
     /// Below this many pool slots a pass stays on one thread (forking costs more than it saves).
     pub parallel_threshold: usize,
+    /// From `parallel_threshold` slots on, a pass is split into tasks of at most this many slots (rounded
+    /// to whole chunks), the same split on any number of threads, one thread included. A task's contact
+    /// search is bounded by the earliest contact found so far in that task, which moves a contact time's
+    /// last bit; a split fixed by the pool alone keeps a scene's results independent of the machine's
+    /// core count.
+    pub task_slots: usize,
 }
 
 impl FusedOptions {
@@ -100,6 +106,7 @@ impl Default for FusedOptions {
         Self {
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             parallel_threshold: 16_384,
+            task_slots: 4096,
         }
     }
 }
@@ -334,8 +341,9 @@ impl<'a> Out<'a> {
     }
 }
 
-/// Runs a pass over slots `base..base + out.len()`, forking in halves down to `grain` slots.
-fn run(ctx: Ctx<'_>, base: usize, out: Out<'_>, grain: usize) -> Hit {
+/// Runs a pass over slots `base..base + out.len()`, split in halves down to tasks of `grain` slots, on
+/// rayon's threads when `par` (else one after the other: the same tasks, so the same results).
+fn run(ctx: Ctx<'_>, base: usize, out: Out<'_>, grain: usize, par: bool) -> Hit {
     let n = out.len();
     if n <= grain {
         // On the worker's stack (50 kB of its 2 MB): a task allocates nothing.
@@ -344,10 +352,17 @@ fn run(ctx: Ctx<'_>, base: usize, out: Out<'_>, grain: usize) -> Hit {
     }
     let mid = (n / 2).div_ceil(LANES) * LANES;
     let (lo, hi) = out.split(mid);
-    let (a, b) = rayon::join(
-        || run(ctx, base, lo, grain),
-        || run(ctx, base + mid, hi, grain),
-    );
+    let (a, b) = if par {
+        rayon::join(
+            || run(ctx, base, lo, grain, par),
+            || run(ctx, base + mid, hi, grain, par),
+        )
+    } else {
+        (
+            run(ctx, base, lo, grain, par),
+            run(ctx, base + mid, hi, grain, par),
+        )
+    };
     earlier(a, b)
 }
 
@@ -872,6 +887,8 @@ pub struct FusedWorld {
     when_full: WhenFull,
     threads: Option<rayon::ThreadPool>,
     parallel_threshold: usize,
+    /// Slots per task of a split pass (whole chunks).
+    task_slots: usize,
     /// The serial pass's buffers, allocated once.
     scratch: Box<Scratch>,
 }
@@ -900,6 +917,9 @@ impl FusedWorld {
         }
         if fused.threads == 0 {
             return Err(Error::invalid("threads", "must be at least 1"));
+        }
+        if fused.task_slots == 0 {
+            return Err(Error::invalid("task_slots", "must be at least 1"));
         }
         let kernel = Kernel::of(&scheme, &forces)?;
         let threads = if fused.threads > 1 {
@@ -944,6 +964,7 @@ impl FusedWorld {
             when_full: WhenFull::default(),
             threads,
             parallel_threshold: fused.parallel_threshold,
+            task_slots: fused.task_slots.div_ceil(LANES) * LANES,
             scratch: Box::new(SCRATCH),
         })
     }
@@ -1097,13 +1118,15 @@ impl FusedWorld {
             state: self.next.each_mut().map(|v| &mut v[..end]),
             age: &mut self.age[..end],
         };
-        let hit = match &self.threads {
-            Some(pool) if end >= self.parallel_threshold => {
-                // A few tasks per thread so that a slow core (the machine is shared) does not hold up the rest.
-                let grain = (end / (4 * pool.current_num_threads())).max(4 * LANES);
-                pool.install(|| run(ctx, 0, out, grain))
-            }
-            _ => run_serial(ctx, 0, out, &mut self.scratch),
+        // Tasks of a fixed size, whatever the thread count: many per thread, so that a slow core (the
+        // machine is shared) does not hold up the rest, and the same split on every machine.
+        let grain = self.task_slots;
+        let hit = if end < self.parallel_threshold {
+            run_serial(ctx, 0, out, &mut self.scratch)
+        } else if let Some(pool) = &self.threads {
+            pool.install(|| run(ctx, 0, out, grain, true))
+        } else {
+            run(ctx, 0, out, grain, false)
         };
         self.stats.rhs_evals += self.kernel.evals();
         self.stats.substeps += 1;

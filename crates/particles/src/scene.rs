@@ -1322,8 +1322,8 @@ impl Scene {
 
     /// Runs the scene on the flat path to `duration` (the last step shortened to land on it), calling
     /// `sample(world)` at t = 0 and at every output instant, once per system in scene order. The results
-    /// are those of [`Scene::run_systems`] on either path (to the bit while fused pools stay on one thread,
-    /// below 16 384 slots).
+    /// are those of [`Scene::run_systems`] on either path (to the bit for fused pools below 16 384 slots,
+    /// whose passes are not split into tasks; to rounding above).
     pub fn run(&self, mut sample: impl FnMut(&World)) -> Result<SceneResult, Error> {
         self.run_systems_on(PathSpec::Flat, |systems, output| {
             if output {

@@ -186,25 +186,35 @@ fn spheres_drag_and_schemes_agree() {
 
 /// Two threads fork every pass (threshold 0, tasks of 256 slots); each task's contact search starts without
 /// the earlier tasks' earliest contact, so the contact times can differ from the serial order's in the last
-/// bit: trajectories agree to rounding, and a given thread count is reproducible to the bit.
+/// bit: trajectories agree to rounding, and the same split on one thread or on two gives the same bits.
 #[test]
 fn two_threads_agree_and_are_reproducible() {
     let sc = ball_fountain("rk4", true, 1200, 1200);
     let two = FusedOptions {
         threads: 2,
         parallel_threshold: 0,
+        task_slots: 256,
     };
     let mut flat = sc.build().unwrap();
+    let flat_start = sc.build().unwrap();
     let mut fused = flat.to_fused(two).unwrap();
     let mut again = flat.to_fused(two).unwrap();
-    let a = compare(&mut flat, &mut fused, 40);
+    let a = compare(&mut flat, &mut fused, 100);
     // Over 256 living slots: the passes forked into at least two tasks.
     assert!(a.max_alive > 400 && a.collisions > 40, "{a:?}");
     a.assert_to_rounding("two threads");
-    for _ in 0..40 {
+    // Here the split does move contact times' last bits (else the check below would show nothing).
+    assert!(a.identical_steps < 100, "{a:?}");
+    // The same tasks run one after another on a single thread: the machine's core count does not move a bit.
+    let mut one = flat_start
+        .to_fused(FusedOptions { threads: 1, ..two })
+        .unwrap();
+    for _ in 0..100 {
         again.step(0.01).unwrap();
+        one.step(0.01).unwrap();
     }
     assert_eq!(again.state_hash(), fused.state_hash());
+    assert_eq!(one.state_hash(), fused.state_hash());
     eprintln!("two threads: {a:?}");
 }
 
