@@ -19,7 +19,7 @@ use super::{Stepper, check_finite_state, check_start, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
-use crate::linalg::SparseLu;
+use crate::linalg::SparseShiftedLu;
 use crate::problem::check_dim;
 use crate::sparsity::{ColoredFd, Pattern};
 use crate::{Error, Problem, Result, Stats};
@@ -235,11 +235,7 @@ pub struct Rosenbrock {
 struct SparseIteration {
     cfd: ColoredFd,
     jvals: Vec<f64>,
-    /// For entry k of J's pattern, its index in the LU's pattern.
-    map: Vec<usize>,
-    /// Index of (i, i) in the LU's pattern.
-    diag: Vec<usize>,
-    lu: SparseLu,
+    im: SparseShiftedLu,
     jac_fresh: bool,
 }
 
@@ -255,44 +251,18 @@ impl Clone for SparseIteration {
 
 impl SparseIteration {
     fn new(pattern: Pattern) -> Result<Self> {
-        let full = pattern.with_diagonal();
-        let n = pattern.n();
-        let index = |i: usize, j: usize| {
-            let col = full.col(j);
-            full.col_ptr()[j]
-                + col
-                    .binary_search(&i)
-                    .expect("J's pattern is inside I + J's")
-        };
-        let mut map = Vec::with_capacity(pattern.nnz());
-        for j in 0..n {
-            for &i in pattern.col(j) {
-                map.push(index(i, j));
-            }
-        }
-        let diag = (0..n).map(|i| index(i, i)).collect();
         Ok(Self {
             jvals: vec![0.0; pattern.nnz()],
+            im: SparseShiftedLu::new(&pattern)?,
             cfd: ColoredFd::new(pattern, 1.0)?,
-            map,
-            diag,
-            lu: SparseLu::new(&full)?,
             jac_fresh: false,
         })
     }
 
     fn factor(&mut self, gh: f64, stats: &mut Stats) -> Result<(), AttemptFailure> {
-        let vals = self.lu.values_mut();
-        vals.fill(0.0);
-        for &d in &self.diag {
-            vals[d] = 1.0;
-        }
-        for (&k, &j) in self.map.iter().zip(&self.jvals) {
-            vals[k] -= gh * j;
-        }
         stats.lu_factorizations += 1;
-        self.lu
-            .factor_in_place()
+        self.im
+            .factor(gh, &self.jvals)
             .map_err(|_| AttemptFailure::Singular)
     }
 }
@@ -450,7 +420,7 @@ impl Rosenbrock {
             }
             match self.sparse.as_mut() {
                 Some(sp) => sp
-                    .lu
+                    .im
                     .solve_in_place(ki)
                     .map_err(|_| AttemptFailure::Singular)?,
                 None => self.im.lu.solve_in_place(ki),
