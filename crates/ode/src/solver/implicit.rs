@@ -14,7 +14,7 @@
 //! [`ImplicitOptions::lu_step_ratio`] of the γh it was made for and J is unchanged. The convergence test is
 //! Hairer's: with the contraction rate θ = ‖ΔZₖ‖/‖ΔZₖ₋₁‖ and η = θ/(1 − θ), the iterate is accepted when
 //! η‖ΔZₖ‖ ≤ 1 in the weighted norm max |x_l|/(atol + rtol·|y_l|); the first iteration uses the previous
-//! solve's η^0.8. A failed solve is retried with a fresh Jacobian, then with halved steps.
+//! solve's η^0.8, and from the third on θ is the geometric mean of the last two ratios (as RADAU5). A failed solve is retried with a fresh Jacobian, then with halved steps.
 //!
 //! Large systems with a few non-zeros per row (a cloth, a discretised PDE) use the sparse constructors
 //! ([`ImplicitRk::new_sparse`], [`super::LinearImplicitEuler::new_sparse`]): J lives on a fixed
@@ -757,6 +757,7 @@ impl ImplicitRk {
         debug_assert!(self.im.lu_gh().is_finite());
         let mut eta = self.eta_old.max(f64::EPSILON).powf(0.8);
         let mut prev = f64::NAN;
+        let mut q_prev = f64::NAN;
         for k in 0..kmax {
             for l in 0..n {
                 self.ystage[l] = self.psi[l] + z[l];
@@ -780,7 +781,12 @@ impl ImplicitRk {
             }
             let mut theta = 0.0;
             if k > 0 {
-                theta = norm / prev;
+                // Hairer's RADAU5: from the second ratio on, θ is the geometric mean of the last two. On a
+                // cloth the single ratio alternates (0.05, 0.4, 0.06, …) while the iteration contracts
+                // steadily, and one high ratio alone failed solves that would have converged.
+                let q = norm / prev;
+                theta = if k > 1 { (q * q_prev).sqrt() } else { q };
+                q_prev = q;
                 self.theta_step = self.theta_step.max(theta);
                 if theta >= 0.99 {
                     return Err(AttemptFailure::Newton { iterations: k + 1 });
