@@ -19,13 +19,13 @@
 //! Large systems with a few non-zeros per row (a cloth, a discretised PDE) use the sparse constructors
 //! ([`ImplicitRk::new_sparse`], [`super::LinearImplicitEuler::new_sparse`]): J lives on a fixed
 //! [`Pattern`], its values come from the problem's [`Problem::sparse_jacobian`] or, when it has none, from
-//! coloured finite differences ([`ColoredFd`]), and I − γhJ is factored by [`SparseLu`], whose symbolic
+//! coloured finite differences ([`ColoredFd`]), and I − γhJ is factored by [`SparseShiftedLu`], whose symbolic
 //! analysis is done once in the constructor. Everything else (Newton, reuse, halving, counting) is the
 //! same code as the dense path.
 
 use super::{Stepper, check_start, check_step};
 use crate::jacobian::{JacobianEvaluator, JacobianMethod};
-use crate::linalg::{DenseLu, SparseLu};
+use crate::linalg::{DenseLu, SparseShiftedLu};
 use crate::sparsity::{ColoredFd, Pattern};
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
@@ -295,11 +295,8 @@ struct SparseIterationMatrix {
     cfd: ColoredFd,
     /// J's values in the pattern's CSC order.
     jvals: Vec<f64>,
-    /// For entry k of J's pattern, its index in the LU's pattern (J's with the diagonal).
-    map: Vec<usize>,
-    /// Index of (i, i) in the LU's pattern.
-    diag: Vec<usize>,
-    lu: SparseLu,
+    /// I − γhJ and its LU.
+    lu: SparseShiftedLu,
     /// f(t, y) for the finite differences.
     f0: Vec<f64>,
     typical_scale: f64,
@@ -331,22 +328,11 @@ impl SparseIterationMatrix {
                  (the problem's sparse_jacobian) or finite-difference (coloured differences)",
             ));
         }
-        let full = pattern.with_diagonal();
         let n = pattern.n();
-        let index = |i: usize, j: usize| full.index(i, j).expect("J's pattern is inside I + J's");
-        let mut map = Vec::with_capacity(pattern.nnz());
-        for j in 0..n {
-            for &i in pattern.col(j) {
-                map.push(index(i, j));
-            }
-        }
-        let diag = (0..n).map(|i| index(i, i)).collect();
         Ok(Self {
             jvals: vec![0.0; pattern.nnz()],
+            lu: SparseShiftedLu::new(&pattern)?,
             cfd: ColoredFd::new(pattern, typical_scale)?,
-            map,
-            diag,
-            lu: SparseLu::new(&full)?,
             f0: vec![0.0; n],
             typical_scale,
             requested: method,
@@ -426,15 +412,7 @@ impl SparseIterationMatrix {
 
     /// Writes I − γhJ into the LU's values and factors it (numeric phase only).
     fn factor(&mut self, gh: f64) -> Result<(), ()> {
-        let vals = self.lu.values_mut();
-        vals.fill(0.0);
-        for &d in &self.diag {
-            vals[d] = 1.0;
-        }
-        for (&k, &j) in self.map.iter().zip(&self.jvals) {
-            vals[k] -= gh * j;
-        }
-        let r = self.lu.factor_in_place().map_err(|_| ());
+        let r = self.lu.factor(gh, &self.jvals).map_err(|_| ());
         self.factored = r.is_ok();
         r
     }
