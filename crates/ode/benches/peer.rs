@@ -3,7 +3,8 @@
 //! rtol = atol = 1e-4 … 1e-12.
 //!
 //! Two parts. First an interleaved comparison: in each round every (solver, tolerance) run is timed once,
-//! rounds repeat, and the medians (and minima) are reported with the final error; then the time of each of
+//! ours and the peer's back to back (order alternating between rounds), rounds repeat, and the medians (and
+//! minima) are reported with the final error; then the time of each of
 //! our solvers is interpolated in log–log to the error the peer reached at each tolerance, which gives the
 //! ratio of times *at equal error* (below 1: we are faster). Second, criterion groups at rtol = 1e-8 for the
 //! usual statistics. Both sides use Hairer's controller constants (their defaults), and both store every
@@ -170,7 +171,7 @@ fn time_at_error(points: &[(f64, f64)], e: f64) -> Option<f64> {
 
 fn interleaved() {
     let tols: Vec<f64> = (4..=12).map(|k| 10f64.powi(-k)).collect();
-    let rounds = 21;
+    let rounds = 41;
     for case in cases() {
         // Warm-up, and the errors and counts (deterministic).
         let mut info = Vec::new();
@@ -180,12 +181,32 @@ fn interleaved() {
                 info.push((s, tol, err(&y, &case.reference), steps, evals));
             }
         }
+        // Each round times, for every tolerance and pair, our run and the peer's back to back, the order
+        // alternating between rounds: the two runs compared in a per-round ratio are then microseconds
+        // apart, so a shared machine's drift (which moved whole-round ratios by 0.3) cancels.
         let mut times: Vec<Vec<f64>> = vec![Vec::new(); info.len()];
-        for _ in 0..rounds {
-            for (i, &(s, tol, ..)) in info.iter().enumerate() {
-                let t = Instant::now();
-                black_box(run(s, &case, tol));
-                times[i].push(t.elapsed().as_secs_f64());
+        let at = |s: Solver, tol: f64| {
+            info.iter()
+                .position(|x| x.0 == s && x.1 == tol)
+                .expect("every (solver, tolerance) was run")
+        };
+        for round in 0..rounds {
+            for &tol in &tols {
+                for pair in [
+                    [Solver::OursDopri5, Solver::PeerDopri5],
+                    [Solver::OursDop853, Solver::PeerDop853],
+                ] {
+                    let order = if round % 2 == 0 {
+                        pair
+                    } else {
+                        [pair[1], pair[0]]
+                    };
+                    for s in order {
+                        let t = Instant::now();
+                        black_box(run(s, &case, tol));
+                        times[at(s, tol)].push(t.elapsed().as_secs_f64());
+                    }
+                }
             }
         }
         println!(

@@ -9,8 +9,14 @@
 //!
 //! and err_old = max(err, 1e-4) remembered for the next step (it starts at 1e-4). After a rejection the
 //! proposal is h / min(1/ratio_min, err^α / safety) and the step after it may not grow
-//! (h_new ≤ h). The arithmetic is written as in dopri5.f and dop853.f (division by fac, not multiplication by
-//! its reciprocal), so that the same errors give the same steps to the last bit.
+//! (h_new ≤ h). The arithmetic is dopri5.f's and dop853.f's (division by SAFE and by fac, FACC1 = 1/FAC1
+//! and FACC2 = 1/FAC2 formed once) with one exception: the Lund factor is applied as fac11 · err_old^(−β),
+//! with the power formed when err_old is set, where dopri5.f divides, FAC11/FACOLD**BETA, at the next step
+//! (ode_solvers multiplies as we do). The two differ by at most a unit in the last place of fac, so DOPRI5's
+//! step sizes can differ from dopri5.f's in their last bits (no count in the tests changes); DOP853
+//! (β = 0) is unaffected. The reason is speed: a step's error reaches the next step's size through
+//! err^α and then dependent divisions, and removing one of the three took 6 % off a DOPRI5 run of
+//! Kepler's problem (`cargo bench -p stepwise-ode --bench peer`).
 //!
 //! | constant | DOPRI5 | DOP853 | Hairer's name |
 //! |---|---|---|---|
@@ -115,7 +121,14 @@ impl ControllerParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Controller {
     params: ControllerParams,
+    /// 1/ratio_min and 1/ratio_max, formed once as dopri5.f forms FACC1 and FACC2 before its loop (the same
+    /// values a division at every step would give, without the divisions).
+    facc1: f64,
+    facc2: f64,
     err_old: f64,
+    /// err_old^(−β), formed when err_old is set, so that the next step's Lund factor is one multiplication
+    /// and the power is off the path from a step's error to the next step's size.
+    err_old_pow: f64,
     after_reject: bool,
 }
 
@@ -124,7 +137,10 @@ impl Controller {
     pub fn new(params: ControllerParams) -> Self {
         Self {
             params,
+            facc1: 1.0 / params.ratio_min,
+            facc2: 1.0 / params.ratio_max,
             err_old: params.err_floor,
+            err_old_pow: params.err_floor.powf(-params.beta),
             after_reject: false,
         }
     }
@@ -137,6 +153,7 @@ impl Controller {
     /// Forgets the history (start of a new integration).
     pub fn reset(&mut self) {
         self.err_old = self.params.err_floor;
+        self.err_old_pow = self.err_old.powf(-self.params.beta);
         self.after_reject = false;
     }
 
@@ -148,6 +165,7 @@ impl Controller {
     /// Decides on a step of size `h` with error norm `err` and proposes the next step, at most `h_max` in
     /// magnitude after an accepted step. Returns `(accepted, h_new)`. A non-finite `err` (a NaN or overflow
     /// in the stages) is a rejection with the smallest allowed ratio.
+    #[inline]
     pub fn decide(&mut self, h: f64, err: f64, h_max: f64) -> (bool, f64) {
         let p = &self.params;
         if !err.is_finite() {
@@ -156,17 +174,19 @@ impl Controller {
         }
         let fac11 = err.powf(p.alpha);
         if err <= 1.0 {
-            // Lund stabilisation divides by the previous error's power.
+            // Lund stabilisation: fac11 · err_old^(−β) (dopri5.f divides by FACOLD**BETA; see the module
+            // notes for why we multiply).
             let mut fac = if p.beta == 0.0 {
                 fac11
             } else {
-                fac11 / self.err_old.powf(p.beta)
+                fac11 * self.err_old_pow
             };
-            fac = (fac / p.safety)
-                .min(1.0 / p.ratio_min)
-                .max(1.0 / p.ratio_max);
+            fac = (fac / p.safety).min(self.facc1).max(self.facc2);
             let mut h_new = h / fac;
             self.err_old = err.max(p.err_floor);
+            if p.beta != 0.0 {
+                self.err_old_pow = self.err_old.powf(-p.beta);
+            }
             if h_new.abs() > h_max {
                 h_new = h_max.copysign(h);
             }
@@ -176,7 +196,7 @@ impl Controller {
             self.after_reject = false;
             (true, h_new)
         } else {
-            let h_new = h / (1.0 / p.ratio_min).min(fac11 / p.safety);
+            let h_new = h / self.facc1.min(fac11 / p.safety);
             self.after_reject = true;
             (false, h_new)
         }
@@ -314,13 +334,23 @@ mod tests {
         let mut c = Controller::new(ControllerParams::DOPRI5);
         let err: f64 = 0.5;
         let (ok, h) = c.decide(0.1, err, 1.0);
-        let fac = (err.powf(0.17) / 1e-4f64.powf(0.04) / 0.9).clamp(0.1, 5.0);
+        let fac = (err.powf(0.17) * 1e-4f64.powf(-0.04) / 0.9).clamp(0.1, 5.0);
         assert!(ok);
         assert_eq!(h, 0.1 / fac);
+        // dopri5.f's division, FAC11/FACOLD**BETA, gives the same step to within an ulp or two.
+        let fac_hairer = (err.powf(0.17) / 1e-4f64.powf(0.04) / 0.9).clamp(0.1, 5.0);
+        assert!((h - 0.1 / fac_hairer).abs() <= 4.0 * f64::EPSILON * h);
         // err_old is now 0.5.
         let (_, h2) = c.decide(0.1, err, 1.0);
-        let fac2 = (err.powf(0.17) / 0.5f64.powf(0.04) / 0.9).clamp(0.1, 5.0);
+        let fac2 = (err.powf(0.17) * 0.5f64.powf(-0.04) / 0.9).clamp(0.1, 5.0);
         assert_eq!(h2, 0.1 / fac2);
+        // DOP853 (β = 0) is dop853.f's arithmetic exactly.
+        let mut c = Controller::new(ControllerParams::DOP853);
+        let (_, h3) = c.decide(0.1, err, 1.0);
+        assert_eq!(
+            h3,
+            0.1 / (err.powf(0.125) / 0.9).clamp(1.0 / 6.0, 1.0 / 0.333)
+        );
         assert!(ControllerParams::new(0.9, 0.17, 0.04, 0.2, 10.0).is_ok());
         assert!(ControllerParams::new(1.5, 0.17, 0.04, 0.2, 10.0).is_err());
         assert!(ControllerParams::new(0.9, 0.17, 0.04, 2.0, 10.0).is_err());

@@ -11,9 +11,8 @@ pub struct DenseOutput {
     degree: usize,
     t0: f64,
     h: f64,
-    y0: Vec<f64>,
-    /// q_m for m = 1..=degree, each of length n, stored one after another.
-    q: Vec<f64>,
+    /// y₀ (n values), then q_m for m = 1..=degree, each of length n, one after another: one allocation.
+    buf: Vec<f64>,
     valid: bool,
 }
 
@@ -25,8 +24,7 @@ impl DenseOutput {
             degree: 0,
             t0: 0.0,
             h: 0.0,
-            y0: vec![0.0; n],
-            q: vec![0.0; n * max_degree.max(3)],
+            buf: vec![0.0; n * (1 + max_degree.max(3))],
             valid: false,
         }
     }
@@ -71,19 +69,19 @@ impl DenseOutput {
             (t - self.t0) / self.h
         };
         let d = self.degree;
-        let q = &self.q;
+        let (y0, q) = self.buf.split_at(n);
         match d {
             3 => {
                 let (q1, q2, q3) = (&q[..n], &q[n..2 * n], &q[2 * n..3 * n]);
                 for l in 0..n {
-                    out[l] = self.y0[l] + theta * (q1[l] + theta * (q2[l] + theta * q3[l]));
+                    out[l] = y0[l] + theta * (q1[l] + theta * (q2[l] + theta * q3[l]));
                 }
             }
             4 => {
                 let (q1, q2, q3, q4) = (&q[..n], &q[n..2 * n], &q[2 * n..3 * n], &q[3 * n..4 * n]);
                 for l in 0..n {
-                    out[l] = self.y0[l]
-                        + theta * (q1[l] + theta * (q2[l] + theta * (q3[l] + theta * q4[l])));
+                    out[l] =
+                        y0[l] + theta * (q1[l] + theta * (q2[l] + theta * (q3[l] + theta * q4[l])));
                 }
             }
             _ => {
@@ -92,7 +90,7 @@ impl DenseOutput {
                     for m in (0..d - 1).rev() {
                         acc = q[m * n + l] + theta * acc;
                     }
-                    out[l] = self.y0[l] + theta * acc;
+                    out[l] = y0[l] + theta * acc;
                 }
             }
         }
@@ -104,8 +102,9 @@ impl DenseOutput {
         self.t0 = t0;
         self.h = h;
         self.degree = 3;
-        self.y0.copy_from_slice(y0);
-        let (q1, rest) = self.q.split_at_mut(n);
+        let (y_start, q) = self.buf.split_at_mut(n);
+        y_start.copy_from_slice(y0);
+        let (q1, rest) = q.split_at_mut(n);
         let (q2, rest) = rest.split_at_mut(n);
         (n, [q1, q2, &mut rest[..n]])
     }
@@ -159,9 +158,10 @@ impl DenseOutput {
         self.t0 = t0;
         self.h = h;
         self.degree = terms.len();
-        self.y0.copy_from_slice(y0);
+        let (y_start, q) = self.buf.split_at_mut(n);
+        y_start.copy_from_slice(y0);
         for (m, tm) in terms.iter().enumerate() {
-            let qm = &mut self.q[m * n..(m + 1) * n];
+            let qm = &mut q[m * n..(m + 1) * n];
             qm.fill(0.0);
             for &(i, r) in tm {
                 let hr = h * r;

@@ -499,8 +499,26 @@ impl Collector {
             _ => return,
         };
         self.tr.t.push(t);
-        self.tr.y.extend_from_slice(y);
+        extend_small(&mut self.tr.y, y);
     }
+}
+
+/// `v.extend_from_slice(y)`, with a fixed-size copy (inline moves, no call to `memcpy`) for states of up
+/// to 8 components: a small system stores every step, and the call was a third of the cost of storing it.
+#[inline]
+fn extend_small(v: &mut Vec<f64>, y: &[f64]) {
+    macro_rules! small {
+        ($($n:literal)*) => {
+            match y.len() {
+                $($n => {
+                    let a: &[f64; $n] = y.try_into().expect("length checked");
+                    v.extend_from_slice(a);
+                })*
+                _ => v.extend_from_slice(y),
+            }
+        };
+    }
+    small!(1 2 3 4 5 6 7 8)
 }
 
 /// Convenience wrapper (allocates): builds the named scheme's adaptive solver at (t0, y0) and stores the
@@ -530,10 +548,31 @@ pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
     // (inlined) instead of through the trait object the implicit solvers need.
     if scheme.embedded().is_some() {
         let mut solver = adaptive_solver(scheme, problem, t0, y0, opts.controller)?;
-        return collect(problem, &mut solver, t_end, opts, events);
+        // A built-in pair on a small system runs a loop compiled for that pair and dimension.
+        return solver.run_specialised(Collect {
+            problem,
+            t_end,
+            opts,
+            events,
+        });
     }
     let mut solver = adaptive_stepper(scheme, problem, t0, y0, opts.controller)?;
     collect(problem, solver.as_mut(), t_end, opts, events)
+}
+
+/// [`collect`] as a computation generic over the solver type ([`AdaptiveRk::run_specialised`]).
+struct Collect<'a, 'e, P: ?Sized> {
+    problem: &'a P,
+    t_end: f64,
+    opts: &'a AdaptiveOptions,
+    events: &'a mut [Event<'e>],
+}
+
+impl<P: Problem + ?Sized> crate::solver::RunOn<P> for Collect<'_, '_, P> {
+    type Output = Result<Solution>;
+    fn run<S: AdaptiveStepper<P>>(self, solver: &mut S) -> Result<Solution> {
+        collect(self.problem, solver, self.t_end, self.opts, self.events)
+    }
 }
 
 /// Runs `solver` to `t_end` and stores the solution.

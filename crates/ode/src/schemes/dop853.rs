@@ -147,10 +147,10 @@ pub(crate) struct Pair;
 
 impl crate::tableau_embedded::ConstPair for Pair {
     const S: usize = 12;
-    const A: &'static [f64] = &A;
-    const C: &'static [f64] = &C;
-    const B: &'static [f64] = &B;
-    const E: &'static [f64] = &E;
+    const A: &'static [f64] = &{ A };
+    const C: &'static [f64] = &{ C };
+    const B: &'static [f64] = &{ B };
+    const E: &'static [f64] = &{ E };
     const FSAL: bool = false;
-    const B_TILDE: &'static [f64] = &BHH;
+    const B_TILDE: &'static [f64] = &{ BHH };
 }

@@ -83,10 +83,10 @@ pub(crate) struct Pair;
 
 impl crate::tableau_embedded::ConstPair for Pair {
     const S: usize = 7;
-    const A: &'static [f64] = &A;
-    const C: &'static [f64] = &C;
-    const B: &'static [f64] = &B;
-    const E: &'static [f64] = &E;
+    const A: &'static [f64] = &{ A };
+    const C: &'static [f64] = &{ C };
+    const B: &'static [f64] = &{ B };
+    const E: &'static [f64] = &{ E };
     const FSAL: bool = true;
     const B_TILDE: &'static [f64] = &[];
 }

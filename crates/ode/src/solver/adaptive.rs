@@ -101,16 +101,17 @@ pub struct AdaptiveRk {
     data: Arc<PairData>,
     n: usize,
     t: f64,
-    y: Vec<f64>,
-    y_new: Vec<f64>,
-    ytmp: Vec<f64>,
-    /// Stage sums of the error estimate.
-    scratch: Vec<f64>,
-    k: Vec<f64>,
+    /// Every vector in one allocation: three state slots (y, y₁ and the previous step's start, which trade
+    /// roles as steps are accepted: see `rot`), `ytmp`, `scratch` (the error estimate's stage sums), then
+    /// the stages k (`total_stages` × n). One allocation instead of six: a solve of a short run on a small
+    /// system spent a fifth of its instructions in the allocator.
+    buf: Vec<f64>,
+    /// Which state slot holds y: y is slot `rot`, y₁ slot `rot + 1` and y_old slot `rot + 2` (mod 3), so
+    /// accepting a step is `rot += 1`.
+    rot: u8,
     k0: K0,
     t_old: f64,
     h_old: f64,
-    y_old: Vec<f64>,
     has_step: bool,
     dense: DenseOutput,
     controller: Controller,
@@ -441,15 +442,11 @@ impl AdaptiveRk {
         Ok(Self {
             n,
             t: 0.0,
-            y: vec![0.0; n],
-            y_new: vec![0.0; n],
-            ytmp: vec![0.0; n],
-            scratch: vec![0.0; n],
-            k: vec![0.0; m * n],
+            buf: vec![0.0; (5 + m) * n],
+            rot: 0,
             k0: K0::Missing,
             t_old: 0.0,
             h_old: 0.0,
-            y_old: vec![0.0; n],
             has_step: false,
             dense: DenseOutput::new(n, data.degree),
             controller: Controller::new(params),
@@ -477,7 +474,7 @@ impl AdaptiveRk {
         if !self.has_step || self.k0 != K0::AtEnd {
             return None;
         }
-        let (n, h, k) = (self.n, self.h_old, &self.k);
+        let (n, h, k) = (self.n, self.h_old, self.k());
         let end = self.data.end;
         let (ke, km) = (&k[end * n..][..n], &k[m * n..][..n]);
         let (mut num, mut den) = (0.0, 0.0);
@@ -503,6 +500,74 @@ impl AdaptiveRk {
         &self.controller
     }
 
+    /// Offset of the state slot that currently plays `role` (0: y, 1: y₁, 2: y_old).
+    #[inline(always)]
+    fn slot(&self, role: u8) -> usize {
+        let r = self.rot + role;
+        (if r >= 3 { r - 3 } else { r }) as usize * self.n
+    }
+
+    /// Offset of the stages in `buf`.
+    #[inline(always)]
+    fn k_at(&self) -> usize {
+        5 * self.n
+    }
+
+    /// The current state.
+    #[inline(always)]
+    fn y_now(&self) -> &[f64] {
+        &self.buf[self.slot(0)..][..self.n]
+    }
+
+    /// The stages.
+    #[inline(always)]
+    fn k(&self) -> &[f64] {
+        &self.buf[self.k_at()..]
+    }
+
+    /// All vectors at once, as disjoint slices of `buf`.
+    #[inline(always)]
+    fn parts(&mut self) -> Parts<'_> {
+        Parts::of(&mut self.buf, self.n, self.rot)
+    }
+}
+
+/// The solver's vectors, borrowed at once from its buffer.
+struct Parts<'a> {
+    y: &'a mut [f64],
+    y_new: &'a mut [f64],
+    y_old: &'a mut [f64],
+    ytmp: &'a mut [f64],
+    scratch: &'a mut [f64],
+    k: &'a mut [f64],
+}
+
+impl<'a> Parts<'a> {
+    /// Splits `buf` (dimension n, rotation `rot`; see [`AdaptiveRk`]'s fields).
+    #[inline(always)]
+    fn of(buf: &'a mut [f64], n: usize, rot: u8) -> Self {
+        let (states, rest) = buf.split_at_mut(3 * n);
+        let (ytmp, rest) = rest.split_at_mut(n);
+        let (scratch, k) = rest.split_at_mut(n);
+        let (s0, s12) = states.split_at_mut(n);
+        let (s1, s2) = s12.split_at_mut(n);
+        let (y, y_new, y_old) = match rot {
+            0 => (s0, s1, s2),
+            1 => (s1, s2, s0),
+            _ => (s2, s0, s1),
+        };
+        Parts {
+            y,
+            y_new,
+            y_old,
+            ytmp,
+            scratch,
+            k,
+        }
+    }
+}
+
+impl AdaptiveRk {
     fn start<P: Problem + ?Sized>(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
         check_start(problem, t0, y0)?;
         if self.n != y0.len() {
@@ -511,14 +576,16 @@ impl AdaptiveRk {
             self.specialised &= sp;
         }
         self.t = t0;
-        self.y.copy_from_slice(y0);
         let n = self.n;
-        problem.rhs(t0, &self.y, &mut self.k[..n]);
+        let p = self.parts();
+        p.y.copy_from_slice(y0);
+        problem.rhs(t0, p.y, &mut p.k[..n]);
         self.stats.rhs_evals += 1;
-        if let Some(i) = self.k[..n].iter().position(|x| !x.is_finite()) {
+        let k = self.k();
+        if let Some(i) = k[..n].iter().position(|x| !x.is_finite()) {
             return Err(Error::invalid(format!(
                 "the right-hand side is {} in component {i} at the initial point t = {t0}",
-                self.k[i]
+                k[i]
             )));
         }
         self.k0 = K0::Valid;
@@ -533,11 +600,14 @@ impl AdaptiveRk {
         match self.k0 {
             K0::Valid => {}
             K0::AtEnd => {
-                let (first, rest) = self.k.split_at_mut(self.data.end * n);
+                let end = self.data.end * n;
+                let (first, rest) = self.parts().k.split_at_mut(end);
                 first[..n].copy_from_slice(&rest[..n]);
             }
             K0::Missing => {
-                problem.rhs(self.t, &self.y, &mut self.k[..n]);
+                let t = self.t;
+                let p = self.parts();
+                problem.rhs(t, p.y, &mut p.k[..n]);
                 self.stats.rhs_evals += 1;
             }
         }
@@ -549,40 +619,39 @@ impl AdaptiveRk {
         let n = self.n;
         let s = self.tableau.stages();
         let fsal = self.tableau.fsal;
-        let d = &*self.data;
+        let (d, t) = (&*self.data, self.t);
+        let p = Parts::of(&mut self.buf, n, self.rot);
         for i in 1..s {
-            let (done, rest) = self.k.split_at_mut(i * n);
+            let (done, rest) = p.k.split_at_mut(i * n);
             let ki = &mut rest[..n];
-            let ti = self.t + d.c[i] * h;
+            let ti = t + d.c[i] * h;
             if fsal && i == s - 1 {
-                combine(&mut self.y_new, &self.y, h, &d.rows[i], done, n);
-                problem.rhs(ti, &self.y_new, ki);
+                combine(p.y_new, p.y, h, &d.rows[i], done, n);
+                problem.rhs(ti, p.y_new, ki);
             } else {
-                combine(&mut self.ytmp, &self.y, h, &d.rows[i], done, n);
-                problem.rhs(ti, &self.ytmp, ki);
+                combine(p.ytmp, p.y, h, &d.rows[i], done, n);
+                problem.rhs(ti, p.ytmp, ki);
             }
         }
-        self.stats.rhs_evals += (s - 1) as u64;
         if !fsal {
             // As dop853.f: the weighted slope sum first, then y₁ = y + h·sum.
-            lincomb_into(&mut self.ytmp, &d.weights, &self.k, n);
-            for ((yn, &yl), &bk) in self.y_new[..n]
-                .iter_mut()
-                .zip(&self.y[..n])
-                .zip(&self.ytmp[..n])
-            {
+            lincomb_into(p.ytmp, &d.weights, p.k, n);
+            for ((yn, &yl), &bk) in p.y_new[..n].iter_mut().zip(&p.y[..n]).zip(&p.ytmp[..n]) {
                 *yn = yl + h * bk;
             }
         }
+        self.stats.rhs_evals += (s - 1) as u64;
     }
 
     /// The weighted RMS norm of the error estimate of the stages just computed (the stage sums go through
     /// `scratch`).
     fn error_norm(&mut self, h: f64, tol: &Tolerances) -> f64 {
         let n = self.n;
-        let (k, d) = (&self.k, &*self.data);
-        lincomb_into(&mut self.scratch, &d.err_terms, k, n);
-        let (y, y_new, sum) = (&self.y[..n], &self.y_new[..n], &self.scratch[..n]);
+        let d = &*self.data;
+        let p = Parts::of(&mut self.buf, n, self.rot);
+        let k = &*p.k;
+        lincomb_into(p.scratch, &d.err_terms, k, n);
+        let (y, y_new, sum) = (&p.y[..n], &p.y_new[..n], &p.scratch[..n]);
         let scalars = tol.scalars();
         match self.tableau.error {
             ErrorEstimate::Difference => {
@@ -604,7 +673,7 @@ impl AdaptiveRk {
             }
             ErrorEstimate::Blended { .. } => {
                 let (mut err5, mut err3) = (0.0, 0.0);
-                let ytmp = &self.ytmp[..n];
+                let ytmp = &p.ytmp[..n];
                 let tilde = &d.tilde_terms;
                 for l in 0..n {
                     let sk = match scalars {
@@ -634,8 +703,9 @@ impl AdaptiveRk {
         let n = self.n;
         if !self.tableau.fsal {
             if eager_end {
-                let e = self.data.end * n;
-                problem.rhs(self.t + h, &self.y_new, &mut self.k[e..e + n]);
+                let (e, t) = (self.data.end * n, self.t);
+                let p = self.parts();
+                problem.rhs(t + h, p.y_new, &mut p.k[e..e + n]);
                 self.stats.rhs_evals += 1;
                 self.k0 = K0::AtEnd;
             } else {
@@ -644,8 +714,8 @@ impl AdaptiveRk {
         } else {
             self.k0 = K0::AtEnd;
         }
-        std::mem::swap(&mut self.y_old, &mut self.y);
-        std::mem::swap(&mut self.y, &mut self.y_new);
+        // y_old ← y, y ← y₁, and y₁'s slot takes the old y_old: a rotation of the three slots.
+        self.rot = if self.rot == 2 { 0 } else { self.rot + 1 };
         self.t_old = self.t;
         self.h_old = h;
         self.t += h;
@@ -695,15 +765,17 @@ impl AdaptiveRk {
         tol: &Tolerances,
     ) -> f64 {
         debug_assert!(C::S <= MAX_CONST_STAGES && self.n == N);
+        let ka = self.k_at();
         if self.k0 == K0::AtEnd {
             // The FSAL (or end-stage) slope becomes stage 1: a copy of N values in registers.
-            let k_end = *stage::<N>(&self.k, self.data.end);
-            self.k[..N].copy_from_slice(&k_end);
+            let k_end = *stage::<N>(&self.buf[ka..], self.data.end);
+            self.buf[ka..ka + N].copy_from_slice(&k_end);
             self.k0 = K0::Valid;
         } else {
             self.ensure_k0(problem);
         }
-        let y: [f64; N] = self.y[..N].try_into().expect("dimension N");
+        let (oy, on) = (self.slot(0), self.slot(1));
+        let y: [f64; N] = self.buf[oy..oy + N].try_into().expect("dimension N");
         macro_rules! stages {
             ($($i:literal)*) => {
                 $(if $i < C::S {
@@ -713,18 +785,20 @@ impl AdaptiveRk {
         }
         stages!(1 2 3 4 5 6 7 8 9 10 11);
         self.stats.rhs_evals += (C::S - 1) as u64;
-        let k = &self.k[..C::S * N];
+        // States and ytmp before the stages, the stages after.
+        let (head, k) = self.buf.split_at_mut(ka);
+        let k = &k[..C::S * N];
         let y_new: [f64; N] = if C::FSAL {
-            self.y_new[..N].try_into().expect("dimension N")
+            head[on..on + N].try_into().expect("dimension N")
         } else {
             // As dop853.f: the weighted slope sum first, then y₁ = y + h·sum.
             let (bk, _) = const_sum::<N>(C::B, C::S, k);
-            self.ytmp[..N].copy_from_slice(&bk);
+            head[3 * N..4 * N].copy_from_slice(&bk);
             let mut y1 = [0.0; N];
             for l in 0..N {
                 y1[l] = y[l] + h * bk[l];
             }
-            self.y_new[..N].copy_from_slice(&y1);
+            head[on..on + N].copy_from_slice(&y1);
             y1
         };
         let (sum, _) = const_sum::<N>(C::E, C::S, k);
@@ -742,7 +816,7 @@ impl AdaptiveRk {
             }
             (acc / N as f64).sqrt()
         } else {
-            let bk = &self.ytmp[..N];
+            let bk = &head[3 * N..4 * N];
             let (mut err5, mut err3) = (0.0, 0.0);
             for l in 0..N {
                 let sk = scale(l);
@@ -779,7 +853,8 @@ impl AdaptiveRk {
         h: f64,
         y: &[f64; N],
     ) {
-        let (done, rest) = self.k.split_at_mut(I * N);
+        let ka = self.k_at();
+        let (done, rest) = self.buf[ka..].split_at_mut(I * N);
         let row = &C::A[I * C::S..I * C::S + I];
         let (sum, terms) = const_sum::<N>(row, I, done);
         let mut z = *y;
@@ -800,12 +875,68 @@ impl AdaptiveRk {
         let ti = self.t + C::C[I] * h;
         problem.rhs(ti, &z, &mut rest[..N]);
         if C::FSAL && I == C::S - 1 {
-            self.y_new[..N].copy_from_slice(&z);
+            let on = self.slot(1);
+            self.buf[on..on + N].copy_from_slice(&z);
         }
     }
 
+    /// One attempt: `stages` forms the stages, y₁ and the error norm; the controller decides; an accepted
+    /// step moves the state. Shared by [`AdaptiveStepper::attempt`] and [`Specialised`].
+    #[inline(always)]
+    fn attempt_with<P: Problem + ?Sized>(
+        &mut self,
+        problem: &P,
+        h: f64,
+        tol: &Tolerances,
+        h_max: f64,
+        stages: impl FnOnce(&mut Self, &P, f64, &Tolerances) -> f64,
+    ) -> Result<Attempt> {
+        check_step(self.tableau.name(), h)?;
+        self.has_step = false;
+        self.dense.invalidate();
+        let err = stages(self, problem, h, tol);
+        let (ok, h_next) = self.controller.decide(h, err, h_max);
+        if ok {
+            self.accept(problem, h, true);
+            self.check_state()?;
+            Ok(Attempt::Accepted { h, err, h_next })
+        } else {
+            self.stats.rejected += 1;
+            Ok(Attempt::Rejected { h, err, h_next })
+        }
+    }
+
+    /// Runs `r` on this solver seen as its specialised type when the pair and the dimension have one
+    /// ([`Specialised`]: the driver's loop is then compiled for that pair and dimension, with the step
+    /// inlined), else on the solver itself. Either way the arithmetic is the same.
+    pub(crate) fn run_specialised<P: Problem + ?Sized, R: RunOn<P>>(&mut self, r: R) -> R::Output {
+        macro_rules! fast {
+            ($pair:ty; $($n:literal)*) => {
+                match self.n {
+                    $($n => return r.run(&mut Specialised::<$pair, $n>::new(self)),)*
+                    _ => {}
+                }
+            };
+        }
+        if self.specialised {
+            use crate::schemes::{dop853, dopri5};
+            match self.data.fast {
+                Some(Fast::Dopri5) => fast!(dopri5::Pair; 1 2 3 4 5 6 7 8),
+                Some(Fast::Dop853) => fast!(dop853::Pair; 1 2 3 4 5 6 7 8),
+                None => {}
+            }
+        }
+        r.run(self)
+    }
+
+    #[inline]
     fn check_state(&self) -> Result<()> {
-        if let Some(component) = self.y.iter().position(|x| !x.is_finite()) {
+        // One branch-free pass in the common case; the search for the component only on failure.
+        let y = self.y_now();
+        if y.iter().all(|x| x.is_finite()) {
+            return Ok(());
+        }
+        if let Some(component) = y.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 step: self.stats.steps,
                 t: self.t,
@@ -840,34 +971,23 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
     fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
         let n = self.n;
         self.ensure_k0(problem);
-        let iord = self.tableau.method.order as f64;
-        let (f0, rest) = self.k.split_at_mut(n);
+        let (iord, t) = (self.tableau.method.order as f64, self.t);
         self.stats.rhs_evals += 1;
+        let p = self.parts();
+        let (f0, rest) = p.k.split_at_mut(n);
         hairer_initial_step(
             problem,
             tol,
             h_max,
             iord,
-            (self.t, &self.y, f0),
-            &mut self.ytmp,
+            (t, p.y, f0),
+            p.ytmp,
             &mut rest[..n],
         )
     }
 
     fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
-        check_step(self.tableau.name(), h)?;
-        self.has_step = false;
-        self.dense.invalidate();
-        let err = self.stages_and_error(problem, h, tol);
-        let (ok, h_next) = self.controller.decide(h, err, h_max);
-        if ok {
-            self.accept(problem, h, true);
-            self.check_state()?;
-            Ok(Attempt::Accepted { h, err, h_next })
-        } else {
-            self.stats.rejected += 1;
-            Ok(Attempt::Rejected { h, err, h_next })
-        }
+        self.attempt_with(problem, h, tol, h_max, Self::stages_and_error)
     }
 
     fn prepare_dense(&mut self, problem: &P) -> Result<()> {
@@ -882,21 +1002,23 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
         let n = self.n;
         if self.k0 == K0::Missing {
             // The end slope is f at the current point.
-            let e = self.data.end * n;
-            problem.rhs(self.t, &self.y, &mut self.k[e..e + n]);
+            let (e, t) = (self.data.end * n, self.t);
+            let p = self.parts();
+            problem.rhs(t, p.y, &mut p.k[e..e + n]);
             self.stats.rhs_evals += 1;
             self.k0 = K0::AtEnd;
         }
         let (t0, h) = (self.t_old, self.h_old);
         let d = &*self.data;
+        let p = Parts::of(&mut self.buf, n, self.rot);
         for x in d.end + 1..d.rows.len() {
-            let (done, rest) = self.k.split_at_mut(x * n);
-            combine(&mut self.ytmp, &self.y_old, h, &d.rows[x], done, n);
-            problem.rhs(t0 + d.c[x] * h, &self.ytmp, &mut rest[..n]);
+            let (done, rest) = p.k.split_at_mut(x * n);
+            combine(p.ytmp, p.y_old, h, &d.rows[x], done, n);
+            problem.rhs(t0 + d.c[x] * h, p.ytmp, &mut rest[..n]);
             self.stats.rhs_evals += 1;
         }
         self.dense
-            .set_from_stages(t0, h, &self.y_old, &self.k, &d.dense_terms);
+            .set_from_stages(t0, h, p.y_old, p.k, &d.dense_terms);
         Ok(())
     }
 
@@ -909,7 +1031,7 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
     }
 
     fn y(&self) -> &[f64] {
-        &self.y
+        self.y_now()
     }
 
     fn last_step(&self) -> Option<f64> {
@@ -926,6 +1048,99 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
 
     fn h_lambda(&self) -> Option<f64> {
         AdaptiveRk::h_lambda(self)
+    }
+}
+
+/// A computation generic over the concrete adaptive solver it runs on (a closure generic in its argument's
+/// type), for [`AdaptiveRk::run_specialised`].
+pub(crate) trait RunOn<P: Problem + ?Sized> {
+    /// What the computation returns.
+    type Output;
+    /// Runs on `solver`.
+    fn run<S: AdaptiveStepper<P>>(self, solver: &mut S) -> Self::Output;
+}
+
+/// An [`AdaptiveRk`] of built-in pair C on dimension N, as its own type: every method is the solver's, but
+/// `attempt` calls the specialised step directly and is inlined, so a driver compiled for this type has no
+/// dispatch per attempt and keeps the step's scalars in registers.
+pub(crate) struct Specialised<'a, C, const N: usize> {
+    rk: &'a mut AdaptiveRk,
+    pair: std::marker::PhantomData<C>,
+}
+
+impl<'a, C: ConstPair, const N: usize> Specialised<'a, C, N> {
+    fn new(rk: &'a mut AdaptiveRk) -> Self {
+        debug_assert_eq!(rk.n, N);
+        Self {
+            rk,
+            pair: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<P: Problem + ?Sized, C: ConstPair, const N: usize> AdaptiveStepper<P>
+    for Specialised<'_, C, N>
+{
+    fn name(&self) -> &str {
+        self.rk.tableau.name()
+    }
+
+    fn order(&self) -> u32 {
+        self.rk.tableau.method.order
+    }
+
+    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
+        AdaptiveStepper::reset(self.rk, problem, t0, y0)
+    }
+
+    fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
+        AdaptiveStepper::restart(self.rk, problem, t, y)
+    }
+
+    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
+        self.rk.initial_step(problem, tol, h_max)
+    }
+
+    #[inline(always)]
+    fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
+        if self.rk.n != N {
+            // A reset to another dimension rebuilt the solver: back to the dispatching step.
+            return AdaptiveStepper::attempt(self.rk, problem, h, tol, h_max);
+        }
+        self.rk
+            .attempt_with(problem, h, tol, h_max, AdaptiveRk::const_step::<P, C, N>)
+    }
+
+    fn prepare_dense(&mut self, problem: &P) -> Result<()> {
+        self.rk.prepare_dense(problem)
+    }
+
+    fn dense(&self) -> &DenseOutput {
+        AdaptiveStepper::<P>::dense(self.rk)
+    }
+
+    fn t(&self) -> f64 {
+        self.rk.t
+    }
+
+    fn y(&self) -> &[f64] {
+        self.rk.y_now()
+    }
+
+    fn last_step(&self) -> Option<f64> {
+        self.rk.last_step
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.rk.stats
+    }
+
+    fn stiffness_bound(&self) -> Option<f64> {
+        AdaptiveRk::stiffness_bound(self.rk)
+    }
+
+    fn h_lambda(&self) -> Option<f64> {
+        AdaptiveRk::h_lambda(self.rk)
     }
 }
 
@@ -957,7 +1172,7 @@ impl<P: Problem + ?Sized> Stepper<P> for AdaptiveRk {
     }
 
     fn y(&self) -> &[f64] {
-        &self.y
+        self.y_now()
     }
 
     fn stats(&self) -> &Stats {
@@ -1041,7 +1256,7 @@ mod tests {
                 }
             };
             bits.push(err.to_bits());
-            bits.extend(s.y.iter().map(|x| x.to_bits()));
+            bits.extend(s.y_now().iter().map(|x| x.to_bits()));
             h = h_next;
         }
         (bits, s.stats)

@@ -8,6 +8,7 @@ mod radau5;
 mod rosenbrock;
 mod second_order;
 
+pub(crate) use adaptive::RunOn;
 pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
