@@ -765,29 +765,40 @@ impl AdaptiveRk {
         tol: &Tolerances,
     ) -> f64 {
         debug_assert!(C::S <= MAX_CONST_STAGES && self.n == N);
-        let ka = self.k_at();
-        if self.k0 == K0::AtEnd {
-            // The FSAL (or end-stage) slope becomes stage 1: a copy of N values in registers.
-            let k_end = *stage::<N>(&self.buf[ka..], self.data.end);
-            self.buf[ka..ka + N].copy_from_slice(&k_end);
-            self.k0 = K0::Valid;
-        } else {
+        if self.k0 == K0::Missing {
             self.ensure_k0(problem);
         }
-        let (oy, on) = (self.slot(0), self.slot(1));
-        let y: [f64; N] = self.buf[oy..oy + N].try_into().expect("dimension N");
+        let (t, end, rot) = (self.t, self.data.end, self.rot);
+        // The slots of y and y₁ (see `rot`), with N a constant.
+        let slot = |role: u8| {
+            let r = rot + role;
+            (if r >= 3 { r - 3 } else { r }) as usize * N
+        };
+        let (oy, on) = (slot(0), slot(1));
+        // States and ytmp before the stages, the stages after: cut once, with constant lengths, so the
+        // accesses below need no bounds checks.
+        let (head, k) = self.buf.split_at_mut(5 * N);
+        if self.k0 == K0::AtEnd {
+            // The FSAL (or end-stage) slope becomes stage 1: a copy of N values in registers.
+            let k_end = *stage::<N>(k, end);
+            k[..N].copy_from_slice(&k_end);
+            self.k0 = K0::Valid;
+        }
+        let k = &mut k[..C::S * N];
+        let y: [f64; N] = head[oy..oy + N].try_into().expect("dimension N");
         macro_rules! stages {
             ($($i:literal)*) => {
                 $(if $i < C::S {
-                    self.const_stage::<P, C, N, $i>(problem, h, &y);
+                    let z = Self::const_stage::<P, C, N, $i>(problem, t, h, &y, k);
+                    if C::FSAL && $i == C::S - 1 {
+                        head[on..on + N].copy_from_slice(&z);
+                    }
                 })*
             };
         }
         stages!(1 2 3 4 5 6 7 8 9 10 11);
         self.stats.rhs_evals += (C::S - 1) as u64;
-        // States and ytmp before the stages, the stages after.
-        let (head, k) = self.buf.split_at_mut(ka);
-        let k = &k[..C::S * N];
+        let k = &*k;
         let y_new: [f64; N] = if C::FSAL {
             head[on..on + N].try_into().expect("dimension N")
         } else {
@@ -844,17 +855,17 @@ impl AdaptiveRk {
         }
     }
 
-    /// Stage I of pair C on dimension N: its argument y + h Σⱼ aᵢⱼkⱼ (as [`combine`] forms it) and
-    /// kᵢ = f(t + cᵢh, ·); the FSAL stage's argument is y₁ and is kept in `y_new`.
+    /// Stage I of pair C on dimension N: its argument y + h Σⱼ aᵢⱼkⱼ (as [`combine`] forms it, returned:
+    /// the FSAL stage's is y₁) and kᵢ = f(t + cᵢh, ·) into `k`.
     #[inline(always)]
     fn const_stage<P: Problem + ?Sized, C: ConstPair, const N: usize, const I: usize>(
-        &mut self,
         problem: &P,
+        t: f64,
         h: f64,
         y: &[f64; N],
-    ) {
-        let ka = self.k_at();
-        let (done, rest) = self.buf[ka..].split_at_mut(I * N);
+        k: &mut [f64],
+    ) -> [f64; N] {
+        let (done, rest) = k.split_at_mut(I * N);
         let row = &C::A[I * C::S..I * C::S + I];
         let (sum, terms) = const_sum::<N>(row, I, done);
         let mut z = *y;
@@ -872,12 +883,9 @@ impl AdaptiveRk {
                 }
             }
         }
-        let ti = self.t + C::C[I] * h;
+        let ti = t + C::C[I] * h;
         problem.rhs(ti, &z, &mut rest[..N]);
-        if C::FSAL && I == C::S - 1 {
-            let on = self.slot(1);
-            self.buf[on..on + N].copy_from_slice(&z);
-        }
+        z
     }
 
     /// One attempt: `stages` forms the stages, y₁ and the error norm; the controller decides; an accepted
