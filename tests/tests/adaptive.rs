@@ -109,10 +109,37 @@ fn fixed_step_orders_of_solutions_and_embedded_solutions() {
         0.2,
         4,
     );
-    // DOP853's 8th order: its 9th-order term is large, and between it and the round-off floor lies barely
-    // one halving, so no step range shows the slope within ±0.1; the fit is checked within [7.8, 8.9]
-    // (observed 8.74 on Kepler e = 0.2 over 20 time units).
+    // DOP853's 8th order. On a nonlinear problem its 9th-order term is large, and between it and the
+    // round-off floor lies barely one halving, so no step range shows the slope within ±0.1: on Kepler
+    // (e = 0.2, 20 time units) the fit is checked within [7.8, 8.9] (observed 8.74). On the damped
+    // oscillator over 100 time units the leading term dominates from h = 1 to 1/8 (errors 2.8e-10 …
+    // 1.7e-17, relative to a solution that decays), and the slope is held to ±0.1 (observed 7.99).
     let sch = Scheme::Embedded(pair("dop853"));
+    let damped = zoo::get("damped").unwrap();
+    let t_long = 10.0 * damped.t_end;
+    let mut exact = vec![0.0; damped.y0.len()];
+    assert!(
+        damped
+            .problem
+            .exact(damped.t0, &damped.y0, t_long, &mut exact)
+    );
+    let s = stepwise_ode::convergence_study(
+        damped.problem.as_ref(),
+        &sch,
+        damped.t0,
+        &damped.y0,
+        t_long,
+        &exact,
+        1.0,
+        4,
+    )
+    .unwrap();
+    let p = s.observed_order.unwrap_or(0.0);
+    assert!(
+        (7.9..=8.1).contains(&p) && s.points.iter().filter(|x| x.used).count() >= 3,
+        "dop853 on the damped oscillator: {}",
+        format_study(&s)
+    );
     let s = stepwise_ode::convergence_study(
         kepler.problem,
         &sch,
