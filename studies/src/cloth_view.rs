@@ -203,6 +203,8 @@ pub fn render(
         duration: scene.duration,
         emitted: 0,
         impacts: 0,
+        // Spring bodies have no particle systems (and so no fused or flat path).
+        systems: Vec::new(),
     })
 }
 

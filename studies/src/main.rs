@@ -549,6 +549,10 @@ fn run(cli: Cli) -> Result<()> {
                     r.out,
                     r.total_seconds
                 ));
+                // Which integration path each scene's systems took (as `scene run` reports it).
+                for sc in &r.scenes {
+                    s.push_str(&format!("scene {}: path {}\n", sc.name, sc.paths_summary()));
+                }
                 out(&s)?;
             }
         }

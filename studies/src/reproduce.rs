@@ -65,6 +65,41 @@ pub struct WrittenScene {
     pub emitted: u64,
     /// Impacts located (all systems).
     pub impacts: usize,
+    /// Each particle system and the path it ran on, as in `stepwise scene run --json`; empty for a scene of
+    /// spring bodies, which Baraff–Witkin's implicit step integrates (neither particle path applies).
+    pub systems: Vec<ScenePath>,
+}
+
+/// The integration path one particle system of a rendered scene took.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ScenePath {
+    /// The system's name (`"default"` for a scene without `systems`).
+    pub name: String,
+    /// `"fused"` or `"flat"`.
+    pub path: String,
+    /// Why the system ran on the flat path (absent on the fused path).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flat_reason: Option<String>,
+}
+
+impl WrittenScene {
+    /// One line saying how the scene was integrated: `fused`, `flat (why)`, `fused; grains flat (why)`
+    /// per system when they differ, or the spring bodies' implicit step.
+    pub fn paths_summary(&self) -> String {
+        let one = |s: &ScenePath| match &s.flat_reason {
+            Some(why) => format!("{} ({why})", s.path),
+            None => s.path.clone(),
+        };
+        match self.systems.as_slice() {
+            [] => "spring bodies, Baraff–Witkin's implicit step".to_string(),
+            [s] => one(s),
+            many => many
+                .iter()
+                .map(|s| format!("{} {}", s.name, one(s)))
+                .collect::<Vec<_>>()
+                .join("; "),
+        }
+    }
 }
 
 /// Runs the scene `json` (named `name`) at `size` and writes its frames and player into `out/scenes/<name>/`.
@@ -93,6 +128,16 @@ pub fn render_scene(out: &Path, name: &str, json: &str, size: Size) -> Result<Wr
         duration: scene.duration,
         emitted: rec.result.stats.emitted,
         impacts: rec.result.collisions.len(),
+        systems: rec
+            .result
+            .systems
+            .iter()
+            .map(|s| ScenePath {
+                name: s.name.clone(),
+                path: s.path.name().to_string(),
+                flat_reason: s.flat_reason.clone(),
+            })
+            .collect(),
     })
 }
 
@@ -151,7 +196,7 @@ pub fn index_html(figures: &[WrittenFigure], data: &[String], scenes: &[WrittenS
             s.push_str(&format!(
                 "<figure id=\"scene-{name}\">\n<h3>{name}</h3>\n<a href=\"{html}\"><img src=\"{poster}\" alt=\"{name}\"></a>\n\
                  <figcaption><a href=\"{html}\">play the {frames} frames</a> · {duration} s simulated, {emitted} particles \
-                 emitted, {impacts} impacts located</figcaption>\n</figure>\n",
+                 emitted, {impacts} impacts located · path: {paths}</figcaption>\n</figure>\n",
                 name = escape(&sc.name),
                 html = escape(&sc.html),
                 poster = escape(&sc.poster),
@@ -159,6 +204,7 @@ pub fn index_html(figures: &[WrittenFigure], data: &[String], scenes: &[WrittenS
                 duration = crate::fmt::sig(sc.duration, 4),
                 emitted = sc.emitted,
                 impacts = sc.impacts,
+                paths = escape(&sc.paths_summary()),
             ));
         }
     }
@@ -231,5 +277,69 @@ pub fn out_error(path: &Path, e: std::io::Error) -> Error {
     Error::Write {
         path: path.to_path_buf(),
         source: e,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(name: &str) -> &'static str {
+        SCENES.iter().find(|(n, _)| *n == name).unwrap().1
+    }
+
+    /// The summary names each system's path and why one ran flat, in the report, the printed line and the
+    /// gallery; a spring-body scene says which stepper ran it instead.
+    #[test]
+    fn rendered_scenes_say_which_path_each_system_took() {
+        let dir = tempfile::tempdir().unwrap();
+        let fountain =
+            render_scene(dir.path(), "fountain", scene("fountain"), Size::Quick).unwrap();
+        assert_eq!(
+            fountain.systems,
+            [ScenePath {
+                name: "default".into(),
+                path: "fused".into(),
+                flat_reason: None
+            }]
+        );
+        assert_eq!(fountain.paths_summary(), "fused");
+        let json = to_json(&fountain);
+        assert!(json.contains("\"path\": \"fused\""), "{json}");
+        assert!(!json.contains("flat_reason"), "{json}");
+
+        let mixed = r#"{"format_version": 1, "seed": 3, "duration": 0.2,
+          "integrator": {"scheme": "rk4", "dt": 0.01},
+          "forces": [{"type": "gravity", "g": [0, -9.81, 0]}],
+          "colliders": [{"type": "plane", "origin": [0, 0, 0], "normal": [0, 1, 0]}],
+          "systems": [
+            {"name": "free", "emitters": [{"shape": {"type": "point", "at": [0, 1, 0]}, "speed": 1.0,
+              "radius": 0.02, "rate": 100}]},
+            {"name": "grains", "particle_collisions": true,
+             "emitters": [{"shape": {"type": "box", "min": [-0.2, 0.5, -0.2], "max": [0.2, 0.9, 0.2]},
+              "radius": 0.03, "rate": 200}]}]}"#;
+        let m = render_scene(dir.path(), "mixed", mixed, Size::Quick).unwrap();
+        let paths: Vec<_> = m.systems.iter().map(|s| s.path.as_str()).collect();
+        assert_eq!(paths, ["fused", "flat"]);
+        let why = m.systems[1].flat_reason.as_deref().unwrap();
+        assert!(why.contains("systems[1].particle_collisions"), "{why}");
+        let summary = m.paths_summary();
+        assert!(
+            summary.starts_with("free fused; grains flat (systems[1].particle_collisions"),
+            "{summary}"
+        );
+
+        let rope = render_scene(dir.path(), "rope", scene("rope"), Size::Quick).unwrap();
+        assert!(rope.systems.is_empty());
+        assert!(rope.paths_summary().contains("Baraff–Witkin"));
+
+        let html = index_html(&[], &[], &[fountain, m, rope]);
+        for want in [
+            "· path: fused</figcaption>",
+            "· path: free fused; grains flat (systems[1].particle_collisions",
+            "· path: spring bodies, Baraff–Witkin",
+        ] {
+            assert!(html.contains(want), "missing {want:?} in the gallery");
+        }
     }
 }

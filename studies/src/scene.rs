@@ -296,13 +296,13 @@ pub fn run(cmd: SceneCommand) -> Result<()> {
     match cmd {
         SceneCommand::Run(a) => {
             let file = a.file.display().to_string();
-            // The particle crate's error already names the file, line, column and JSON path.
-            let mut scene = Scene::from_file(&a.file)?;
+            // The particle crate's error already names the file, line, column and JSON path. `--path`
+            // replaces the file's `integrator.path` before the file is validated, so a file asking for
+            // "fused" where a system cannot take it still runs with `--path flat` or `--path auto`; a
+            // `--path fused` that cannot be honoured fails below, naming the flag.
+            let scene = Scene::from_file_with_path(&a.file, a.path.map(PathSpec::from))?;
             if !scene.springs.is_empty() {
                 return run_springs(&a, &file, &scene);
-            }
-            if let Some(p) = a.path {
-                scene.integrator.path = Some(p.into());
             }
             let failed = || match a.path {
                 Some(p) => format!(

@@ -861,7 +861,8 @@ fn example_scenes_run_fused_under_auto_with_the_flat_results() {
 
 /// Particle–particle collisions couple a system: auto keeps it flat (saying why) while a local system beside
 /// it runs fused; forcing fused on it is exit 1 naming `integrator.path` and the reason, from the command
-/// line and from the scene file (with its line). A Verlet scheme stays flat too.
+/// line and from the scene file (with its line), and `--path flat`/`auto` rescue such a file. A Verlet
+/// scheme stays flat too.
 #[test]
 fn coupled_or_verlet_systems_stay_flat_and_refuse_fused() {
     let dir = tempfile::tempdir().unwrap();
@@ -882,7 +883,7 @@ fn coupled_or_verlet_systems_stay_flat_and_refuse_fused() {
     let why = auto["systems"][1]["flat_reason"].as_str().unwrap();
     assert!(why.contains("systems[1].particle_collisions"), "{why}");
     let flat = run_json(&["scene", "run", &file, "--json", "--path", "flat"]);
-    assert_eq!(without_path(auto), without_path(flat));
+    assert_eq!(without_path(auto), without_path(flat.clone()));
     let table = stepwise(&["scene", "run", &file]);
     let text = String::from_utf8_lossy(&table.stdout);
     assert!(
@@ -917,6 +918,25 @@ fn coupled_or_verlet_systems_stay_flat_and_refuse_fused() {
     for want in ["line 3", "integrator.path", "particle_collisions"] {
         assert!(err.contains(want), "missing {want:?} in: {err}");
     }
+    // `--path` replaces the file's "fused" before it is checked: such a file runs flat or auto from the
+    // command line, with the results of the same scene without the key; `--path fused` is refused naming
+    // the flag, as for a file without it.
+    let results = |d: Value| {
+        let mut d = without_path(d);
+        d.as_object_mut().unwrap().remove("file");
+        d
+    };
+    for (over, want) in [("flat", ["flat", "flat"]), ("auto", ["fused", "flat"])] {
+        let rescued = run_json(&["scene", "run", &in_file, "--json", "--path", over]);
+        assert_eq!(paths(&rescued), want, "--path {over}");
+        assert_eq!(results(rescued), results(flat.clone()), "--path {over}");
+    }
+    let o = stepwise(&["scene", "run", &in_file, "--path", "fused"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for want in ["--path fused", "integrator.path", "'grains'"] {
+        assert!(err.contains(want), "missing {want:?} in: {err}");
+    }
     // The scene's own choice holds, and the command line overrides it.
     let flat_file = write(
         dir.path(),
@@ -948,4 +968,63 @@ fn coupled_or_verlet_systems_stay_flat_and_refuse_fused() {
     let o = stepwise(&["scene", "run", &minimal, "--path", "fused"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("velocity-verlet"));
+}
+
+/// `"solver": "mixed-cholesky"` (f32 factor, f64 CG refinement) runs the swinging cloth of
+/// `scenes/cloth-corners.json` and follows the default `"cholesky"` closely; a solver the schema does not
+/// know is refused naming the key.
+#[test]
+fn cloth_scene_runs_with_the_mixed_cholesky_solver_and_follows_cholesky() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v: Value = serde_json::from_str(
+        &std::fs::read_to_string(scenes().join("cloth-corners.json")).unwrap(),
+    )
+    .unwrap();
+    // 30 steps of 1/60 s: the cloth is swinging down fast (pins at the top, free corners falling).
+    v["duration"] = 0.5.into();
+    let mut run = |solver: &str| -> Vec<[f64; 3]> {
+        v["springs"][0]["solver"] = solver.into();
+        let file = write(
+            dir.path(),
+            &format!("cloth-{solver}.json"),
+            &serde_json::to_string_pretty(&v).unwrap(),
+        );
+        let d = run_json(&["scene", "run", &file, "--json"]);
+        assert_eq!(d["steps"], 30, "{solver}");
+        d["bodies"][0]["positions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [f(&p[0]), f(&p[1]), f(&p[2])])
+            .collect()
+    };
+    let exact = run("cholesky");
+    let mixed = run("mixed-cholesky");
+    assert_eq!(exact.len(), 24 * 24);
+    let (mut diff, mut moved) = (0.0f64, 0.0f64);
+    let start_y = 1.6;
+    for (a, b) in exact.iter().zip(&mixed) {
+        for k in 0..3 {
+            diff = diff.max((a[k] - b[k]).abs());
+        }
+        moved = moved.max((a[1] - start_y).abs());
+    }
+    eprintln!("max |x_mixed - x_cholesky| = {diff:e} m after 0.5 s (largest drop {moved} m)");
+    // The comparison is of a cloth in motion, not of two resting ones.
+    assert!(moved > 0.3, "largest drop {moved} m");
+    // Measured 4.1e-11 m (rel_tol 1e-10 of the refinement); a looser refinement or a lost one fails this.
+    assert!(diff < 2e-10, "max |x_mixed - x_cholesky| = {diff:e} m");
+
+    v["springs"][0]["solver"] = "mixed".into();
+    let bad = write(
+        dir.path(),
+        "cloth-bad-solver.json",
+        &serde_json::to_string_pretty(&v).unwrap(),
+    );
+    let o = stepwise(&["scene", "run", &bad]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    for want in ["springs[0]", "mixed-cholesky"] {
+        assert!(err.contains(want), "missing {want:?} in: {err}");
+    }
 }

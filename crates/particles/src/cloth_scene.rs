@@ -99,7 +99,7 @@ pub enum SpringBodySpec {
 /// Options every spring body takes.
 #[derive(Debug, Clone, Deserialize)]
 pub struct CommonSpec {
-    /// `"cholesky"` (default), `"cg"` or `"lu"`.
+    /// `"cholesky"` (default), `"mixed-cholesky"`, `"cg"` or `"lu"`.
     #[serde(default)]
     pub solver: SolverSpec,
     /// Distance kept from the colliders \[m\] (default 0.005).
@@ -188,7 +188,15 @@ pub enum SolverSpec {
     Cg,
     /// Sparse LU.
     Lu,
+    /// Sparse Cholesky factored in single precision, refined in double precision by CG preconditioned
+    /// with that factor to a relative residual of [`MIXED_CHOLESKY_REL_TOL`].
+    MixedCholesky,
 }
+
+/// The refinement tolerance of `"solver": "mixed-cholesky"`, the one `docs/cloth.md` measures (about three
+/// refinement iterations a step): `scenes/cloth-corners.json` then ends 4.1e-11 m from `"cholesky"` after
+/// 0.5 s (`studies/tests/scene_cli.rs`), the 64×64 bench cloth 18 µm after 1 s.
+pub const MIXED_CHOLESKY_REL_TOL: f64 = 1e-10;
 
 fn first() -> RopePin {
     RopePin::First
@@ -495,6 +503,11 @@ impl SpringBodies {
                     max_iter: 2000,
                 },
                 SolverSpec::Lu => LinearSolver::Lu,
+                SolverSpec::MixedCholesky => LinearSolver::MixedCholesky {
+                    rel_tol: MIXED_CHOLESKY_REL_TOL,
+                    // The f32 factor is a near-exact preconditioner; this many means it is not.
+                    max_iter: 50,
+                },
             };
             let stepper = BaraffWitkin::new(
                 &system,

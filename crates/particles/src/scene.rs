@@ -834,8 +834,21 @@ fn material(path: &str, restitution: f64, friction: f64) -> Result<Material, Err
 impl Scene {
     /// Parses a scene; `file` names the source in errors.
     pub fn from_json(text: &str, file: &str) -> Result<Scene, Error> {
+        Scene::from_json_with_path(text, file, None)
+    }
+
+    /// Parses a scene whose `integrator.path` is replaced by `path` when it is `Some` (a command line's
+    /// `--path`), before validation: the file's own setting is then neither used nor checked, so a file
+    /// that asks for `"fused"` where a system cannot take it still loads with `Some(PathSpec::Flat)`. The
+    /// replacement itself is checked when the systems are built ([`Scene::build_systems`]), where the
+    /// caller can say that it came from its override rather than from the file.
+    pub fn from_json_with_path(
+        text: &str,
+        file: &str,
+        path: Option<PathSpec>,
+    ) -> Result<Scene, Error> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = match e.path().to_string() {
                 // serde_path_to_error's "?" is a value it never reached (the text ended or broke first).
                 p if p == "?" || p == "." => "(top level)".to_string(),
@@ -855,7 +868,10 @@ impl Scene {
                 what,
             }
         })?;
-        scene.validate().map_err(|e| match e {
+        if path.is_some() {
+            scene.integrator.path = path;
+        }
+        scene.validate(path.is_none()).map_err(|e| match e {
             // Point a value error at the value itself, as a parse error would be.
             Error::InvalidInput { field, what } => {
                 let (line, column) = locate(text, &field);
@@ -874,16 +890,28 @@ impl Scene {
 
     /// Reads and parses a scene file.
     pub fn from_file(path: &std::path::Path) -> Result<Scene, Error> {
+        Scene::from_file_with_path(path, None)
+    }
+
+    /// Reads and parses a scene file, replacing its `integrator.path` by `stepping` when it is `Some`
+    /// (see [`Scene::from_json_with_path`]).
+    pub fn from_file_with_path(
+        path: &std::path::Path,
+        stepping: Option<PathSpec>,
+    ) -> Result<Scene, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| {
             Error::invalid(
                 path.display().to_string(),
                 format!("cannot read the scene: {e}"),
             )
         })?;
-        Scene::from_json(&text, &path.display().to_string())
+        Scene::from_json_with_path(&text, &path.display().to_string(), stepping)
     }
 
-    fn validate(&self) -> Result<(), Error> {
+    /// Validates every field; with `check_path`, a `"fused"` `integrator.path` must be one every system can
+    /// take (off when the path came from an override instead of the file: see
+    /// [`Scene::from_json_with_path`]).
+    fn validate(&self, check_path: bool) -> Result<(), Error> {
         if self.format_version != FORMAT_VERSION {
             return Err(Error::invalid(
                 "format_version",
@@ -900,7 +928,7 @@ impl Scene {
         for r in self.system_refs()? {
             self.system_parts(&r, &scheme, &forces, &colliders)?;
         }
-        if self.path() == PathSpec::Fused {
+        if check_path && self.path() == PathSpec::Fused {
             // A scene that asks for the fused path must be able to take it (this builds every system).
             self.build_systems_on(PathSpec::Fused)?;
         }
@@ -1889,6 +1917,48 @@ mod tests {
                 (_, other) => panic!("coupled {coupled}: {:?}", other.map(|r| r.hash)),
             }
         }
+    }
+
+    /// A file asking for `"fused"` where a system cannot take it is refused at load, unless an override
+    /// replaces its `integrator.path` first; the override is then what the systems are built on.
+    #[test]
+    fn a_path_override_replaces_the_files_fused_before_it_is_checked() {
+        let text = r#"{"format_version": 1, "duration": 0.1,
+            "integrator": {"scheme": "rk4", "dt": 0.01, "path": "fused"},
+            "forces": [{"type": "gravity", "g": [0, -9.81, 0]}],
+            "systems": [{"name": "a", "particles": [{"position": [0, 1, 0]}]},
+                        {"name": "b", "particle_collisions": true,
+                         "particles": [{"position": [0, 1, 0], "radius": 0.1}]}]}"#;
+        match Scene::from_json(text, "forced.json") {
+            Err(Error::Parse {
+                line, path, what, ..
+            }) => {
+                assert_eq!((line, path.as_str()), (2, "integrator.path"));
+                assert!(
+                    what.contains("'b'") && what.contains("particle_collisions"),
+                    "{what}"
+                );
+            }
+            other => panic!("{:?}", other.map(|s| s.path())),
+        }
+        for (over, want) in [
+            (PathSpec::Flat, [SimPath::Flat, SimPath::Flat]),
+            (PathSpec::Auto, [SimPath::Fused, SimPath::Flat]),
+        ] {
+            let s = Scene::from_json_with_path(text, "forced.json", Some(over)).unwrap();
+            assert_eq!(s.path(), over);
+            let r = s.run_systems(|_, _| {}).unwrap();
+            assert_eq!(r.systems.iter().map(|s| s.path).collect::<Vec<_>>(), want);
+            assert_eq!(r.steps, 10);
+        }
+        // A fused override is not checked at load but where the systems are built.
+        let s = Scene::from_json_with_path(text, "forced.json", Some(PathSpec::Fused)).unwrap();
+        assert!(matches!(
+            s.build_systems(),
+            Err(Error::InvalidInput { field, .. }) if field == "integrator.path"
+        ));
+        // No override is the plain loader.
+        assert!(Scene::from_json_with_path(text, "forced.json", None).is_err());
     }
 
     #[test]
