@@ -166,13 +166,17 @@ impl Resting {
     }
 }
 
-/// The system seen as one second-order ODE: positions `[p₀, p₁, …]` then velocities, 3 per particle.
+/// The system seen as one second-order ODE: positions `[p₀, p₁, …]` then velocities, 3 per particle. The
+/// first `live` particles are the living ones; any after them are inert padding (at rest at the origin, zero
+/// acceleration) that keeps the state's dimension fixed while the living count changes (see `World::pack`).
 pub struct SystemProblem {
     forces: Vec<Force>,
     shapes: Vec<Shape>,
     mass: Vec<f64>,
     ids: Vec<ParticleId>,
     resting: Vec<Resting>,
+    /// Living particles, packed first; the rest of `mass` is padding.
+    live: usize,
     user: Option<Box<dyn UserForce>>,
     velocity_dependent: bool,
 }
@@ -235,10 +239,12 @@ impl SecondOrder for SystemProblem {
         3 * self.particles()
     }
     fn acceleration(&self, t: f64, p: &[f64], v: &[f64], acc: &mut [f64]) {
-        for i in 0..self.particles() {
+        for i in 0..self.live {
             let a = self.acceleration_of(i, t, &v3(p, i), &v3(v, i));
             set3(acc, i, &a);
         }
+        // Padding feels nothing (and the user force never sees it): it stays at rest where it is.
+        acc[3 * self.live..].fill(0.0);
     }
     fn velocity_dependent(&self) -> bool {
         self.velocity_dependent
@@ -274,6 +280,11 @@ pub struct World {
     stepper: Option<Box<dyn Stepper<SystemProblem>>>,
     /// Pool slot of each packed particle.
     slots: Vec<usize>,
+    /// Particles in the ODE state: the living ones, then inert padding (see `pack`).
+    packed: usize,
+    /// Whether the scheme's step acts component by component, so that padding leaves the living particles'
+    /// bits unchanged.
+    pad: bool,
     y_prev: Vec<f64>,
     /// Since when, within the current step, each packed particle has rested (the step's start for those
     /// resting when it began): the friction kick after the step covers only that time.
@@ -318,6 +329,13 @@ impl World {
             ));
         }
         let shapes = colliders.iter().map(|c| c.shape).collect();
+        // Explicit Runge-Kutta, Verlet and splitting steps are elementwise in the state (no norms): inert
+        // padding changes no bit of the living particles. Implicit, Rosenbrock and embedded schemes take
+        // norms over the whole state, so they keep the exact dimension.
+        let pad = matches!(
+            scheme,
+            Scheme::ExplicitRk(_) | Scheme::Verlet | Scheme::VelocityVerlet | Scheme::Splitting(_)
+        );
         Ok(Self {
             t: 0.0,
             pool: Pool::with_capacity(capacity),
@@ -332,11 +350,14 @@ impl World {
                 mass: Vec::new(),
                 ids: Vec::new(),
                 resting: Vec::new(),
+                live: 0,
                 user: None,
                 velocity_dependent,
             },
             stepper: None,
             slots: Vec::new(),
+            packed: 0,
+            pad,
             y_prev: Vec::new(),
             rest_since: Vec::new(),
             y_work: Vec::new(),
@@ -486,27 +507,55 @@ impl World {
         self.options.dt
     }
 
-    /// Packs the living particles into the flat state and restarts the stepper there.
+    /// How many particles the ODE state holds for `n` living ones. A stepper reallocates all its buffers
+    /// when the dimension changes, and births and deaths change the living count nearly every frame, so for
+    /// the elementwise schemes the state is padded with inert particles to a power of two (at least
+    /// [`MIN_PACKED`], at most the pool's capacity) that only changes when `n` outgrows it or falls to a
+    /// quarter of it: each reallocation, O(size), follows at least size/4 births or deaths (amortised, like
+    /// a vector's doubling), and the padding costs at most 3 elementwise updates per living particle.
+    fn packed_len(&self, n: usize) -> usize {
+        if !self.pad {
+            return n;
+        }
+        if n <= self.packed && 4 * n > self.packed {
+            return self.packed;
+        }
+        n.next_power_of_two()
+            .max(MIN_PACKED)
+            .min(self.pool.capacity())
+            .max(n)
+    }
+
+    /// Packs the living particles into the flat state (padded, see `packed_len`) and restarts the stepper
+    /// there. Allocates only when the packed size grows past every earlier one.
     fn pack(&mut self) -> Result<(), Error> {
         self.slots.clear();
         self.slots.extend(self.pool.alive_slots());
         let n = self.slots.len();
+        let packed = self.packed_len(n);
+        self.packed = packed;
+        self.problem.live = n;
         self.problem.mass.clear();
         self.problem
             .mass
             .extend(self.slots.iter().map(|&s| self.pool.mass[s]));
+        self.problem.mass.resize(packed, 1.0);
         self.problem.ids.clear();
         self.problem
             .ids
             .extend(self.slots.iter().map(|&s| self.pool.id[s]));
+        self.problem.ids.resize(packed, ParticleId::MAX);
         self.problem.resting.clear();
         self.problem
             .resting
             .extend(self.slots.iter().map(|&s| self.resting_by_slot[s]));
-        self.y_work.resize(6 * n, 0.0);
-        self.y_prev.resize(6 * n, 0.0);
+        self.problem.resting.resize(packed, Resting::default());
+        // Padding starts (and stays) at rest at the origin.
+        self.y_work.clear();
+        self.y_work.resize(6 * packed, 0.0);
+        self.y_prev.resize(6 * packed, 0.0);
         self.rest_since.resize(n, 0.0);
-        let (p, v) = self.y_work.split_at_mut(3 * n);
+        let (p, v) = self.y_work.split_at_mut(3 * packed);
         for (i, &s) in self.slots.iter().enumerate() {
             set3(p, i, &self.pool.position[s]);
             set3(v, i, &self.pool.velocity[s]);
@@ -530,8 +579,7 @@ impl World {
             return;
         };
         let y = st.y();
-        let n = self.slots.len();
-        let (p, v) = y.split_at(3 * n);
+        let (p, v) = y.split_at(3 * self.packed);
         for (i, &s) in self.slots.iter().enumerate() {
             self.pool.position[s] = v3(p, i);
             self.pool.velocity[s] = v3(v, i);
@@ -694,10 +742,9 @@ impl World {
 
     /// Applies the impulse of particle `i` (packed index) on collider `k` to `y_work`.
     fn resolve_impact(&mut self, i: usize, k: usize, t_end: f64) {
-        let n = self.slots.len();
         let slot = self.slots[i];
         let radius = self.pool.radius[slot];
-        let (p, v) = self.y_work.split_at_mut(3 * n);
+        let (p, v) = self.y_work.split_at_mut(3 * self.packed);
         let mut pi = v3(p, i);
         let vi = v3(v, i);
         let c = self.colliders[k].shape.contact(&pi);
@@ -836,8 +883,8 @@ impl World {
         };
         let y1 = st.y();
         let n = self.slots.len();
-        let (p0s, v0s) = self.y_prev.split_at(3 * n);
-        let (p1s, v1s) = y1.split_at(3 * n);
+        let (p0s, v0s) = self.y_prev.split_at(3 * self.packed);
+        let (p1s, v1s) = y1.split_at(3 * self.packed);
         let mut best: Option<(f64, usize, usize)> = None;
         for i in 0..n {
             let path = HermitePath::new(v3(p0s, i), hh * v3(v0s, i), v3(p1s, i), hh * v3(v1s, i));
@@ -1073,6 +1120,10 @@ impl HermitePath {
         s
     }
 }
+
+/// Smallest padded size of the flat path's ODE state (see `World::pack`): below it the padding is cheaper
+/// than reallocating the stepper as a few particles come and go.
+pub(crate) const MIN_PACKED: usize = 64;
 
 /// Bound on conservative-advancement iterations per pair and step (with [`MIN_ADVANCE`] it is never reached
 /// before the end of the step; it guards against a NaN stalling the loop).
