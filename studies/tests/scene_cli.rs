@@ -1014,6 +1014,8 @@ fn cloth_scene_runs_with_the_mixed_cholesky_solver_and_follows_cholesky() {
     assert!(moved > 0.3, "largest drop {moved} m");
     // Measured 4.1e-11 m (rel_tol 1e-10 of the refinement); a looser refinement or a lost one fails this.
     assert!(diff < 2e-10, "max |x_mixed - x_cholesky| = {diff:e} m");
+    // The f32 factor leaves its trace: equal bits would mean the key still selected plain Cholesky.
+    assert!(diff > 0.0, "mixed-cholesky gave Cholesky's bits");
 
     v["springs"][0]["solver"] = "mixed".into();
     let bad = write(
