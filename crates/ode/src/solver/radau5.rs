@@ -35,6 +35,16 @@ const QUOT2: f64 = 1.2;
 /// More than this many consecutive singular iteration matrices end the integration (RADAU5's NSING
 /// limit, IDID = −4) instead of halving h forever.
 const NSING_MAX: u32 = 5;
+/// After Newton diverges or runs out of iterations (θ ≥ 0.99, NIT, a non-finite iterate; not a slow but
+/// converging iteration), the retry and the attempts until this many steps are accepted start Newton
+/// from Zᵢ = 0 (radau5.f's STARTN, IWORK(4) ≠ 0) instead of extrapolating the last collocation
+/// polynomial. A deviation from radau5.f, which uses one choice for the whole run: its documentation
+/// recommends zero starting values "if Newton's method has difficulties with convergence", and a
+/// failure is where they show. On Robertson at rtol = atol ≥ 1e-4 (above y₂ ≈ 3.6e-5) the polynomial
+/// extrapolated over a grown step starts Newton far off in y₂, the loose Newton test (FNEWT·SCAL ≈ 3e-5
+/// in y₂ at 1e-3) stops near there, and y₂ is driven below −3.65e-5, where the exact flow blows up
+/// (docs/implicit.md). Runs in which Newton never diverges are unchanged.
+const ZERO_START_STEPS: u32 = 5;
 
 /// How the adaptive solver chooses its first step when the caller gives none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -64,7 +74,8 @@ enum Newton {
 /// filtered evaluation after the first step or a rejection; Gustafsson's predictive controller with safety
 /// min(0.9, 0.9(1 + 2·NIT)/(NEWT + 2·NIT)) and ratios in [0.2, 8]; the Jacobian is kept while Newton
 /// contracts with θ ≤ 0.001, and h together with both LUs while the proposed ratio is in [1, 1.2]. Newton
-/// starts from the previous step's collocation polynomial, which is also the dense output. Tolerances
+/// starts from the previous step's collocation polynomial, which is also the dense output (from zero for
+/// five accepted steps after Newton diverged: a deviation, see `ZERO_START_STEPS`). Tolerances
 /// are transformed as in RADAU5: rtol′ = 0.1 rtol^(2/3), atol′ = rtol′·atol/rtol.
 #[derive(Debug, Clone)]
 pub struct Radau5 {
@@ -111,6 +122,8 @@ pub struct Radau5 {
     need_jac: bool,
     /// Consecutive attempts whose iteration matrix was singular.
     nsing: u32,
+    /// Accepted steps left that start Newton from zero (set by a Newton failure).
+    zero_start_left: u32,
     initial: Radau5InitialStep,
     method: JacobianMethod,
     stats: Stats,
@@ -170,6 +183,7 @@ impl Radau5 {
             caljac: false,
             need_jac: true,
             nsing: 0,
+            zero_start_left: 0,
             initial: Radau5InitialStep::Fixed,
             method,
             stats: Stats::default(),
@@ -237,7 +251,7 @@ impl Radau5 {
     /// Starting values Zᵢ from the last step's collocation polynomial u: Zᵢ = u(1 + cᵢh/h_old) − u(1).
     fn start_values(&mut self, h: f64) {
         let n = self.n;
-        if self.first || self.h_old == 0.0 {
+        if self.first || self.h_old == 0.0 || self.zero_start_left > 0 {
             self.z.fill(0.0);
         } else {
             let c = coef::nodes();
@@ -427,6 +441,7 @@ impl Radau5 {
         self.stats.rhs_evals += 1;
         self.stats.steps += 1;
         self.has_step = true;
+        self.zero_start_left = self.zero_start_left.saturating_sub(1);
         self.caljac = false;
         self.first = false;
     }
@@ -443,6 +458,7 @@ impl Radau5 {
         self.accepted = 0;
         self.e2_key = None;
         self.nsing = 0;
+        self.zero_start_left = 0;
     }
 }
 
@@ -601,7 +617,10 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Radau5 {
         match outcome {
             Newton::Converged => {}
             Newton::Slow(f) => return newton_failed(self, f),
-            Newton::Failed => return newton_failed(self, 0.5),
+            Newton::Failed => {
+                self.zero_start_left = ZERO_START_STEPS;
+                return newton_failed(self, 0.5);
+            }
         }
         let err = self.estimate(problem, h);
         let fac = SAFE.min(SAFE * f64::from(1 + 2 * NIT) / f64::from(newt + 2 * NIT));
