@@ -149,3 +149,16 @@ impl ButcherTableau {
         r
     }
 }
+
+/// A built-in explicit tableau's coefficients as constants (implemented next to its `TABLEAU`, from the
+/// same arrays), for [`ExplicitRk`](crate::solver::ExplicitRk)'s specialised step on small systems.
+pub(crate) trait ConstTableau {
+    /// Number of stages s.
+    const S: usize;
+    /// The stage matrix, s × s, row-major (strictly lower triangular).
+    const A: &'static [f64];
+    /// The weights.
+    const B: &'static [f64];
+    /// The nodes.
+    const C: &'static [f64];
+}

@@ -5,11 +5,25 @@ use crate::tableau::ButcherTableau;
 /// Ralston's second-order method: the two-stage pair with the smallest local truncation error bound.
 ///
 /// Source: A. Ralston, Math. Comp. 16 (1962) 431–437, the two-stage method of minimal error bound.
-pub const TABLEAU: ButcherTableau = ButcherTableau::from_static(
-    "ralston",
-    2,
-    2,
-    &[0.0, 0.0, 2.0 / 3.0, 0.0],
-    &[0.25, 0.75],
-    &[0.0, 2.0 / 3.0],
-);
+pub const TABLEAU: ButcherTableau = ButcherTableau::from_static("ralston", 2, 2, &A, &B, &C);
+
+/// Stage matrix A (2×2, row-major).
+#[rustfmt::skip]
+const A: [f64; 4] = [
+    0.0, 0.0,
+    2.0 / 3.0, 0.0,
+];
+/// Weights b.
+const B: [f64; 2] = [0.25, 0.75];
+/// Nodes c.
+const C: [f64; 2] = [0.0, 2.0 / 3.0];
+
+/// The coefficients above as constants, for `ExplicitRk`'s specialised step on small systems.
+pub(crate) struct Coefficients;
+
+impl crate::tableau::ConstTableau for Coefficients {
+    const S: usize = 2;
+    const A: &'static [f64] = &A;
+    const B: &'static [f64] = &B;
+    const C: &'static [f64] = &C;
+}

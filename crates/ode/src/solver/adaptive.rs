@@ -1,6 +1,7 @@
 //! The one generic adaptive loop for embedded explicit Runge–Kutta pairs ([`EmbeddedTableau`]), with
 //! Hairer's error norm, controller and initial step, FSAL reuse and lazy dense output.
 
+use super::const_rk::{Terms, const_sum, stage};
 use super::{Stepper, check_start, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
@@ -251,56 +252,6 @@ fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64]
             }
         }
     }
-}
-
-/// How many non-zero terms a constant stage sum has (decided at compile time in [`const_sum`]).
-#[derive(Clone, Copy)]
-enum Terms {
-    None,
-    One(usize, f64),
-    Many,
-}
-
-/// Stage j of dimension N.
-#[inline(always)]
-fn stage<const N: usize>(k: &[f64], j: usize) -> &[f64; N] {
-    k[j * N..][..N].try_into().expect("length N")
-}
-
-/// Σⱼ coef[j]·kⱼ over j < len (at most [`MAX_CONST_STAGES`]) for constant `coef`: unrolled, zero terms left
-/// out, summed left to right from the first non-zero term ([`lincomb_small`]'s order). Also says how many
-/// terms there were, for [`combine`]'s single-term form.
-#[inline(always)]
-fn const_sum<const N: usize>(coef: &[f64], len: usize, k: &[f64]) -> ([f64; N], Terms) {
-    let mut acc = [0.0; N];
-    let mut terms = Terms::None;
-    macro_rules! term {
-        ($($j:literal)*) => {
-            $(if $j < len {
-                if let Some(&a) = coef.get($j) {
-                    if a != 0.0 {
-                        let kj = stage::<N>(k, $j);
-                        match terms {
-                            Terms::None => {
-                                for l in 0..N {
-                                    acc[l] = a * kj[l];
-                                }
-                                terms = Terms::One($j, a);
-                            }
-                            _ => {
-                                for l in 0..N {
-                                    acc[l] += a * kj[l];
-                                }
-                                terms = Terms::Many;
-                            }
-                        }
-                    }
-                }
-            })*
-        };
-    }
-    term!(0 1 2 3 4 5 6 7 8 9 10 11);
-    (acc, terms)
 }
 
 /// Hairer's boundary for the stiffness test of the built-in pairs: a little inside the real stability

@@ -1,6 +1,8 @@
 //! The one generic explicit Runge–Kutta loop, over any [`ButcherTableau`].
 
+use super::const_rk::{Terms, const_sum, nonzero_count, stage as const_stage_of};
 use super::{Stepper, check_start, check_step};
+use crate::tableau::ConstTableau;
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
 /// Explicit Runge–Kutta solver for any strictly lower-triangular tableau.
@@ -26,6 +28,42 @@ pub struct ExplicitRk {
     ytmp: Vec<f64>,
     stage_states: Option<Vec<f64>>,
     stats: Stats,
+    /// The built-in tableau this one equals, whose specialised step runs on systems of ≤ 8 components.
+    fast: Option<FastRk>,
+    /// Take the specialised step when there is one (off only in the test that compares both paths).
+    specialised: bool,
+}
+
+/// The built-in tableaux with a specialised step: every coefficient a constant ([`ConstTableau`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FastRk {
+    Euler,
+    Midpoint,
+    Heun,
+    Ralston,
+    Rk3,
+    Rk4,
+    Rk38,
+}
+
+/// The built-in tableau equal to `t` (name and coefficients), if any.
+fn fast_rk(t: &ButcherTableau) -> Option<FastRk> {
+    use crate::schemes::{euler, heun, midpoint, ralston, rk3, rk4, rk38};
+    let built_in = [
+        (euler::TABLEAU, FastRk::Euler),
+        (midpoint::TABLEAU, FastRk::Midpoint),
+        (heun::TABLEAU, FastRk::Heun),
+        (ralston::TABLEAU, FastRk::Ralston),
+        (rk3::TABLEAU, FastRk::Rk3),
+        (rk4::TABLEAU, FastRk::Rk4),
+        (rk38::TABLEAU, FastRk::Rk38),
+    ];
+    built_in
+        .into_iter()
+        .find(|(b, _)| {
+            t.name == b.name && t.stages == b.stages && t.a == b.a && t.b == b.b && t.c == b.c
+        })
+        .map(|(_, f)| f)
 }
 
 impl ExplicitRk {
@@ -65,6 +103,8 @@ impl ExplicitRk {
             ytmp: vec![0.0; n],
             stage_states: None,
             stats: Stats::default(),
+            fast: fast_rk(&tableau),
+            specialised: true,
             tableau,
         })
     }
@@ -238,6 +278,100 @@ fn accumulate_body(y: &mut [f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: 
     }
 }
 
+impl ExplicitRk {
+    /// [`Stepper::step`] for built-in tableau T on dimension N: the same arithmetic in the same order as
+    /// the generic loop (`combine` and `accumulate`: one term as y + (h·a)·k, two to four as
+    /// y + h·(Σ a·k) summed left to right, more term by term), with every coefficient a constant and the
+    /// state and stage arguments in registers.
+    #[inline(always)]
+    fn const_step<P: Problem + ?Sized, T: ConstTableau, const N: usize>(
+        &mut self,
+        problem: &P,
+        h: f64,
+    ) {
+        debug_assert!(T::S <= 12 && self.n == N);
+        let t = self.t;
+        let y: [f64; N] = self.y[..N].try_into().expect("dimension N");
+        let k = &mut self.k[..T::S * N];
+        macro_rules! stages {
+            ($($i:literal)*) => {
+                $(if $i < T::S {
+                    Self::const_stage::<P, T, N, $i>(problem, t, h, &y, k);
+                })*
+            };
+        }
+        stages!(0 1 2 3 4 5 6 7 8 9 10 11);
+        let mut y1 = y;
+        if (2..=4).contains(&nonzero_count(T::B, T::S)) {
+            let (sum, _) = const_sum::<N>(T::B, T::S, k);
+            for l in 0..N {
+                y1[l] += h * sum[l];
+            }
+        } else {
+            macro_rules! weights {
+                ($($j:literal)*) => {
+                    $(if $j < T::S && T::B[$j] != 0.0 {
+                        let (hb, kj) = (h * T::B[$j], const_stage_of::<N>(k, $j));
+                        for l in 0..N {
+                            y1[l] += hb * kj[l];
+                        }
+                    })*
+                };
+            }
+            weights!(0 1 2 3 4 5 6 7 8 9 10 11);
+        }
+        self.y[..N].copy_from_slice(&y1);
+        self.t += h;
+        self.stats.steps += 1;
+        self.stats.rhs_evals += T::S as u64;
+    }
+
+    /// Stage I of T on dimension N: kᵢ = f(t + cᵢh, y + h Σⱼ aᵢⱼkⱼ) into `k`.
+    #[inline(always)]
+    fn const_stage<P: Problem + ?Sized, T: ConstTableau, const N: usize, const I: usize>(
+        problem: &P,
+        t: f64,
+        h: f64,
+        y: &[f64; N],
+        k: &mut [f64],
+    ) {
+        let (done, rest) = k.split_at_mut(I * N);
+        let row = &T::A[I * T::S..I * T::S + I];
+        let ti = t + T::C[I] * h;
+        let mut z = *y;
+        match nonzero_count(row, I) {
+            0 => {}
+            1..=4 => match const_sum::<N>(row, I, done) {
+                (_, Terms::One(j, a)) => {
+                    let (kj, ha) = (const_stage_of::<N>(done, j), h * a);
+                    for l in 0..N {
+                        z[l] += ha * kj[l];
+                    }
+                }
+                (sum, _) => {
+                    for l in 0..N {
+                        z[l] += h * sum[l];
+                    }
+                }
+            },
+            _ => {
+                macro_rules! terms {
+                    ($($j:literal)*) => {
+                        $(if $j < I && row[$j] != 0.0 {
+                            let (ha, kj) = (h * row[$j], const_stage_of::<N>(done, $j));
+                            for l in 0..N {
+                                z[l] += ha * kj[l];
+                            }
+                        })*
+                    };
+                }
+                terms!(0 1 2 3 4 5 6 7 8 9 10 11);
+            }
+        }
+        problem.rhs(ti, &z, &mut rest[..N]);
+    }
+}
+
 impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
     fn name(&self) -> &str {
         &self.tableau.name
@@ -251,8 +385,9 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
         check_start(problem, t0, y0)?;
         if self.n != y0.len() {
             let fresh = ExplicitRk::new(self.tableau.clone(), y0.len())?;
-            let trace = self.stage_states.is_some();
+            let (trace, specialised) = (self.stage_states.is_some(), self.specialised);
             *self = if trace { fresh.with_trace() } else { fresh };
+            self.specialised = specialised;
         }
         self.t = t0;
         self.y.copy_from_slice(y0);
@@ -262,6 +397,33 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
 
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(&self.tableau.name, h)?;
+        if let (Some(fast), true, None) = (self.fast, self.specialised, &self.stage_states) {
+            macro_rules! go {
+                ($c:ty) => {
+                    match self.n {
+                        1 => return Ok(self.const_step::<P, $c, 1>(problem, h)),
+                        2 => return Ok(self.const_step::<P, $c, 2>(problem, h)),
+                        3 => return Ok(self.const_step::<P, $c, 3>(problem, h)),
+                        4 => return Ok(self.const_step::<P, $c, 4>(problem, h)),
+                        5 => return Ok(self.const_step::<P, $c, 5>(problem, h)),
+                        6 => return Ok(self.const_step::<P, $c, 6>(problem, h)),
+                        7 => return Ok(self.const_step::<P, $c, 7>(problem, h)),
+                        8 => return Ok(self.const_step::<P, $c, 8>(problem, h)),
+                        _ => {}
+                    }
+                };
+            }
+            use crate::schemes::{euler, heun, midpoint, ralston, rk3, rk4, rk38};
+            match fast {
+                FastRk::Euler => go!(euler::Coefficients),
+                FastRk::Midpoint => go!(midpoint::Coefficients),
+                FastRk::Heun => go!(heun::Coefficients),
+                FastRk::Ralston => go!(ralston::Coefficients),
+                FastRk::Rk3 => go!(rk3::Coefficients),
+                FastRk::Rk4 => go!(rk4::Coefficients),
+                FastRk::Rk38 => go!(rk38::Coefficients),
+            }
+        }
         let n = self.n;
         let s = self.tableau.stages;
         for i in 0..s {
@@ -299,5 +461,86 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
 
     fn stats(&self) -> &Stats {
         &self.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::schemes::{euler, heun, midpoint, ralston, rk3, rk4, rk38};
+    use crate::zoo;
+
+    /// Every state and stage slope of 200 fixed steps, as bits.
+    fn run<P: Problem>(
+        p: &P,
+        t: &ButcherTableau,
+        y0: &[f64],
+        h: f64,
+        specialised: bool,
+    ) -> Vec<u64> {
+        let mut s = ExplicitRk::new(t.clone(), y0.len()).unwrap();
+        assert!(s.fast.is_some(), "{} has a specialised step", t.name);
+        s.specialised = specialised;
+        Stepper::<P>::reset(&mut s, p, 0.0, y0).unwrap();
+        let mut bits = Vec::new();
+        for _ in 0..200 {
+            s.step(p, h).unwrap();
+            // The stage slopes too: a changed rounding in a stage's argument is often rounded away in y.
+            bits.extend(s.y.iter().chain(&s.k).map(|x| x.to_bits()));
+        }
+        assert_eq!(s.stats.rhs_evals, 200 * t.stages as u64);
+        bits
+    }
+
+    #[test]
+    fn specialised_step_is_bit_identical_to_the_generic_loop() {
+        let lorenz = zoo::Lorenz::CLASSIC;
+        let kepler = zoo::Kepler { e: 0.5 };
+        let k0 = zoo::get("kepler").unwrap().y0;
+        let logistic = zoo::Logistic::SEED;
+        for t in [
+            euler::TABLEAU,
+            midpoint::TABLEAU,
+            heun::TABLEAU,
+            ralston::TABLEAU,
+            rk3::TABLEAU,
+            rk4::TABLEAU,
+            rk38::TABLEAU,
+        ] {
+            let l0 = [1.0, 1.0, 1.0];
+            assert_eq!(
+                run(&lorenz, &t, &l0, 0.005, true),
+                run(&lorenz, &t, &l0, 0.005, false),
+                "{} lorenz",
+                t.name
+            );
+            assert_eq!(
+                run(&kepler, &t, &k0, 0.01, true),
+                run(&kepler, &t, &k0, 0.01, false),
+                "{} kepler",
+                t.name
+            );
+            assert_eq!(
+                run(&logistic, &t, &[10.0], 0.001, true),
+                run(&logistic, &t, &[10.0], 0.001, false),
+                "{} logistic",
+                t.name
+            );
+            // From q ≈ 0 the stage increments are not small against the state, so a reordered product
+            // (h·(a·k) for (h·a)·k) is not rounded away when it is added to y.
+            let osc = zoo::Harmonic { omega: 1.0 };
+            assert_eq!(
+                run(&osc, &t, &[1e-3, 0.7312], 0.0137, true),
+                run(&osc, &t, &[1e-3, 0.7312], 0.0137, false),
+                "{} harmonic",
+                t.name
+            );
+        }
+        // A user tableau equal in name and coefficients to RK4 takes the specialised step; one that
+        // differs in a coefficient does not.
+        let mut other = rk4::TABLEAU;
+        assert_eq!(fast_rk(&other), Some(FastRk::Rk4));
+        other.b = vec![0.25, 0.25, 0.25, 0.25].into();
+        assert_eq!(fast_rk(&other), None);
     }
 }

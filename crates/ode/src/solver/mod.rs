@@ -1,6 +1,7 @@
 //! Solvers own the state, the stage buffers and the statistics. `new` allocates; `step` never does.
 
 mod adaptive;
+mod const_rk;
 mod explicit_rk;
 mod implicit;
 mod linear_implicit;
