@@ -162,3 +162,20 @@ pub(crate) trait ConstTableau {
     /// The nodes.
     const C: &'static [f64];
 }
+
+/// Implements [`ConstTableau`] for a unit struct `Coefficients` from the consts `A`, `B` and `C` of an
+/// s-stage built-in tableau's module.
+macro_rules! const_tableau {
+    ($s:expr) => {
+        /// The coefficients above as constants, for `ExplicitRk`'s specialised step on small systems.
+        pub(crate) struct Coefficients;
+
+        impl crate::tableau::ConstTableau for Coefficients {
+            const S: usize = $s;
+            const A: &'static [f64] = &A;
+            const B: &'static [f64] = &B;
+            const C: &'static [f64] = &C;
+        }
+    };
+}
+pub(crate) use const_tableau;

@@ -17,12 +17,4 @@ const B: [f64; 1] = [1.0];
 /// Nodes c.
 const C: [f64; 1] = [0.0];
 
-/// The coefficients above as constants, for `ExplicitRk`'s specialised step on small systems.
-pub(crate) struct Coefficients;
-
-impl crate::tableau::ConstTableau for Coefficients {
-    const S: usize = 1;
-    const A: &'static [f64] = &A;
-    const B: &'static [f64] = &B;
-    const C: &'static [f64] = &C;
-}
+crate::tableau::const_tableau!(1);

@@ -18,12 +18,4 @@ const B: [f64; 2] = [0.25, 0.75];
 /// Nodes c.
 const C: [f64; 2] = [0.0, 2.0 / 3.0];
 
-/// The coefficients above as constants, for `ExplicitRk`'s specialised step on small systems.
-pub(crate) struct Coefficients;
-
-impl crate::tableau::ConstTableau for Coefficients {
-    const S: usize = 2;
-    const A: &'static [f64] = &A;
-    const B: &'static [f64] = &B;
-    const C: &'static [f64] = &C;
-}
+crate::tableau::const_tableau!(2);

@@ -145,6 +145,67 @@ struct PairData {
     fast: Option<Fast>,
 }
 
+/// When `$s` (an [`AdaptiveRk`]) has a specialised step, evaluates `$body` with the type `$pair` set to the
+/// pair's [`ConstPair`] and the const `$n` to the dimension (1 … 8); otherwise does nothing.
+macro_rules! with_fast {
+    ($s:expr, |$pair:ident, $n:ident| $body:expr) => {
+        if $s.specialised {
+            macro_rules! dims {
+                ($p:ty) => {
+                    match $s.n {
+                        1 => {
+                            type $pair = $p;
+                            const $n: usize = 1;
+                            $body
+                        }
+                        2 => {
+                            type $pair = $p;
+                            const $n: usize = 2;
+                            $body
+                        }
+                        3 => {
+                            type $pair = $p;
+                            const $n: usize = 3;
+                            $body
+                        }
+                        4 => {
+                            type $pair = $p;
+                            const $n: usize = 4;
+                            $body
+                        }
+                        5 => {
+                            type $pair = $p;
+                            const $n: usize = 5;
+                            $body
+                        }
+                        6 => {
+                            type $pair = $p;
+                            const $n: usize = 6;
+                            $body
+                        }
+                        7 => {
+                            type $pair = $p;
+                            const $n: usize = 7;
+                            $body
+                        }
+                        8 => {
+                            type $pair = $p;
+                            const $n: usize = 8;
+                            $body
+                        }
+                        _ => {}
+                    }
+                };
+            }
+            match $s.data.fast {
+                Some(Fast::Dopri5) => dims!(crate::schemes::dopri5::Pair),
+                Some(Fast::Dop853) => dims!(crate::schemes::dop853::Pair),
+                None => {}
+            }
+        }
+    };
+}
+
 /// The built-in pairs with a specialised, monomorphised step ([`ConstPair`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Fast {
@@ -683,22 +744,8 @@ impl AdaptiveRk {
         h: f64,
         tol: &Tolerances,
     ) -> f64 {
-        macro_rules! fast {
-            ($pair:ty; $($n:literal)*) => {
-                match self.n {
-                    $($n => return self.const_step::<P, $pair, $n>(problem, h, tol),)*
-                    _ => {}
-                }
-            };
-        }
-        if self.specialised {
-            use crate::schemes::{dop853, dopri5};
-            match self.data.fast {
-                Some(Fast::Dopri5) => fast!(dopri5::Pair; 1 2 3 4 5 6 7 8),
-                Some(Fast::Dop853) => fast!(dop853::Pair; 1 2 3 4 5 6 7 8),
-                None => {}
-            }
-        }
+        with_fast!(self, |Pair, N| return self
+            .const_step::<P, Pair, N>(problem, h, tol));
         self.ensure_k0(problem);
         self.stages(problem, h);
         self.error_norm(h, tol)
@@ -869,22 +916,8 @@ impl AdaptiveRk {
     /// ([`Specialised`]: the driver's loop is then compiled for that pair and dimension, with the step
     /// inlined), else on the solver itself. Either way the arithmetic is the same.
     pub(crate) fn run_specialised<P: Problem + ?Sized, R: RunOn<P>>(&mut self, r: R) -> R::Output {
-        macro_rules! fast {
-            ($pair:ty; $($n:literal)*) => {
-                match self.n {
-                    $($n => return r.run(&mut Specialised::<$pair, $n>::new(self)),)*
-                    _ => {}
-                }
-            };
-        }
-        if self.specialised {
-            use crate::schemes::{dop853, dopri5};
-            match self.data.fast {
-                Some(Fast::Dopri5) => fast!(dopri5::Pair; 1 2 3 4 5 6 7 8),
-                Some(Fast::Dop853) => fast!(dop853::Pair; 1 2 3 4 5 6 7 8),
-                None => {}
-            }
-        }
+        with_fast!(self, |Pair, N| return r
+            .run(&mut Specialised::<Pair, N>::new(self)));
         r.run(self)
     }
 
