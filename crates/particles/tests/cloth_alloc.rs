@@ -15,16 +15,21 @@ use stepwise_particles::{Shape, Vec3};
 mod counting_alloc;
 use counting_alloc::allocations_in;
 
-#[test]
-fn baraff_witkin_steps_allocate_nothing() {
-    let sys = SpringSystem::cloth(&ClothParams {
+/// The 6×6 cloth both tests step: gravity and a little drag.
+fn cloth_6x6() -> SpringSystem {
+    SpringSystem::cloth(&ClothParams {
         nx: 6,
         ny: 6,
         ..ClothParams::default()
     })
     .unwrap()
     .with_gravity(Vec3::new(0.0, -9.81, 0.0))
-    .with_drag(1e-3);
+    .with_drag(1e-3)
+}
+
+#[test]
+fn baraff_witkin_steps_allocate_nothing() {
+    let sys = cloth_6x6();
     let floor = ClothObstacle {
         shape: Shape::Plane {
             origin: Vec3::new(0.0, 0.9, 0.0),
@@ -107,14 +112,7 @@ fn ie_jacobians(s: &ImplicitRk) -> u64 {
 
 #[test]
 fn sparse_implicit_steps_allocate_nothing() {
-    let sys = SpringSystem::cloth(&ClothParams {
-        nx: 6,
-        ny: 6,
-        ..ClothParams::default()
-    })
-    .unwrap()
-    .with_gravity(Vec3::new(0.0, -9.81, 0.0))
-    .with_drag(1e-3);
+    let sys = cloth_6x6();
     let y0 = sys.initial_state();
     // The counter works: building a sparse solver allocates.
     let built = allocations_in(|| {
