@@ -1,3 +1,4 @@
+// Long file: ImplicitRk plus the Newton machinery (options, dense and sparse I − γhJ, halving retries) that linear_implicit.rs and radau5.rs reuse from here.
 //! The one generic loop for diagonally implicit Runge–Kutta tableaux (implicit Euler, implicit midpoint,
 //! the trapezoidal rule), with simplified Newton iterations on each implicit stage.
 //!
