@@ -27,7 +27,7 @@
 //! # Ok::<(), stepwise_ode::Error>(())
 //! ```
 
-use crate::dual::Dual;
+use crate::scalar::Dual;
 use crate::{Error, Problem, Result, Stats};
 
 /// How a solver obtains the Jacobian ∂f/∂y.

@@ -30,13 +30,17 @@ pub mod convergence;
 pub mod dense;
 pub mod driver;
 pub mod driver_adaptive;
-pub mod dual;
+/// Dual numbers' old path (now [`scalar`]), kept for existing callers.
+pub mod dual {
+    pub use crate::scalar::Dual;
+}
 pub mod error;
 pub mod events;
 pub mod jacobian;
 pub mod linalg;
 pub mod order_conditions;
 pub mod problem;
+pub mod scalar;
 pub mod schemes;
 pub mod solver;
 pub mod sparsity;
@@ -52,13 +56,13 @@ pub use driver_adaptive::{
     AdaptiveOptions, Outcome, Sample, Solution, Status, integrate_adaptive, integrate_adaptive_in,
     integrate_adaptive_with_events, solve_adaptive, solve_adaptive_with_events,
 };
-pub use dual::Dual;
 pub use error::{Error, Result};
 pub use events::{
     Direction, Event, EventAction, EventRecord, EventWorkspace, integrate_fixed_with_events,
     integrate_fixed_with_events_in, solve_fixed_with_events,
 };
 pub use problem::{FnProblem, Problem, Scalar, ScalarRhs, SecondOrder};
+pub use scalar::Dual;
 pub use schemes::Scheme;
 pub use stats::Stats;
 pub use tableau::ButcherTableau;

@@ -1,70 +1,8 @@
-//! The mathematics: first-order problems y' = f(t, y), their second-order form p'' = a(t, p), and the scalar
-//! abstraction that lets a right-hand side be evaluated on dual numbers.
+//! The mathematics: first-order problems y' = f(t, y) and their second-order form p'' = a(t, p). The
+//! scalar abstraction that lets a right-hand side run on dual numbers is in [`crate::scalar`].
 
-use crate::dual::Dual;
-use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
-
-/// A scalar a right-hand side can be written over once and evaluated on `f64` or on [`Dual`] numbers.
-pub trait Scalar:
-    Copy
-    + PartialOrd
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
-    + AddAssign
-    + SubAssign
-    + MulAssign
-    + Add<f64, Output = Self>
-    + Sub<f64, Output = Self>
-    + Mul<f64, Output = Self>
-    + Div<f64, Output = Self>
-{
-    /// A constant.
-    fn cst(x: f64) -> Self;
-    /// The real part (the value, for a dual number).
-    fn re(self) -> f64;
-    /// Sine.
-    fn sin(self) -> Self;
-    /// Cosine.
-    fn cos(self) -> Self;
-    /// Exponential.
-    fn exp(self) -> Self;
-    /// Natural logarithm.
-    fn ln(self) -> Self;
-    /// Square root.
-    fn sqrt(self) -> Self;
-    /// Integer power.
-    fn powi(self, n: i32) -> Self;
-}
-
-impl Scalar for f64 {
-    fn cst(x: f64) -> Self {
-        x
-    }
-    fn re(self) -> f64 {
-        self
-    }
-    fn sin(self) -> Self {
-        f64::sin(self)
-    }
-    fn cos(self) -> Self {
-        f64::cos(self)
-    }
-    fn exp(self) -> Self {
-        f64::exp(self)
-    }
-    fn ln(self) -> Self {
-        f64::ln(self)
-    }
-    fn sqrt(self) -> Self {
-        f64::sqrt(self)
-    }
-    fn powi(self, n: i32) -> Self {
-        f64::powi(self, n)
-    }
-}
+use crate::scalar::Dual;
+pub use crate::scalar::{Scalar, ScalarRhs};
 
 /// A first-order initial value problem's right-hand side, y' = f(t, y).
 ///
@@ -176,13 +114,4 @@ impl<F: Fn(f64, &[f64], &mut [f64])> Problem for FnProblem<F> {
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         (self.f)(t, y, dydt)
     }
-}
-
-/// A right-hand side written once over any [`Scalar`], so it runs on `f64` and on [`Dual`] numbers.
-///
-/// Implement this and forward [`Problem::rhs`] and [`Problem::rhs_dual`] to it (the zoo does, through the
-/// crate's `scalar_problem!` pattern) to get Jacobians by forward-mode differentiation for free.
-pub trait ScalarRhs {
-    /// Writes f(t, y) into `dydt`.
-    fn rhs_generic<S: Scalar>(&self, t: S, y: &[S], dydt: &mut [S]);
 }

@@ -11,7 +11,7 @@
 //! Patterns are compressed sparse columns (CSC) with sorted row indices; values of a sparse Jacobian are
 //! stored in the same order.
 
-use crate::dual::Dual;
+use crate::scalar::Dual;
 use crate::{Error, Problem, Result, Stats};
 
 /// The positions of the structurally non-zero entries of an n×n matrix, compressed by columns.

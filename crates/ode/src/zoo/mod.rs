@@ -16,9 +16,9 @@ macro_rules! scalar_rhs {
         }
         fn rhs_dual(
             &self,
-            t: $crate::dual::Dual,
-            y: &[$crate::dual::Dual],
-            dydt: &mut [$crate::dual::Dual],
+            t: $crate::scalar::Dual,
+            y: &[$crate::scalar::Dual],
+            dydt: &mut [$crate::scalar::Dual],
         ) -> bool {
             self.rhs_generic(t, y, dydt);
             true
