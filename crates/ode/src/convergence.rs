@@ -1,6 +1,6 @@
 //! The convergence harness: global errors over a halving sequence of steps and the fitted observed order.
 
-use crate::driver::{FixedOptions, integrate_fixed};
+use crate::integrate::{FixedOptions, integrate_fixed};
 use crate::schemes::Scheme;
 use crate::{Error, Problem, Result};
 

@@ -28,11 +28,9 @@
 pub mod controller;
 pub mod convergence;
 pub mod dense;
-pub mod driver;
-pub mod driver_adaptive;
 pub mod dual;
 pub mod error;
-pub mod events;
+pub mod integrate;
 pub mod jacobian;
 pub mod linalg;
 pub mod order_conditions;
@@ -46,17 +44,34 @@ pub mod tableau;
 pub mod tableau_embedded;
 pub mod zoo;
 
+/// The fixed-step driver's old path (now [`integrate::fixed`]), kept for existing callers.
+pub mod driver {
+    pub use crate::integrate::Trajectory;
+    pub use crate::integrate::fixed::*;
+}
+
+/// The adaptive driver's old path (now [`integrate::adaptive`] and the shared types of [`integrate`]),
+/// kept for existing callers.
+pub mod driver_adaptive {
+    pub use crate::integrate::adaptive::*;
+    pub use crate::integrate::{Outcome, Sample, Solution, Status};
+}
+
+/// The events' old path (now [`integrate::events`]), kept for existing callers.
+pub mod events {
+    pub use crate::integrate::EventRecord;
+    pub use crate::integrate::events::*;
+}
+
 pub use convergence::{ConvergencePoint, ConvergenceStudy, convergence_study};
-pub use driver::{FixedOptions, Trajectory, integrate_fixed, solve_fixed};
-pub use driver_adaptive::{
-    AdaptiveOptions, Outcome, Sample, Solution, Status, integrate_adaptive, integrate_adaptive_in,
-    integrate_adaptive_with_events, solve_adaptive, solve_adaptive_with_events,
-};
 pub use dual::Dual;
 pub use error::{Error, Result};
-pub use events::{
-    Direction, Event, EventAction, EventRecord, EventWorkspace, integrate_fixed_with_events,
-    integrate_fixed_with_events_in, solve_fixed_with_events,
+pub use integrate::{
+    AdaptiveOptions, Direction, Event, EventAction, EventRecord, EventWorkspace, FixedOptions,
+    Outcome, Sample, Solution, Status, Trajectory, integrate_adaptive, integrate_adaptive_in,
+    integrate_adaptive_with_events, integrate_fixed, integrate_fixed_with_events,
+    integrate_fixed_with_events_in, solve_adaptive, solve_adaptive_with_events, solve_fixed,
+    solve_fixed_with_events,
 };
 pub use problem::{FnProblem, Problem, Scalar, ScalarRhs, SecondOrder};
 pub use schemes::Scheme;

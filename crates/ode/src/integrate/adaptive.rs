@@ -1,11 +1,12 @@
 //! The adaptive driver: Hairer's step loop (last step stretched by up to 1 %, step budget, smallest step),
 //! dense output at requested times without shortening steps, and events.
 
+use super::events::{Event, EventWorkspace, StepEnd};
+use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
 use crate::controller::{ControllerParams, Tolerance, Tolerances};
-use crate::events::{self, Event, EventRecord, EventWorkspace, StepEnd};
 use crate::schemes::Scheme;
 use crate::solver::{AdaptiveRk, AdaptiveStepper, Attempt};
-use crate::{Error, Problem, Result, Stats, Trajectory};
+use crate::{Error, Problem, Result, Stats};
 
 /// Hairer's default step budget (NMAX).
 pub const DEFAULT_MAX_STEPS: u64 = 100_000;
@@ -157,74 +158,6 @@ impl AdaptiveOptions {
     }
 }
 
-/// What the observer of a run sees, in time order.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub enum Sample<'a> {
-    /// The initial state.
-    Start {
-        /// Start time.
-        t: f64,
-        /// Initial state.
-        y: &'a [f64],
-    },
-    /// The end of an accepted step (or of a fixed step).
-    Step {
-        /// Time reached.
-        t: f64,
-        /// State.
-        y: &'a [f64],
-    },
-    /// The interpolated solution at a requested time (`t_eval`).
-    Dense {
-        /// The requested time.
-        t: f64,
-        /// Interpolated state.
-        y: &'a [f64],
-    },
-    /// An event: g crossed zero at t (located to near machine precision); the state before any handler.
-    Event {
-        /// Index of the event function in the slice passed to the driver.
-        index: usize,
-        /// Event time.
-        t: f64,
-        /// State at the event.
-        y: &'a [f64],
-    },
-    /// The integration continues from a state an event handler changed.
-    Restart {
-        /// Restart time (the event time).
-        t: f64,
-        /// The new state.
-        y: &'a [f64],
-    },
-}
-
-/// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Status {
-    /// t_end was reached.
-    Completed,
-    /// A terminal event (or an event handler) stopped the run.
-    Stopped {
-        /// Index of the event.
-        event: usize,
-        /// Its time.
-        t: f64,
-    },
-}
-
-/// Result of a driver call: the status, the final time (the solver holds the final state) and the work.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcome {
-    /// How the run ended.
-    pub status: Status,
-    /// Final time.
-    pub t: f64,
-    /// Work counters of the whole run (solver, interpolation and event functions).
-    pub stats: Stats,
-}
-
 /// Integrates with an adaptive solver from its current state to `t_end`, calling `observer` with the start,
 /// every accepted step and the `t_eval` outputs. See [`integrate_adaptive_with_events`].
 pub fn integrate_adaptive<P, S>(
@@ -305,7 +238,7 @@ where
     let done = |extra: &Stats, solver: &S, status| Outcome {
         status,
         t: solver.t(),
-        stats: events::add_stats(solver.stats(), extra),
+        stats: add_stats(solver.stats(), extra),
     };
     if t_end == t0 {
         return Ok(done(&extra, solver, Status::Completed));
@@ -435,90 +368,6 @@ where
             }
         }
     }
-}
-
-/// A stored solution: the trajectory (every step, or only the `t_eval` times when given; event points and
-/// restarts included), the events and the status.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Solution {
-    /// Times, states and statistics.
-    pub trajectory: Trajectory,
-    /// Every event, in time order.
-    pub events: Vec<EventRecord>,
-    /// How the run ended.
-    pub status: Status,
-}
-
-impl Solution {
-    /// The final stored state.
-    pub fn last(&self) -> &[f64] {
-        self.trajectory.last()
-    }
-}
-
-/// Collects samples into a [`Solution`]: steps (or `t_eval` outputs), event points and restarts.
-pub(crate) struct Collector {
-    pub(crate) tr: Trajectory,
-    pub(crate) events: Vec<EventRecord>,
-    dense_only: bool,
-}
-
-impl Collector {
-    pub(crate) fn new(dim: usize, dense_only: bool) -> Self {
-        // Room for the first (up to 32) steps, at most 32 KB of states, up front: a short run on a small
-        // system then stores its solution without regrowing.
-        let first = (4096 / dim.max(1)).clamp(1, 32);
-        Self {
-            tr: Trajectory {
-                t: Vec::with_capacity(first),
-                y: Vec::with_capacity(first * dim),
-                dim,
-                stats: Stats::default(),
-            },
-            events: Vec::new(),
-            dense_only,
-        }
-    }
-
-    pub(crate) fn push(&mut self, s: Sample<'_>) {
-        let (t, y) = match s {
-            Sample::Start { t, y } | Sample::Step { t, y } if !self.dense_only => (t, y),
-            Sample::Dense { t, y } if self.dense_only => (t, y),
-            Sample::Event { index, t, y } => {
-                self.events.push(EventRecord {
-                    index,
-                    t,
-                    y: y.to_vec(),
-                });
-                if self.dense_only {
-                    return;
-                }
-                (t, y)
-            }
-            Sample::Restart { t, y } if !self.dense_only => (t, y),
-            _ => return,
-        };
-        self.tr.t.push(t);
-        extend_small(&mut self.tr.y, y);
-    }
-}
-
-/// `v.extend_from_slice(y)`, with a fixed-size copy (inline moves, no call to `memcpy`) for states of up
-/// to 8 components: a small system stores every step, and the call was a third of the cost of storing it.
-#[inline]
-fn extend_small(v: &mut Vec<f64>, y: &[f64]) {
-    macro_rules! small {
-        ($($n:literal)*) => {
-            match y.len() {
-                $($n => {
-                    let a: &[f64; $n] = y.try_into().expect("length checked");
-                    v.extend_from_slice(a);
-                })*
-                _ => v.extend_from_slice(y),
-            }
-        };
-    }
-    small!(1 2 3 4 5 6 7 8)
 }
 
 /// Convenience wrapper (allocates): builds the named scheme's adaptive solver at (t0, y0) and stores the

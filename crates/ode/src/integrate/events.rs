@@ -10,9 +10,9 @@
 //! Fixed-step and Verlet-family schemes get dense output by cubic Hermite interpolation between steps
 //! ([`integrate_fixed_with_events`]), costing one extra evaluation of f per step.
 
+use super::fixed::FixedOptions;
+use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
 use crate::dense::DenseOutput;
-use crate::driver::FixedOptions;
-use crate::driver_adaptive::{Collector, Outcome, Sample, Solution, Status};
 use crate::schemes::Scheme;
 use crate::solver::Stepper;
 use crate::{Error, Problem, Result, Stats};
@@ -125,17 +125,6 @@ impl<'a> Event<'a> {
     }
 }
 
-/// One located event, as stored by the `solve_*` wrappers.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EventRecord {
-    /// Index of the event function.
-    pub index: usize,
-    /// Event time.
-    pub t: f64,
-    /// State at the event (before any handler).
-    pub y: Vec<f64>,
-}
-
 /// How the processing of one step ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum StepEnd {
@@ -195,25 +184,6 @@ pub(crate) struct Watcher {
     buf: Vec<f64>,
     y_event: Vec<f64>,
     y_mod: Vec<f64>,
-}
-
-/// Field-wise sum (a stepper's counters restart at every reset; a run reports the total).
-pub(crate) fn add_stats(a: &Stats, b: &Stats) -> Stats {
-    let mut s = *a;
-    s.steps += b.steps;
-    s.rejected += b.rejected;
-    s.rhs_evals += b.rhs_evals;
-    s.jac_evals += b.jac_evals;
-    s.lu_factorizations += b.lu_factorizations;
-    s.newton_iterations += b.newton_iterations;
-    s.linear_solves += b.linear_solves;
-    s.jac_rhs_evals += b.jac_rhs_evals;
-    s.newton_failures += b.newton_failures;
-    s.jac_reuses += b.jac_reuses;
-    s.lu_reuses += b.lu_reuses;
-    s.step_halvings += b.step_halvings;
-    s.event_evals += b.event_evals;
-    s
 }
 
 /// The state at t within the step: the exact end state at its end, the interpolant elsewhere.

@@ -1,5 +1,6 @@
 //! The fixed-step driver: a grid from t0 to t_end with the last step shortened to land on t_end.
 
+use super::Trajectory;
 use crate::schemes::Scheme;
 use crate::solver::Stepper;
 use crate::{Error, Problem, Result, Stats};
@@ -115,38 +116,6 @@ where
         observer(stepper.t(), y);
     }
     Ok(*stepper.stats())
-}
-
-/// A stored trajectory: times, states (row i is the state at `t[i]`), and the solver's statistics.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
-    /// Output times.
-    pub t: Vec<f64>,
-    /// States, flattened row-major: state i is `y[i * dim..(i + 1) * dim]`.
-    pub y: Vec<f64>,
-    /// State dimension.
-    pub dim: usize,
-    /// Work counters.
-    pub stats: Stats,
-}
-
-impl Trajectory {
-    /// State number i.
-    pub fn state(&self, i: usize) -> &[f64] {
-        &self.y[i * self.dim..(i + 1) * self.dim]
-    }
-    /// The final state.
-    pub fn last(&self) -> &[f64] {
-        self.state(self.t.len() - 1)
-    }
-    /// Number of stored states.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-    /// `true` if nothing was stored.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
 }
 
 /// Convenience wrapper (allocates): solves with a named scheme from (t0, y0) and stores every step.
