@@ -7,7 +7,7 @@ use serde::Serialize;
 use std::cell::RefCell;
 use stepwise_ode::driver_adaptive::adaptive_stepper;
 use stepwise_ode::jacobian::JacobianMethod;
-use stepwise_ode::solver::{ExplicitRk, ImplicitOptions, Stepper};
+use stepwise_ode::solver::{ExplicitRk, ImplicitOptions, Method, Stepper};
 use stepwise_ode::{
     AdaptiveOptions, FixedOptions, Problem, Sample, Scheme, Stats, integrate_adaptive,
     integrate_fixed, zoo,
@@ -391,19 +391,36 @@ struct Tracer {
     steps: Vec<StepTrace>,
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for Tracer {
+impl<P: Problem + ?Sized> Method<P> for Tracer {
     fn name(&self) -> &str {
-        Stepper::<P>::name(&self.rk)
+        Method::<P>::name(&self.rk)
     }
+
     fn order(&self) -> u32 {
-        Stepper::<P>::order(&self.rk)
+        Method::<P>::order(&self.rk)
     }
+
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> stepwise_ode::Result<()> {
         self.steps.clear();
         self.rk.reset(problem, t0, y0)
     }
+
+    fn t(&self) -> f64 {
+        Method::<P>::t(&self.rk)
+    }
+
+    fn y(&self) -> &[f64] {
+        Method::<P>::y(&self.rk)
+    }
+
+    fn stats(&self) -> &Stats {
+        Method::<P>::stats(&self.rk)
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for Tracer {
     fn step(&mut self, problem: &P, h: f64) -> stepwise_ode::Result<()> {
-        let t = Stepper::<P>::t(&self.rk);
+        let t = Method::<P>::t(&self.rk);
         self.rk.step(problem, h)?;
         let tab = self.rk.tableau();
         let stages = (0..tab.stages)
@@ -423,18 +440,9 @@ impl<P: Problem + ?Sized> Stepper<P> for Tracer {
             t,
             h,
             stages,
-            y: Stepper::<P>::y(&self.rk).to_vec(),
+            y: Method::<P>::y(&self.rk).to_vec(),
         });
         Ok(())
-    }
-    fn t(&self) -> f64 {
-        Stepper::<P>::t(&self.rk)
-    }
-    fn y(&self) -> &[f64] {
-        Stepper::<P>::y(&self.rk)
-    }
-    fn stats(&self) -> &Stats {
-        Stepper::<P>::stats(&self.rk)
     }
 }
 

@@ -6,7 +6,7 @@ use stepwise_ode::controller::{ControllerParams, Tolerances};
 use stepwise_ode::driver_adaptive::adaptive_solver;
 use stepwise_ode::order_conditions::satisfied_order;
 use stepwise_ode::schemes::EMBEDDED_NAMES;
-use stepwise_ode::solver::{AdaptiveRk, AdaptiveStepper, Attempt, Stepper};
+use stepwise_ode::solver::{AdaptiveRk, AdaptiveStepper, Attempt, Method, Stepper};
 use stepwise_ode::tableau_embedded::{EmbeddedTableau, ErrorEstimate};
 use stepwise_ode::{AdaptiveOptions, ButcherTableau, Problem, Scheme, integrate_adaptive, zoo};
 use stepwise_tests::{Case, Pendulum, check_order_of, format_study, loglog_slope, max_diff};
@@ -204,11 +204,11 @@ fn dense_error(
     exact: &dyn Fn(f64) -> Vec<f64>,
 ) -> (f64, u64) {
     let mut s = AdaptiveRk::new(tab.clone(), y0.len()).unwrap();
-    Stepper::<dyn Problem>::reset(&mut s, p, 0.0, y0).unwrap();
+    Method::<dyn Problem>::reset(&mut s, p, 0.0, y0).unwrap();
     Stepper::<dyn Problem>::step(&mut s, p, h).unwrap();
-    let before = Stepper::<dyn Problem>::stats(&s).rhs_evals;
+    let before = Method::<dyn Problem>::stats(&s).rhs_evals;
     AdaptiveStepper::<dyn Problem>::prepare_dense(&mut s, p).unwrap();
-    let extra = AdaptiveStepper::<dyn Problem>::stats(&s).rhs_evals - before;
+    let extra = Method::<dyn Problem>::stats(&s).rhs_evals - before;
     let mut out = vec![0.0; y0.len()];
     let mut err = 0.0f64;
     for theta in [0.25, 0.5, 0.75] {
@@ -296,7 +296,7 @@ fn adaptive_error(name: &str, e: &zoo::ZooEntry, tol: f64, t_end: Option<f64>) -
         None => (e.t_end, e.solution_at_end()),
     };
     integrate_adaptive(e.problem.as_ref(), &mut s, t_end, &o, |_| {}).unwrap();
-    max_diff(AdaptiveStepper::<dyn Problem>::y(&s), &exact)
+    max_diff(Method::<dyn Problem>::y(&s), &exact)
 }
 
 /// Tolerance proportionality: over rtol = atol = 1e-4 … 1e-10 the final error falls like the tolerance
@@ -363,7 +363,7 @@ fn hairer_loop(
 ) -> (u64, u64, u64, u64) {
     let p = zoo::Arenstorf::HAIRER;
     let mut s = AdaptiveRk::with_controller(tab, 4, params).unwrap();
-    AdaptiveStepper::reset(&mut s, &p, 0.0, &zoo::Arenstorf::Y0).unwrap();
+    Method::reset(&mut s, &p, 0.0, &zoo::Arenstorf::Y0).unwrap();
     let tol = Tolerances {
         rtol: 1e-7.into(),
         atol: 1e-7.into(),
@@ -372,7 +372,7 @@ fn hairer_loop(
     let mut h = h0;
     let mut attempts = 0;
     loop {
-        let t = AdaptiveStepper::<zoo::Arenstorf>::t(&s);
+        let t = Method::<zoo::Arenstorf>::t(&s);
         let mut last = false;
         if t + 1.01 * h - t_end > 0.0 {
             h = t_end - t;
@@ -389,7 +389,7 @@ fn hairer_loop(
             Attempt::Rejected { h: hr, h_next, .. } => h = after_reject(hr, h_next),
         }
     }
-    let st = AdaptiveStepper::<zoo::Arenstorf>::stats(&s);
+    let st = Method::<zoo::Arenstorf>::stats(&s);
     (attempts, st.steps, st.rejected, st.rhs_evals)
 }
 
@@ -461,14 +461,14 @@ fn dop853_from_hinit<P: Problem>(
     after_reject: impl Fn(f64, f64) -> f64,
 ) -> (u64, u64, Vec<f64>) {
     let mut s = AdaptiveRk::with_controller(pair("dop853"), y0.len(), params).unwrap();
-    AdaptiveStepper::reset(&mut s, p, 0.0, y0).unwrap();
+    Method::reset(&mut s, p, 0.0, y0).unwrap();
     let tol = Tolerances {
         rtol: tol.into(),
         atol: tol.into(),
     };
     let mut h = s.initial_step(p, &tol, t_end);
     loop {
-        let t = AdaptiveStepper::<P>::t(&s);
+        let t = Method::<P>::t(&s);
         let mut last = false;
         if t + 1.01 * h - t_end > 0.0 {
             h = t_end - t;
@@ -484,8 +484,8 @@ fn dop853_from_hinit<P: Problem>(
             Attempt::Rejected { h: hr, h_next, .. } => h = after_reject(hr, h_next),
         }
     }
-    let st = AdaptiveStepper::<P>::stats(&s);
-    (st.steps, st.rhs_evals, AdaptiveStepper::<P>::y(&s).to_vec())
+    let st = Method::<P>::stats(&s);
+    (st.steps, st.rhs_evals, Method::<P>::y(&s).to_vec())
 }
 
 /// DOP853 on Kepler (e = 0.5, t = 5) against SciPy 1.17.1's `ode(f).set_integrator('dop853', rtol=tol,

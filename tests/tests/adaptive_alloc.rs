@@ -5,7 +5,7 @@
 use stepwise_ode::controller::Tolerances;
 use stepwise_ode::driver_adaptive::adaptive_solver;
 use stepwise_ode::schemes::EMBEDDED_NAMES;
-use stepwise_ode::solver::AdaptiveStepper;
+use stepwise_ode::solver::{AdaptiveStepper, Method};
 use stepwise_ode::{
     AdaptiveOptions, Direction, Event, EventWorkspace, FixedOptions, Problem, Scheme, Status,
     integrate_adaptive_in, integrate_fixed_with_events_in, zoo,
@@ -176,7 +176,7 @@ fn rosenbrock_attempts_allocate_nothing() {
         ),
     ];
     for (k, (mut s, p, y0)) in solvers.into_iter().enumerate() {
-        AdaptiveStepper::<dyn stepwise_ode::Problem>::reset(&mut s, p, 0.0, &y0).unwrap();
+        Method::<dyn stepwise_ode::Problem>::reset(&mut s, p, 0.0, &y0).unwrap();
         let mut out = vec![0.0; y0.len()];
         let mut rejected = 0;
         let mut h = 0.5; // far too large at the start: rejections
@@ -195,7 +195,7 @@ fn rosenbrock_attempts_allocate_nothing() {
                 }
             });
             eprintln!("sparse warm-up: {warm} allocations in 100 attempts");
-            AdaptiveStepper::<dyn stepwise_ode::Problem>::reset(&mut s, p, 0.0, &y0).unwrap();
+            Method::<dyn stepwise_ode::Problem>::reset(&mut s, p, 0.0, &y0).unwrap();
             h = 0.5;
         }
         let n = allocations_in(|| {

@@ -2,7 +2,7 @@
 //! explicit limit, reuse of the Jacobian and the LU, and the typed outcomes of Newton and LU failures.
 
 use stepwise_ode::jacobian::JacobianMethod;
-use stepwise_ode::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler, Stepper};
+use stepwise_ode::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler, Method};
 use stepwise_ode::zoo::{self, StiffLinear};
 use stepwise_ode::{
     ConvergenceStudy, Error, FixedOptions, FnProblem, Problem, Scheme, convergence_study,

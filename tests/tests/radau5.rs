@@ -6,7 +6,7 @@ use num_complex::Complex64;
 use stepwise_ode::controller::{Tolerance, Tolerances};
 use stepwise_ode::jacobian::JacobianMethod;
 use stepwise_ode::schemes::radau5;
-use stepwise_ode::solver::{AdaptiveStepper, Attempt, Radau5, Stepper};
+use stepwise_ode::solver::{AdaptiveStepper, Attempt, Method, Radau5, Stepper};
 use stepwise_ode::stability::rk_stability_function;
 use stepwise_ode::{AdaptiveOptions, Problem, Stats, Status, integrate_adaptive, zoo};
 use stepwise_tests::alloc_counter::{Counting, allocations_in};
@@ -24,7 +24,7 @@ fn adaptive(
     atol: Tolerance,
 ) -> (Vec<f64>, Stats) {
     let mut s = Radau5::new(y0.len(), JacobianMethod::Analytic).unwrap();
-    AdaptiveStepper::<dyn Problem>::reset(&mut s, p, 0.0, y0).unwrap();
+    Method::<dyn Problem>::reset(&mut s, p, 0.0, y0).unwrap();
     let opts = AdaptiveOptions {
         rtol: Tolerance::Scalar(rtol),
         atol,
@@ -32,7 +32,7 @@ fn adaptive(
     };
     let out = integrate_adaptive(p, &mut s, t_end, &opts, |_| {}).unwrap();
     assert_eq!(out.status, Status::Completed);
-    (AdaptiveStepper::<dyn Problem>::y(&s).to_vec(), out.stats)
+    (Method::<dyn Problem>::y(&s).to_vec(), out.stats)
 }
 
 fn relative(y: &[f64], want: &[f64]) -> Vec<f64> {
@@ -104,12 +104,12 @@ fn order_five_at_fixed_steps_on_the_riccati_equation() {
         .iter()
         .map(|&n| {
             let mut s = Radau5::new(e.y0.len(), JacobianMethod::Auto).unwrap();
-            Stepper::<dyn Problem>::reset(&mut s, p, e.t0, &e.y0).unwrap();
+            Method::<dyn Problem>::reset(&mut s, p, e.t0, &e.y0).unwrap();
             let h = (e.t_end - e.t0) / n as f64;
             for _ in 0..n {
                 Stepper::<dyn Problem>::step(&mut s, p, h).unwrap();
             }
-            let y = Stepper::<dyn Problem>::y(&s);
+            let y = Method::<dyn Problem>::y(&s);
             (y[0] - reference[0]).abs()
         })
         .collect();
@@ -150,7 +150,7 @@ fn attempts_and_dense_output_do_not_allocate() {
         atol: Tolerance::Scalar(1e-6),
     };
     let mut s = Radau5::new(2, JacobianMethod::Analytic).unwrap();
-    AdaptiveStepper::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
+    Method::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
     let mut out = [0.0; 2];
     let (mut h, mut rejected) = (0.5, 0);
     let n = allocations_in(|| {
@@ -184,12 +184,12 @@ fn dense_output_is_the_collocation_polynomial() {
         atol: Tolerance::Scalar(1e-10),
     };
     let mut s = Radau5::new(e.y0.len(), JacobianMethod::Auto).unwrap();
-    AdaptiveStepper::<dyn Problem>::reset(&mut s, p, e.t0, &e.y0).unwrap();
+    Method::<dyn Problem>::reset(&mut s, p, e.t0, &e.y0).unwrap();
     let mut h = 1e-3;
     let (mut out, mut ex, mut worst) = (vec![0.0; e.y0.len()], vec![0.0; e.y0.len()], 0.0f64);
     let mut accepted = 0;
     while accepted < 30 {
-        let y0 = AdaptiveStepper::<dyn Problem>::y(&s).to_vec();
+        let y0 = Method::<dyn Problem>::y(&s).to_vec();
         match AdaptiveStepper::<dyn Problem>::attempt(&mut s, p, h, &tol, 1.0).unwrap() {
             Attempt::Accepted { h_next, .. } => {
                 accepted += 1;
@@ -198,7 +198,7 @@ fn dense_output_is_the_collocation_polynomial() {
                 d.eval_into(d.t_start(), &mut out);
                 assert!((out[0] - y0[0]).abs() < 1e-14);
                 d.eval_into(d.t_end(), &mut out);
-                assert!((out[0] - AdaptiveStepper::<dyn Problem>::y(&s)[0]).abs() < 1e-14);
+                assert!((out[0] - Method::<dyn Problem>::y(&s)[0]).abs() < 1e-14);
                 for k in 1..10 {
                     let t = d.t_start() + k as f64 / 10.0 * d.h();
                     d.eval_into(t, &mut out);
@@ -258,7 +258,7 @@ impl Problem for AlwaysSingular {
 fn repeatedly_singular_matrices_end_with_a_typed_error_after_six_attempts() {
     let p = AlwaysSingular;
     let mut s = Radau5::new(2, JacobianMethod::Analytic).unwrap();
-    AdaptiveStepper::<AlwaysSingular>::reset(&mut s, &p, 0.0, &[1.0, -1.0]).unwrap();
+    Method::<AlwaysSingular>::reset(&mut s, &p, 0.0, &[1.0, -1.0]).unwrap();
     let opts = AdaptiveOptions::default();
     let err = integrate_adaptive(&p, &mut s, 1.0, &opts, |_| {}).unwrap_err();
     // RADAU5's NSING: five singular matrices halve h, the sixth stops the integration.
@@ -269,7 +269,7 @@ fn repeatedly_singular_matrices_end_with_a_typed_error_after_six_attempts() {
         }
         other => panic!("expected SingularIterationMatrix, got {other}"),
     }
-    let st = AdaptiveStepper::<AlwaysSingular>::stats(&s);
+    let st = Method::<AlwaysSingular>::stats(&s);
     assert_eq!((st.steps, st.rejected_newton), (0, 5), "{st:?}");
 }
 
@@ -299,7 +299,7 @@ fn hairer_initial_step_reaches_the_test_set_references_with_a_larger_first_step(
         let mut s = Radau5::new(e.y0.len(), JacobianMethod::Analytic)
             .unwrap()
             .with_initial_step(Radau5InitialStep::Hairer);
-        AdaptiveStepper::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
+        Method::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
         let out = integrate_adaptive(p, &mut s, t_end, &opts, |st| {
             if let stepwise_ode::driver_adaptive::Sample::Step { t, .. } = st {
                 first.get_or_insert(t);
@@ -308,15 +308,15 @@ fn hairer_initial_step_reaches_the_test_set_references_with_a_larger_first_step(
         .unwrap();
         let h0 = first.unwrap();
         let mut d = Radau5::new(e.y0.len(), JacobianMethod::Analytic).unwrap();
-        AdaptiveStepper::<dyn Problem>::reset(&mut d, p, 0.0, &e.y0).unwrap();
+        Method::<dyn Problem>::reset(&mut d, p, 0.0, &e.y0).unwrap();
         let default = integrate_adaptive(p, &mut d, t_end, &opts, |_| {}).unwrap();
         eprintln!(
             "{name}: first accepted step ends at {h0:e}; HINIT {} steps {} rhs, default {} steps {} rhs",
             out.stats.steps, out.stats.rhs_evals, default.stats.steps, default.stats.rhs_evals
         );
         assert!(h0 > 1e-6, "{name}: first step {h0}");
-        let rel = relative(AdaptiveStepper::<dyn Problem>::y(&s), want);
-        let rel_default = relative(AdaptiveStepper::<dyn Problem>::y(&d), want);
+        let rel = relative(Method::<dyn Problem>::y(&s), want);
+        let rel_default = relative(Method::<dyn Problem>::y(&d), want);
         eprintln!("  relative errors: HINIT {rel:?}, default {rel_default:?}");
         // Measured on van der Pol: 1.2e-6 on y₂ with HINIT against 7e-8 by default, both within a few
         // transformed tolerances (rtol 1e-8 becomes 4.6e-7 in RADAU5); on HIRES both stay under 5e-8.

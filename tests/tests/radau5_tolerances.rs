@@ -8,7 +8,7 @@
 
 use stepwise_ode::controller::Tolerance;
 use stepwise_ode::jacobian::JacobianMethod;
-use stepwise_ode::solver::{AdaptiveStepper, Radau5};
+use stepwise_ode::solver::{Method, Radau5};
 use stepwise_ode::{AdaptiveOptions, Problem, Result, Stats, Status, integrate_adaptive, zoo};
 
 /// Adaptive radau5 (first step 1e-6, analytic Jacobian) on Robertson from t = 0 to `t_end`.
@@ -16,7 +16,7 @@ fn robertson(t_end: f64, rtol: f64, atol: f64) -> Result<(Vec<f64>, Stats)> {
     let e = zoo::get("robertson").unwrap();
     let p: &dyn Problem = e.problem.as_ref();
     let mut s = Radau5::new(3, JacobianMethod::Analytic).unwrap();
-    AdaptiveStepper::<dyn Problem>::reset(&mut s, p, e.t0, &e.y0).unwrap();
+    Method::<dyn Problem>::reset(&mut s, p, e.t0, &e.y0).unwrap();
     let opts = AdaptiveOptions {
         rtol: Tolerance::Scalar(rtol),
         atol: Tolerance::Scalar(atol),
@@ -24,7 +24,7 @@ fn robertson(t_end: f64, rtol: f64, atol: f64) -> Result<(Vec<f64>, Stats)> {
     };
     let out = integrate_adaptive(p, &mut s, t_end, &opts, |_| {})?;
     assert_eq!(out.status, Status::Completed);
-    Ok((AdaptiveStepper::<dyn Problem>::y(&s).to_vec(), out.stats))
+    Ok((Method::<dyn Problem>::y(&s).to_vec(), out.stats))
 }
 
 #[test]

@@ -6,7 +6,7 @@ use num_complex::Complex64;
 use stepwise_ode::controller::Tolerance;
 use stepwise_ode::jacobian::JacobianMethod;
 use stepwise_ode::schemes::rodas4;
-use stepwise_ode::solver::{Rosenbrock, Stepper};
+use stepwise_ode::solver::{Method, Rosenbrock, Stepper};
 use stepwise_ode::stability::rk_stability_function;
 use stepwise_ode::{AdaptiveOptions, ButcherTableau, Problem, Status, integrate_adaptive, zoo};
 use stepwise_tests::loglog_slope;
@@ -14,12 +14,12 @@ use stepwise_tests::loglog_slope;
 /// Runs `n` equal steps of RODAS4 over [t0, t_end] and returns (solution, embedded solution) at t_end.
 fn run(p: &dyn Problem, t0: f64, y0: &[f64], t_end: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut s = Rosenbrock::new(rodas4::TABLEAU, y0.len(), JacobianMethod::Auto).unwrap();
-    Stepper::<dyn Problem>::reset(&mut s, p, t0, y0).unwrap();
+    Method::<dyn Problem>::reset(&mut s, p, t0, y0).unwrap();
     let h = (t_end - t0) / n as f64;
     for _ in 0..n {
         Stepper::<dyn Problem>::step(&mut s, p, h).unwrap();
     }
-    let y = Stepper::<dyn Problem>::y(&s).to_vec();
+    let y = Method::<dyn Problem>::y(&s).to_vec();
     let emb: Vec<f64> = y
         .iter()
         .zip(s.error_estimate())
@@ -190,18 +190,18 @@ fn counts_one_jacobian_one_lu_and_s_solves_per_step() {
     let e = zoo::get("robertson").unwrap();
     let mut s = Rosenbrock::new(rodas4::TABLEAU, 3, JacobianMethod::Analytic).unwrap();
     let p = e.problem.as_ref();
-    Stepper::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
+    Method::<dyn Problem>::reset(&mut s, p, 0.0, &e.y0).unwrap();
     for _ in 0..10 {
         Stepper::<dyn Problem>::step(&mut s, p, 1e-3).unwrap();
     }
-    let st = Stepper::<dyn Problem>::stats(&s);
+    let st = Method::<dyn Problem>::stats(&s);
     assert_eq!(st.steps, 10);
     assert_eq!(st.jac_evals, 10);
     assert_eq!(st.lu_factorizations, 10);
     assert_eq!(st.linear_solves, 60);
     assert_eq!(st.rhs_evals, 70);
     // Mass y₁ + y₂ + y₃ = 1 is a linear invariant every Runge–Kutta-type method keeps.
-    let y = Stepper::<dyn Problem>::y(&s);
+    let y = Method::<dyn Problem>::y(&s);
     assert!((y.iter().sum::<f64>() - 1.0).abs() < 1e-14);
 }
 
@@ -214,7 +214,7 @@ fn adaptive(
     atol: Tolerance,
 ) -> (Vec<f64>, stepwise_ode::Stats) {
     let mut s = Rosenbrock::new(rodas4::TABLEAU, y0.len(), JacobianMethod::Analytic).unwrap();
-    stepwise_ode::solver::AdaptiveStepper::<dyn Problem>::reset(&mut s, p, 0.0, y0).unwrap();
+    stepwise_ode::solver::Method::<dyn Problem>::reset(&mut s, p, 0.0, y0).unwrap();
     let opts = AdaptiveOptions {
         rtol: Tolerance::Scalar(rtol),
         atol,
@@ -223,7 +223,7 @@ fn adaptive(
     let out = integrate_adaptive(p, &mut s, t_end, &opts, |_| {}).unwrap();
     assert_eq!(out.status, Status::Completed);
     (
-        stepwise_ode::solver::AdaptiveStepper::<dyn Problem>::y(&s).to_vec(),
+        stepwise_ode::solver::Method::<dyn Problem>::y(&s).to_vec(),
         out.stats,
     )
 }
@@ -317,7 +317,6 @@ mod sparse {
     use proptest::prelude::*;
     use stepwise_ode::Stats;
     use stepwise_ode::jacobian::jacobian;
-    use stepwise_ode::solver::AdaptiveStepper;
     use stepwise_ode::sparsity::{ColoredFd, Pattern};
     use stepwise_ode::zoo::Brusselator;
 
@@ -379,14 +378,14 @@ mod sparse {
             ..AdaptiveOptions::default()
         };
         let mut dense = Rosenbrock::new(rodas4::TABLEAU, 80, JacobianMethod::Analytic).unwrap();
-        AdaptiveStepper::<Brusselator>::reset(&mut dense, &B, 0.0, &y0).unwrap();
+        Method::<Brusselator>::reset(&mut dense, &B, 0.0, &y0).unwrap();
         let od = integrate_adaptive(&B, &mut dense, 2.0, &opts, |_| {}).unwrap();
         let mut sparse = Rosenbrock::new_sparse(rodas4::TABLEAU, B.pattern()).unwrap();
-        AdaptiveStepper::<Brusselator>::reset(&mut sparse, &B, 0.0, &y0).unwrap();
+        Method::<Brusselator>::reset(&mut sparse, &B, 0.0, &y0).unwrap();
         let os = integrate_adaptive(&B, &mut sparse, 2.0, &opts, |_| {}).unwrap();
         let (yd, ys) = (
-            AdaptiveStepper::<Brusselator>::y(&dense),
-            AdaptiveStepper::<Brusselator>::y(&sparse),
+            Method::<Brusselator>::y(&dense),
+            Method::<Brusselator>::y(&sparse),
         );
         let diff = max_err(yd, ys);
         eprintln!(
@@ -408,7 +407,6 @@ mod sparse {
 #[test]
 #[ignore = "recomputes the brusselator reference (slow)"]
 fn brusselator_reference_recomputed() {
-    use stepwise_ode::solver::AdaptiveStepper;
     use stepwise_ode::zoo::Brusselator;
     let b = Brusselator {
         n: 500,
@@ -426,10 +424,10 @@ fn brusselator_reference_recomputed() {
         ..AdaptiveOptions::default()
     };
     let mut s = Rosenbrock::new_sparse(rodas4::TABLEAU, b.pattern()).unwrap();
-    AdaptiveStepper::<Brusselator>::reset(&mut s, &b, 0.0, &y0).unwrap();
+    Method::<Brusselator>::reset(&mut s, &b, 0.0, &y0).unwrap();
     let out = integrate_adaptive(&b, &mut s, 10.0, &opts, |_| {}).unwrap();
     eprintln!("{:?}", out.stats);
-    let y = AdaptiveStepper::<Brusselator>::y(&s).to_vec();
+    let y = Method::<Brusselator>::y(&s).to_vec();
     if let Ok(path) = std::env::var("BRUSSELATOR_REFERENCE_OUT") {
         let text: String = y.iter().map(|v| format!("{v:e}\n")).collect();
         std::fs::write(path, text).unwrap();
@@ -438,7 +436,6 @@ fn brusselator_reference_recomputed() {
 
 #[test]
 fn sparse_rodas4_matches_the_brusselator_reference() {
-    use stepwise_ode::solver::AdaptiveStepper;
     use stepwise_ode::zoo::Brusselator;
     let e = zoo::get("brusselator").unwrap();
     let reference = e.solution_at_end();
@@ -451,10 +448,10 @@ fn sparse_rodas4_matches_the_brusselator_reference() {
         ..AdaptiveOptions::default()
     };
     let mut s = Rosenbrock::new_sparse(rodas4::TABLEAU, b.pattern()).unwrap();
-    AdaptiveStepper::<Brusselator>::reset(&mut s, &b, e.t0, &e.y0).unwrap();
+    Method::<Brusselator>::reset(&mut s, &b, e.t0, &e.y0).unwrap();
     let out = integrate_adaptive(&b, &mut s, e.t_end, &opts, |_| {}).unwrap();
     assert_eq!(out.status, Status::Completed);
-    let err = max_err(AdaptiveStepper::<Brusselator>::y(&s), &reference);
+    let err = max_err(Method::<Brusselator>::y(&s), &reference);
     eprintln!("rtol 1e-6: max error {err:e}, {:?}", out.stats);
     // Measured: 8.2e-7 in 122 steps (7 rejected), 0.7 s; the global error may exceed the local tolerance
     // a little, not by more than twice.
@@ -482,14 +479,14 @@ fn rodas4_continuous_output_is_free_and_third_order() {
     let mut errs = Vec::new();
     for h in hs {
         let mut s = Rosenbrock::new(rodas4::TABLEAU, 2, JacobianMethod::Auto).unwrap();
-        AdaptiveStepper::<dyn Problem>::reset(&mut s, &p, 0.0, &[2.0, 0.0]).unwrap();
+        Method::<dyn Problem>::reset(&mut s, &p, 0.0, &[2.0, 0.0]).unwrap();
         let a = AdaptiveStepper::<dyn Problem>::attempt(&mut s, &p, h, &tol, 1.0).unwrap();
         assert!(matches!(a, Attempt::Accepted { .. }), "h = {h}: {a:?}");
-        let before = AdaptiveStepper::<dyn Problem>::stats(&s).rhs_evals;
+        let before = Method::<dyn Problem>::stats(&s).rhs_evals;
         AdaptiveStepper::<dyn Problem>::prepare_dense(&mut s, &p).unwrap();
-        assert_eq!(AdaptiveStepper::<dyn Problem>::stats(&s).rhs_evals, before);
+        assert_eq!(Method::<dyn Problem>::stats(&s).rhs_evals, before);
         let d = AdaptiveStepper::<dyn Problem>::dense(&s);
-        let y1 = AdaptiveStepper::<dyn Problem>::y(&s).to_vec();
+        let y1 = Method::<dyn Problem>::y(&s).to_vec();
         let mut out = vec![0.0; 2];
         d.eval_into(0.0, &mut out);
         assert_eq!(out, vec![2.0, 0.0]);

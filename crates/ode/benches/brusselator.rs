@@ -12,7 +12,7 @@ use std::time::Instant;
 use stepwise_ode::controller::Tolerance;
 use stepwise_ode::jacobian::JacobianMethod;
 use stepwise_ode::schemes::rodas4;
-use stepwise_ode::solver::{AdaptiveStepper, Rosenbrock};
+use stepwise_ode::solver::{Method, Rosenbrock};
 use stepwise_ode::zoo::Brusselator;
 use stepwise_ode::{AdaptiveOptions, Stats, integrate_adaptive};
 
@@ -24,14 +24,10 @@ const B: Brusselator = Brusselator {
 fn solve(mut s: Rosenbrock, opts: &AdaptiveOptions) -> (f64, Stats, Vec<f64>) {
     let y0 = B.initial_state();
     let start = Instant::now();
-    AdaptiveStepper::<Brusselator>::reset(&mut s, &B, 0.0, &y0).unwrap();
+    Method::<Brusselator>::reset(&mut s, &B, 0.0, &y0).unwrap();
     let out = integrate_adaptive(&B, &mut s, 2.0, opts, |_| {}).unwrap();
     let secs = start.elapsed().as_secs_f64();
-    (
-        secs,
-        out.stats,
-        AdaptiveStepper::<Brusselator>::y(&s).to_vec(),
-    )
+    (secs, out.stats, Method::<Brusselator>::y(&s).to_vec())
 }
 
 fn median(v: &mut [f64]) -> f64 {

@@ -9,7 +9,7 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use stepwise_ode::schemes::rk4;
-use stepwise_ode::solver::{ExplicitRk, Stepper};
+use stepwise_ode::solver::{ExplicitRk, Method, Stepper};
 use stepwise_ode::{Problem, Scheme, zoo};
 
 #[path = "common/hand_rk4.rs"]
@@ -31,7 +31,7 @@ fn bench_problem<P: Problem>(c: &mut Criterion, label: &str, p: &P, y0: &[f64], 
     let n = y0.len();
 
     let mut generic = ExplicitRk::new(rk4::TABLEAU, n).unwrap();
-    Stepper::<P>::reset(&mut generic, p, 0.0, &y0).unwrap();
+    Method::<P>::reset(&mut generic, p, 0.0, &y0).unwrap();
     g.bench_function(BenchmarkId::from_parameter("generic"), |b| {
         b.iter(|| Stepper::<P>::step(&mut generic, black_box(p), black_box(h)).unwrap())
     });

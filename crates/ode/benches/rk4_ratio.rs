@@ -9,7 +9,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 use stepwise_ode::schemes::rk4;
-use stepwise_ode::solver::{ExplicitRk, Stepper};
+use stepwise_ode::solver::{ExplicitRk, Method, Stepper};
 use stepwise_ode::{Problem, Scheme, zoo};
 
 #[path = "common/hand_rk4.rs"]
@@ -43,7 +43,7 @@ fn run<P: Problem>(label: &str, p: &P, y0: &[f64], h: f64, reps: usize, rounds: 
     let y0 = warm.y.clone();
     let n = y0.len();
     let mut generic = ExplicitRk::new(rk4::TABLEAU, n).unwrap();
-    Stepper::<P>::reset(&mut generic, p, 0.0, &y0).unwrap();
+    Method::<P>::reset(&mut generic, p, 0.0, &y0).unwrap();
     let mut boxed = Scheme::by_name("rk4").unwrap().solver(p, 0.0, &y0).unwrap();
     let mut hand = HandRk4::new(&y0);
     let ys: Vec<Vec<f64>> = (0..4)

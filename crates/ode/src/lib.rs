@@ -33,6 +33,7 @@ pub mod error;
 pub mod integrate;
 pub mod jacobian;
 pub mod linalg;
+pub mod method;
 pub mod order_conditions;
 pub mod problem;
 pub mod schemes;

@@ -3,7 +3,7 @@
 //! contact with a sphere. Every test is small (well under a second at opt-level 3).
 
 use proptest::prelude::*;
-use stepwise_ode::solver::{Rosenbrock, Stepper};
+use stepwise_ode::solver::{Method, Rosenbrock, Stepper};
 use stepwise_ode::{FixedOptions, Problem, Scheme, solve_fixed};
 use stepwise_particles::baraff_witkin::{BaraffWitkin, BwOptions, ClothObstacle, LinearSolver};
 use stepwise_particles::cloth::{ChainParams, ClothParams, Corner, SpringKind, SpringSystem};
@@ -352,7 +352,7 @@ fn baraff_witkin_is_the_ode_crates_linear_implicit_euler_and_close_to_implicit_e
     for _ in 0..100 {
         ros.step(&sys_ie, 1e-3).unwrap();
     }
-    let y_ros = Stepper::<SpringSystem>::y(&ros);
+    let y_ros = Method::<SpringSystem>::y(&ros);
     let d = max_diff(&bw_1e3, &y_ros[..m3]);
     eprintln!("rodas4 (sparse) vs Baraff–Witkin positions at h = 1e-3: {d:e}");
     assert!(d < 2e-3, "{d:e}");

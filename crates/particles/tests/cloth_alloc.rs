@@ -6,7 +6,7 @@
 
 use stepwise_ode::Problem;
 use stepwise_ode::schemes::implicit_euler;
-use stepwise_ode::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler, Stepper};
+use stepwise_ode::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler, Method, Stepper};
 use stepwise_particles::baraff_witkin::{BaraffWitkin, BwOptions, ClothObstacle, LinearSolver};
 use stepwise_particles::cloth::{ClothParams, SpringSystem};
 use stepwise_particles::{Shape, Vec3};
@@ -107,7 +107,7 @@ fn check<P: Problem + ?Sized>(name: &str, s: &mut dyn Stepper<P>, p: &P, y0: &[f
 }
 
 fn ie_jacobians(s: &ImplicitRk) -> u64 {
-    Stepper::<dyn Problem>::stats(s).jac_evals
+    Method::<dyn Problem>::stats(s).jac_evals
 }
 
 #[test]
@@ -140,7 +140,7 @@ fn sparse_implicit_steps_allocate_nothing() {
         assert!(
             ie_jacobians(&ie) >= 20,
             "{name}: {:?}",
-            Stepper::<dyn Problem>::stats(&ie)
+            Method::<dyn Problem>::stats(&ie)
         );
     }
     let mut lie = LinearImplicitEuler::new_sparse(pat.clone()).unwrap();

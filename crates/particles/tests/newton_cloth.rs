@@ -7,7 +7,7 @@
 
 use stepwise_ode::Stats;
 use stepwise_ode::schemes::implicit_euler;
-use stepwise_ode::solver::{ImplicitRk, Stepper};
+use stepwise_ode::solver::{ImplicitRk, Method, Stepper};
 use stepwise_particles::Vec3;
 use stepwise_particles::cloth::{ClothParams, SpringSystem};
 
@@ -33,7 +33,7 @@ fn swinging_cloth_newton_work_per_step_is_bounded() {
     for _ in 0..12 {
         s.step(&sys, 1.0 / 60.0).unwrap();
     }
-    let st: Stats = *Stepper::<SpringSystem>::stats(&s);
+    let st: Stats = *Method::<SpringSystem>::stats(&s);
     eprintln!("6×6 cloth, 12 steps of 1/60 s: {st:?}");
     assert_eq!(st.steps, 12);
     // Measured 16 halvings and 44 LU factorizations; with the single-ratio θ it was 18 and 49.

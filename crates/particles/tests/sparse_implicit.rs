@@ -6,7 +6,7 @@
 
 use stepwise_ode::jacobian::JacobianMethod;
 use stepwise_ode::schemes::{implicit_euler, implicit_midpoint, trapezoid};
-use stepwise_ode::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler, Stepper};
+use stepwise_ode::solver::{ImplicitOptions, ImplicitRk, LinearImplicitEuler, Method, Stepper};
 use stepwise_ode::sparsity::{ColoredFd, Pattern};
 use stepwise_ode::{ButcherTableau, Error, Problem, Stats};
 use stepwise_particles::Vec3;
@@ -303,7 +303,7 @@ fn sparse_solvers_reject_what_they_cannot_serve() {
         ..Default::default()
     };
     let mut s = LinearImplicitEuler::sparse_with_options(pat.clone(), analytic).unwrap();
-    let e = Stepper::<NoSparse>::reset(&mut s, &NoSparse(&sys), 0.0, &y0).unwrap_err();
+    let e = Method::<NoSparse>::reset(&mut s, &NoSparse(&sys), 0.0, &y0).unwrap_err();
     assert!(
         matches!(&e, Error::InvalidInput { .. }) && e.to_string().contains("sparse Jacobian"),
         "{e}"
@@ -319,7 +319,7 @@ fn sparse_solvers_reject_what_they_cannot_serve() {
     // A pattern of another dimension than the problem.
     let small = Pattern::dense(6);
     let mut s = ImplicitRk::new_sparse(implicit_euler::TABLEAU, small).unwrap();
-    let e = Stepper::<SpringSystem>::reset(&mut s, &sys, 0.0, &y0).unwrap_err();
+    let e = Method::<SpringSystem>::reset(&mut s, &sys, 0.0, &y0).unwrap_err();
     assert!(e.to_string().contains("6×6"), "{e}");
 }
 
@@ -374,8 +374,8 @@ fn a_cloned_sparse_solver_continues_like_the_original() {
         lie2.step(&sys, h).unwrap();
     }
     let (a, b) = (
-        Stepper::<SpringSystem>::y(&ie),
-        Stepper::<SpringSystem>::y(&ie2),
+        Method::<SpringSystem>::y(&ie),
+        Method::<SpringSystem>::y(&ie2),
     );
     assert!(
         max_diff(a, b) < 1e-10,
@@ -383,8 +383,8 @@ fn a_cloned_sparse_solver_continues_like_the_original() {
         max_diff(a, b)
     );
     let (a, b) = (
-        Stepper::<SpringSystem>::y(&lie),
-        Stepper::<SpringSystem>::y(&lie2),
+        Method::<SpringSystem>::y(&lie),
+        Method::<SpringSystem>::y(&lie2),
     );
     assert!(
         max_diff(a, b) < 1e-12,

@@ -5,7 +5,7 @@ use super::Figure;
 use crate::fmt;
 use crate::plot::{Axis, Chart, Color, Item, color};
 use serde::Serialize;
-use stepwise_ode::solver::{ExplicitRk, Stepper};
+use stepwise_ode::solver::{ExplicitRk, Method, Stepper};
 use stepwise_ode::{Problem, schemes, zoo};
 
 /// What to draw.
@@ -60,10 +60,10 @@ pub fn run(cfg: &ConstructionConfig) -> crate::Result<ConstructionData> {
     let p = zoo::Logistic::SEED;
     let (t0, y0, h) = (cfg.t0, cfg.y0, cfg.h);
     let mut e = ExplicitRk::new(schemes::euler::TABLEAU, 1)?.with_trace();
-    Stepper::<zoo::Logistic>::reset(&mut e, &p, t0, &[y0])?;
+    Method::<zoo::Logistic>::reset(&mut e, &p, t0, &[y0])?;
     e.step(&p, h)?;
     let mut m = ExplicitRk::new(schemes::midpoint::TABLEAU, 1)?.with_trace();
-    Stepper::<zoo::Logistic>::reset(&mut m, &p, t0, &[y0])?;
+    Method::<zoo::Logistic>::reset(&mut m, &p, t0, &[y0])?;
     m.step(&p, h)?;
     let curve = (0..=100)
         .map(|i| {
@@ -78,10 +78,10 @@ pub fn run(cfg: &ConstructionConfig) -> crate::Result<ConstructionData> {
         y0,
         h,
         slope0: e.stage_slope(0)[0],
-        euler: Stepper::<zoo::Logistic>::y(&e)[0],
+        euler: Method::<zoo::Logistic>::y(&e)[0],
         half_step: m.stage_state(1).map_or(f64::NAN, |s| s[0]),
         midpoint_slope: m.stage_slope(1)[0],
-        midpoint: Stepper::<zoo::Logistic>::y(&m)[0],
+        midpoint: Method::<zoo::Logistic>::y(&m)[0],
         exact: p.solution(t0, y0, t0 + h),
         curve,
     })

@@ -6,7 +6,7 @@ use super::{Figure, Size};
 use crate::fmt;
 use crate::plot::{Axis, Chart, Color, Item, color};
 use serde::Serialize;
-use stepwise_ode::solver::{ExplicitRk, Stepper};
+use stepwise_ode::solver::{ExplicitRk, Method, Stepper};
 use stepwise_ode::stability::{real_interval, rk_stability_function};
 use stepwise_ode::{FixedOptions, Problem, Scheme, integrate_fixed, schemes, zoo};
 
@@ -266,7 +266,7 @@ pub fn run(cfg: &LogisticConfig) -> crate::Result<LogisticData> {
     };
     // RK4 through the generic loop with tracing on, so the stages are the ones the solver really used.
     let mut rk = ExplicitRk::new(schemes::rk4::TABLEAU, 1)?.with_trace();
-    Stepper::<zoo::Logistic>::reset(&mut rk, &p, t0, &[y0])?;
+    Method::<zoo::Logistic>::reset(&mut rk, &p, t0, &[y0])?;
     rk.step(&p, h)?;
     let k = |i: usize| rk.stage_slope(i)[0];
     let st = |i: usize| rk.stage_state(i).map_or(f64::NAN, |s| s[0]);
@@ -281,7 +281,7 @@ pub fn run(cfg: &LogisticConfig) -> crate::Result<LogisticData> {
         y3: st(3),
         k4: k(3),
         weighted_slope: weighted,
-        y: Stepper::<zoo::Logistic>::y(&rk)[0],
+        y: Method::<zoo::Logistic>::y(&rk)[0],
     };
     let slides = if h == 0.5 && y0 == 10.0 {
         let computed = [rk4.k1, rk4.y1, rk4.k2, rk4.y2, rk4.k3, rk4.y3, rk4.k4];

@@ -4,8 +4,9 @@
 use super::events::{Event, EventWorkspace, StepEnd};
 use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
 use crate::controller::{ControllerParams, Tolerance, Tolerances};
+use crate::method::{Adaptive, Attempt, Method};
 use crate::schemes::Scheme;
-use crate::solver::{AdaptiveRk, AdaptiveStepper, Attempt};
+use crate::solver::AdaptiveRk;
 use crate::{Error, Problem, Result, Stats};
 
 /// Hairer's default step budget (NMAX).
@@ -169,7 +170,7 @@ pub fn integrate_adaptive<P, S>(
 ) -> Result<Outcome>
 where
     P: Problem + ?Sized,
-    S: AdaptiveStepper<P> + ?Sized,
+    S: Adaptive<P> + ?Sized,
 {
     integrate_adaptive_with_events(problem, solver, t_end, opts, &mut [], observer)
 }
@@ -192,7 +193,7 @@ pub fn integrate_adaptive_with_events<P, S>(
 ) -> Result<Outcome>
 where
     P: Problem + ?Sized,
-    S: AdaptiveStepper<P> + ?Sized,
+    S: Adaptive<P> + ?Sized,
 {
     // Without events or t_eval the workspace is never touched: dimension 0 allocates nothing.
     let needs_ws = !events.is_empty() || !opts.t_eval.is_empty();
@@ -214,7 +215,7 @@ pub fn integrate_adaptive_in<P, S>(
 ) -> Result<Outcome>
 where
     P: Problem + ?Sized,
-    S: AdaptiveStepper<P> + ?Sized,
+    S: Adaptive<P> + ?Sized,
 {
     let t0 = solver.t();
     let n = solver.y().len();
@@ -419,7 +420,7 @@ struct Collect<'a, 'e, P: ?Sized> {
 
 impl<P: Problem + ?Sized> crate::solver::RunOn<P> for Collect<'_, '_, P> {
     type Output = Result<Solution>;
-    fn run<S: AdaptiveStepper<P>>(self, solver: &mut S) -> Result<Solution> {
+    fn run<S: Adaptive<P>>(self, solver: &mut S) -> Result<Solution> {
         collect(self.problem, solver, self.t_end, self.opts, self.events)
     }
 }
@@ -434,7 +435,7 @@ fn collect<P, S>(
 ) -> Result<Solution>
 where
     P: Problem + ?Sized,
-    S: AdaptiveStepper<P> + ?Sized,
+    S: Adaptive<P> + ?Sized,
 {
     let mut c = Collector::new(solver.y().len(), !opts.t_eval.is_empty());
     let out = integrate_adaptive_with_events(problem, solver, t_end, opts, events, |s| c.push(s))?;
@@ -471,7 +472,7 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
     };
     let params = controller.unwrap_or(tableau.controller);
     let mut s = AdaptiveRk::with_controller(tableau.clone(), problem.dim(), params)?;
-    AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
+    Method::reset(&mut s, problem, t0, y0)?;
     Ok(s)
 }
 
@@ -485,7 +486,7 @@ pub fn adaptive_stepper<P: Problem + ?Sized>(
     t0: f64,
     y0: &[f64],
     controller: Option<ControllerParams>,
-) -> Result<Box<dyn AdaptiveStepper<P>>> {
+) -> Result<Box<dyn Adaptive<P>>> {
     if let Scheme::Rosenbrock(t) = scheme {
         let mut s = crate::solver::Rosenbrock::new(
             *t,
@@ -495,7 +496,7 @@ pub fn adaptive_stepper<P: Problem + ?Sized>(
         if let Some(params) = controller {
             s = s.with_controller(params)?;
         }
-        AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
+        Method::reset(&mut s, problem, t0, y0)?;
         return Ok(Box::new(s));
     }
     if let Scheme::Radau5 = scheme {
@@ -508,7 +509,7 @@ pub fn adaptive_stepper<P: Problem + ?Sized>(
         }
         let mut s =
             crate::solver::Radau5::new(problem.dim(), crate::jacobian::JacobianMethod::Auto)?;
-        AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
+        Method::reset(&mut s, problem, t0, y0)?;
         return Ok(Box::new(s));
     }
     Ok(Box::new(adaptive_solver(

@@ -13,8 +13,8 @@
 use super::fixed::FixedOptions;
 use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
 use crate::dense::DenseOutput;
+use crate::method::Stepper;
 use crate::schemes::Scheme;
-use crate::solver::Stepper;
 use crate::{Error, Problem, Result, Stats};
 
 /// Which sign changes of g count.

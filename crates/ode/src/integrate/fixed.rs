@@ -1,8 +1,8 @@
 //! The fixed-step driver: a grid from t0 to t_end with the last step shortened to land on t_end.
 
 use super::Trajectory;
+use crate::method::Stepper;
 use crate::schemes::Scheme;
-use crate::solver::Stepper;
 use crate::{Error, Problem, Result, Stats};
 
 /// Options of a fixed-step run. Build with [`FixedOptions::new`], which validates.

@@ -2,81 +2,13 @@
 //! Hairer's error norm, controller and initial step, FSAL reuse and lazy dense output.
 
 use super::const_rk::{Terms, const_sum, stage};
-use super::{Stepper, check_start, check_step};
+use super::{check_start, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
+use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::tableau_embedded::{ConstPair, EmbeddedTableau, ErrorEstimate, MAX_CONST_STAGES};
 use crate::{Error, Problem, Result, Stats};
 use std::sync::{Arc, OnceLock};
-
-/// The outcome of one step attempt: data, not an error.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Attempt {
-    /// The step was accepted; the solver's state is now at t + h.
-    Accepted {
-        /// The step just taken.
-        h: f64,
-        /// Its error norm (≤ 1).
-        err: f64,
-        /// The controller's proposal for the next step.
-        h_next: f64,
-    },
-    /// The step was rejected; the state is unchanged.
-    Rejected {
-        /// The step that failed.
-        h: f64,
-        /// Its error norm (> 1, or not finite).
-        err: f64,
-        /// The smaller step to try next.
-        h_next: f64,
-    },
-}
-
-/// A solver with error control: the adaptive driver ([`crate::integrate_adaptive`]) calls it in a loop.
-///
-/// Owns its state, stages, controller, dense-output buffers and [`Stats`]; after construction no method
-/// allocates.
-pub trait AdaptiveStepper<P: Problem + ?Sized> {
-    /// Kebab-case name.
-    fn name(&self) -> &str;
-    /// Order of the propagated solution.
-    fn order(&self) -> u32;
-    /// Starts a new integration at `(t0, y0)`: evaluates f(t0, y0), clears the statistics and the
-    /// controller's memory.
-    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()>;
-    /// Continues from a state changed from outside (an event handler): discards the FSAL stage and the
-    /// dense output, re-evaluates f(t, y); keeps the statistics and the controller's error memory.
-    fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()>;
-    /// Hairer's initial step guess (one extra evaluation of f), at most `h_max`, forward in time.
-    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64;
-    /// Tries a step of size `h > 0`; on acceptance the state advances, and the next proposal is at most
-    /// `h_max`.
-    fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt>;
-    /// Makes [`dense`](AdaptiveStepper::dense) valid over the last accepted step (may evaluate extra
-    /// stages: DOP853 needs three). Fails if no step has been accepted since the last (re)start.
-    fn prepare_dense(&mut self, problem: &P) -> Result<()>;
-    /// The interpolant of the last accepted step (after [`prepare_dense`](AdaptiveStepper::prepare_dense)).
-    fn dense(&self) -> &DenseOutput;
-    /// Current time.
-    fn t(&self) -> f64;
-    /// Current state.
-    fn y(&self) -> &[f64];
-    /// Size of the last accepted step, if any since the last reset.
-    fn last_step(&self) -> Option<f64>;
-    /// Work done since the last reset.
-    fn stats(&self) -> &Stats;
-    /// The boundary of the stability region on the negative real axis that Hairer's stiffness test
-    /// compares h·|λ| with (DOPRI5 3.25, DOP853 6.1); `None` (the default) if the solver has no test.
-    fn stiffness_bound(&self) -> Option<f64> {
-        None
-    }
-    /// Hairer's estimate h·|λ| ≈ h‖f(t + h, y₁) − f(t + h, Y)‖ / ‖y₁ − Y‖ of the last accepted step, from
-    /// two of its own stages at t + h (no extra evaluation); valid right after an accepted attempt, `None`
-    /// if unavailable.
-    fn h_lambda(&self) -> Option<f64> {
-        None
-    }
-}
 
 /// Where f(t, y) at the current point is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,7 +25,7 @@ enum K0 {
 ///
 /// Each attempt evaluates the stages 2…s (stage 1 is reused: FSAL, or f(t + h, y₁) evaluated after the
 /// previous acceptance as dop853.f does), forms y₁ and the error estimate in one pass, and asks the
-/// [`Controller`]. Dense output is built only when [`prepare_dense`](AdaptiveStepper::prepare_dense) is
+/// [`Controller`]. Dense output is built only when [`prepare_dense`](Adaptive::prepare_dense) is
 /// called. Also a fixed-step [`Stepper`] (no error control), which keeps FSAL reuse.
 #[derive(Debug, Clone)]
 pub struct AdaptiveRk {
@@ -475,12 +407,12 @@ impl AdaptiveRk {
         &self.tableau
     }
 
-    /// See [`AdaptiveStepper::stiffness_bound`].
+    /// See [`Adaptive::stiffness_bound`].
     pub fn stiffness_bound(&self) -> Option<f64> {
         self.data.stiff.as_ref().map(|s| s.2)
     }
 
-    /// See [`AdaptiveStepper::h_lambda`].
+    /// See [`Adaptive::h_lambda`].
     pub fn h_lambda(&self) -> Option<f64> {
         let (m, terms, _) = self.data.stiff.as_ref()?;
         if !self.has_step || self.k0 != K0::AtEnd {
@@ -887,7 +819,7 @@ impl AdaptiveRk {
     }
 
     /// One attempt: `stages` forms the stages, y₁ and the error norm; the controller decides; an accepted
-    /// step moves the state. Shared by [`AdaptiveStepper::attempt`] and [`Specialised`].
+    /// step moves the state. Shared by [`Adaptive::attempt`] and [`Specialised`].
     #[inline(always)]
     fn attempt_with<P: Problem + ?Sized>(
         &mut self,
@@ -939,7 +871,8 @@ impl AdaptiveRk {
     }
 }
 
-impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
+/// One `reset` for both uses, fixed steps and adaptive: f(t0, y0) is evaluated (stage 1 of the first step).
+impl<P: Problem + ?Sized> Method<P> for AdaptiveRk {
     fn name(&self) -> &str {
         self.tableau.name()
     }
@@ -955,6 +888,20 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
         self.start(problem, t0, y0)
     }
 
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        self.y_now()
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Adaptive<P> for AdaptiveRk {
     fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
         self.controller.clear_rejection();
         self.start(problem, t, y)
@@ -1018,20 +965,8 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for AdaptiveRk {
         &self.dense
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        self.y_now()
-    }
-
     fn last_step(&self) -> Option<f64> {
         self.last_step
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 
     fn stiffness_bound(&self) -> Option<f64> {
@@ -1049,7 +984,7 @@ pub(crate) trait RunOn<P: Problem + ?Sized> {
     /// What the computation returns.
     type Output;
     /// Runs on `solver`.
-    fn run<S: AdaptiveStepper<P>>(self, solver: &mut S) -> Self::Output;
+    fn run<S: Adaptive<P>>(self, solver: &mut S) -> Self::Output;
 }
 
 /// An [`AdaptiveRk`] of built-in pair C on dimension N, as its own type: every method is the solver's, but
@@ -1070,9 +1005,7 @@ impl<'a, C: ConstPair, const N: usize> Specialised<'a, C, N> {
     }
 }
 
-impl<P: Problem + ?Sized, C: ConstPair, const N: usize> AdaptiveStepper<P>
-    for Specialised<'_, C, N>
-{
+impl<P: Problem + ?Sized, C: ConstPair, const N: usize> Method<P> for Specialised<'_, C, N> {
     fn name(&self) -> &str {
         self.rk.tableau.name()
     }
@@ -1082,33 +1015,7 @@ impl<P: Problem + ?Sized, C: ConstPair, const N: usize> AdaptiveStepper<P>
     }
 
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        AdaptiveStepper::reset(self.rk, problem, t0, y0)
-    }
-
-    fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
-        AdaptiveStepper::restart(self.rk, problem, t, y)
-    }
-
-    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
-        self.rk.initial_step(problem, tol, h_max)
-    }
-
-    #[inline(always)]
-    fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
-        if self.rk.n != N {
-            // A reset to another dimension rebuilt the solver: back to the dispatching step.
-            return AdaptiveStepper::attempt(self.rk, problem, h, tol, h_max);
-        }
-        self.rk
-            .attempt_with(problem, h, tol, h_max, AdaptiveRk::const_step::<P, C, N>)
-    }
-
-    fn prepare_dense(&mut self, problem: &P) -> Result<()> {
-        self.rk.prepare_dense(problem)
-    }
-
-    fn dense(&self) -> &DenseOutput {
-        AdaptiveStepper::<P>::dense(self.rk)
+        Method::reset(self.rk, problem, t0, y0)
     }
 
     fn t(&self) -> f64 {
@@ -1119,12 +1026,40 @@ impl<P: Problem + ?Sized, C: ConstPair, const N: usize> AdaptiveStepper<P>
         self.rk.y_now()
     }
 
-    fn last_step(&self) -> Option<f64> {
-        self.rk.last_step
-    }
-
     fn stats(&self) -> &Stats {
         &self.rk.stats
+    }
+}
+
+impl<P: Problem + ?Sized, C: ConstPair, const N: usize> Adaptive<P> for Specialised<'_, C, N> {
+    fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
+        Adaptive::restart(self.rk, problem, t, y)
+    }
+
+    fn initial_step(&mut self, problem: &P, tol: &Tolerances, h_max: f64) -> f64 {
+        self.rk.initial_step(problem, tol, h_max)
+    }
+
+    #[inline(always)]
+    fn attempt(&mut self, problem: &P, h: f64, tol: &Tolerances, h_max: f64) -> Result<Attempt> {
+        if self.rk.n != N {
+            // A reset to another dimension rebuilt the solver: back to the dispatching step.
+            return Adaptive::attempt(self.rk, problem, h, tol, h_max);
+        }
+        self.rk
+            .attempt_with(problem, h, tol, h_max, AdaptiveRk::const_step::<P, C, N>)
+    }
+
+    fn prepare_dense(&mut self, problem: &P) -> Result<()> {
+        self.rk.prepare_dense(problem)
+    }
+
+    fn dense(&self) -> &DenseOutput {
+        Adaptive::<P>::dense(self.rk)
+    }
+
+    fn last_step(&self) -> Option<f64> {
+        self.rk.last_step
     }
 
     fn stiffness_bound(&self) -> Option<f64> {
@@ -1138,18 +1073,6 @@ impl<P: Problem + ?Sized, C: ConstPair, const N: usize> AdaptiveStepper<P>
 
 /// Fixed steps without error control (for order studies and fixed-step runs of a pair); FSAL is reused.
 impl<P: Problem + ?Sized> Stepper<P> for AdaptiveRk {
-    fn name(&self) -> &str {
-        self.tableau.name()
-    }
-
-    fn order(&self) -> u32 {
-        self.tableau.method.order
-    }
-
-    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        AdaptiveStepper::reset(self, problem, t0, y0)
-    }
-
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(self.tableau.name(), h)?;
         self.ensure_k0(problem);
@@ -1157,18 +1080,6 @@ impl<P: Problem + ?Sized> Stepper<P> for AdaptiveRk {
         self.stages(problem, h);
         self.accept(problem, h, false);
         Ok(())
-    }
-
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        self.y_now()
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }
 
@@ -1237,7 +1148,7 @@ mod tests {
         let mut s = AdaptiveRk::new(tableau.clone(), y0.len()).unwrap();
         assert!(s.specialised, "{} has a specialised step", tableau.name());
         s.specialised = specialised;
-        AdaptiveStepper::reset(&mut s, p, 0.0, y0).unwrap();
+        Method::reset(&mut s, p, 0.0, y0).unwrap();
         let mut h = s.initial_step(p, tol, t_end);
         let mut bits = vec![h.to_bits()];
         while s.t < t_end {

@@ -1,7 +1,8 @@
 //! The one generic explicit Runge–Kutta loop, over any [`ButcherTableau`].
 
 use super::const_rk::{Terms, const_sum, nonzero_count, stage as const_stage_of};
-use super::{Stepper, check_start, check_step};
+use super::{check_start, check_step};
+use crate::method::{Method, Stepper};
 use crate::tableau::ConstTableau;
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
@@ -372,7 +373,7 @@ impl ExplicitRk {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
+impl<P: Problem + ?Sized> Method<P> for ExplicitRk {
     fn name(&self) -> &str {
         &self.tableau.name
     }
@@ -395,6 +396,20 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
         Ok(())
     }
 
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(&self.tableau.name, h)?;
         if let (Some(fast), true, None) = (self.fast, self.specialised, &self.stage_states) {
@@ -450,18 +465,6 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
         self.stats.rhs_evals += s as u64;
         Ok(())
     }
-
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
-    }
 }
 
 #[cfg(test)]
@@ -481,7 +484,7 @@ mod tests {
         let mut s = ExplicitRk::new(t.clone(), y0.len()).unwrap();
         assert!(s.fast.is_some(), "{} has a specialised step", t.name);
         s.specialised = specialised;
-        Stepper::<P>::reset(&mut s, p, 0.0, y0).unwrap();
+        Method::<P>::reset(&mut s, p, 0.0, y0).unwrap();
         let mut bits = Vec::new();
         for _ in 0..200 {
             s.step(p, h).unwrap();

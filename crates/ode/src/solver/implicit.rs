@@ -23,9 +23,10 @@
 //! analysis is done once in the constructor. Everything else (Newton, reuse, halving, counting) is the
 //! same code as the dense path.
 
-use super::{Stepper, check_start, check_step};
+use super::{check_start, check_step};
 use crate::jacobian::{JacobianEvaluator, JacobianMethod};
 use crate::linalg::{DenseLu, SparseShiftedLu};
+use crate::method::{Method, Stepper};
 use crate::sparsity::{ColoredFd, Pattern};
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
@@ -801,7 +802,7 @@ impl<P: Problem + ?Sized> StepAttempt<P> for ImplicitRk {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for ImplicitRk {
+impl<P: Problem + ?Sized> Method<P> for ImplicitRk {
     fn name(&self) -> &str {
         &self.tableau.name
     }
@@ -828,6 +829,20 @@ impl<P: Problem + ?Sized> Stepper<P> for ImplicitRk {
         self.im.prepare(problem, t0, y0, &mut self.stats)
     }
 
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for ImplicitRk {
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(&self.tableau.name, h)?;
         let (t0, max_halvings) = (self.t, self.opts.max_halvings);
@@ -848,17 +863,5 @@ impl<P: Problem + ?Sized> Stepper<P> for ImplicitRk {
                 Err(failure_error(f, self.stats.steps + 1, t, hs))
             }
         }
-    }
-
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }

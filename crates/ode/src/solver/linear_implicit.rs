@@ -4,8 +4,9 @@ use super::implicit::{
     AttemptFailure, ImplicitOptions, IterationMatrix, StepAttempt, failure_error, sparse_dim_error,
     with_halving,
 };
-use super::{Stepper, check_start, check_step};
+use super::{check_start, check_step};
 use crate::jacobian::JacobianMethod;
+use crate::method::{Method, Stepper};
 use crate::schemes::linear_implicit_euler::{NAME, ORDER};
 use crate::sparsity::Pattern;
 use crate::{Problem, Result, Stats};
@@ -114,7 +115,7 @@ impl<P: Problem + ?Sized> StepAttempt<P> for LinearImplicitEuler {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for LinearImplicitEuler {
+impl<P: Problem + ?Sized> Method<P> for LinearImplicitEuler {
     fn name(&self) -> &str {
         NAME
     }
@@ -137,6 +138,20 @@ impl<P: Problem + ?Sized> Stepper<P> for LinearImplicitEuler {
         self.im.prepare(problem, t0, y0, &mut self.stats)
     }
 
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for LinearImplicitEuler {
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(NAME, h)?;
         let t0 = self.t;
@@ -155,17 +170,5 @@ impl<P: Problem + ?Sized> Stepper<P> for LinearImplicitEuler {
                 Err(failure_error(f, self.stats.steps + 1, t, hs))
             }
         }
-    }
-
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }

@@ -9,8 +9,10 @@ mod radau5;
 mod rosenbrock;
 mod second_order;
 
+/// The solver traits (defined in [`crate::method`]), re-exported where they were first defined.
+pub use crate::method::{Adaptive, AdaptiveStepper, Attempt, Method, Stepper};
+pub use adaptive::AdaptiveRk;
 pub(crate) use adaptive::RunOn;
-pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;
@@ -18,27 +20,7 @@ pub use radau5::{Radau5, Radau5InitialStep};
 pub use rosenbrock::{RODAS_CONTROLLER, Rosenbrock, RosenbrockTableau};
 pub use second_order::{SplittingSolver, StormerVerlet, VelocityVerlet};
 
-use crate::{Error, Problem, Result, Stats};
-
-/// A one-step solver advancing its own state `(t, y)` by steps of a given size.
-///
-/// Implemented by every fixed-step scheme; the driver [`crate::integrate_fixed`] calls it in a loop.
-pub trait Stepper<P: Problem + ?Sized> {
-    /// The scheme's kebab-case name.
-    fn name(&self) -> &str;
-    /// The scheme's global order of convergence.
-    fn order(&self) -> u32;
-    /// Restarts from `(t0, y0)`. Allocates only if the dimension changes; checks `y0` against the problem.
-    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()>;
-    /// Advances the state by `h > 0`. Never allocates.
-    fn step(&mut self, problem: &P, h: f64) -> Result<()>;
-    /// Current time.
-    fn t(&self) -> f64;
-    /// Current state.
-    fn y(&self) -> &[f64];
-    /// Work done since the last reset.
-    fn stats(&self) -> &Stats;
-}
+use crate::{Error, Problem, Result};
 
 /// Rejects steps a student might pass by mistake, with the scheme's name in the message.
 #[inline(always)]

@@ -7,13 +7,13 @@
 //! by a complex LU: the flop count is the same (8n³/3 for both), it needs no second faer entry point in
 //! `linalg`, and the real factorization already never allocates; the price is twice the storage of E₂.
 
-use super::adaptive::{AdaptiveStepper, Attempt};
 use super::implicit::IterationMatrix;
-use super::{Stepper, check_finite_state, check_start, check_step};
+use super::{check_finite_state, check_start, check_step};
 use crate::controller::Tolerances;
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
 use crate::linalg::DenseLu;
+use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::problem::check_dim;
 use crate::schemes::radau5 as coef;
 use crate::{Error, Problem, Result, Stats};
@@ -462,7 +462,7 @@ impl Radau5 {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for Radau5 {
+impl<P: Problem + ?Sized> Method<P> for Radau5 {
     fn name(&self) -> &str {
         "radau5"
     }
@@ -488,6 +488,20 @@ impl<P: Problem + ?Sized> Stepper<P> for Radau5 {
         Ok(())
     }
 
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for Radau5 {
     /// One step of size h with a Jacobian at the step's start and Newton iterated to 1e-12 relative
     /// (up to 20 iterations); no error estimate.
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
@@ -516,33 +530,9 @@ impl<P: Problem + ?Sized> Stepper<P> for Radau5 {
             }
         }
     }
-
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
-    }
 }
 
-impl<P: Problem + ?Sized> AdaptiveStepper<P> for Radau5 {
-    fn name(&self) -> &str {
-        "radau5"
-    }
-
-    fn order(&self) -> u32 {
-        5
-    }
-
-    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        Stepper::<P>::reset(self, problem, t0, y0)
-    }
-
+impl<P: Problem + ?Sized> Adaptive<P> for Radau5 {
     fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
         check_dim(problem, y, "the restarted state")?;
         check_finite_state(y)?;
@@ -679,19 +669,7 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Radau5 {
         &self.dense
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-
     fn last_step(&self) -> Option<f64> {
         self.has_step.then_some(self.h_old)
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }

@@ -13,13 +13,13 @@
 //! y₁ = R(hλ) y with R(z) = 1 + z mᵀ(Γ⁻¹ − z(I + A))⁻¹𝟙, Γ⁻¹ = diag(1/γ) − C, which equals the
 //! untransformed 1 + z bᵀ(I − z(α + Γ))⁻¹𝟙 of the notation ([`RosenbrockTableau::stability`]).
 
-use super::adaptive::{AdaptiveStepper, Attempt};
 use super::implicit::{AttemptFailure, IterationMatrix, failure_error};
-use super::{Stepper, check_finite_state, check_start, check_step};
+use super::{check_finite_state, check_start, check_step};
 use crate::controller::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
 use crate::linalg::SparseShiftedLu;
+use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::problem::check_dim;
 use crate::sparsity::{ColoredFd, Pattern};
 use crate::{Error, Problem, Result, Stats};
@@ -441,7 +441,7 @@ impl Rosenbrock {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
+impl<P: Problem + ?Sized> Method<P> for Rosenbrock {
     fn name(&self) -> &str {
         self.tab.name
     }
@@ -479,6 +479,20 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
         }
     }
 
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(self.tab.name, h)?;
         match self.trial(problem, h) {
@@ -490,18 +504,6 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
             }
             Err(f) => Err(failure_error(f, self.stats.steps + 1, self.t, h)),
         }
-    }
-
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }
 
@@ -521,19 +523,7 @@ fn error_norm(tol: &Tolerances, y: &[f64], y1: &[f64], e: &[f64]) -> f64 {
 /// (t, y) is kept and only I − γhJ is refactored for the smaller step, as `rodas.f` does. Dense output is
 /// the method's own continuous extension when the tableau has one (RODAS4: order 3, no extra evaluation),
 /// otherwise the cubic Hermite interpolant (one extra evaluation of f when asked for).
-impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
-    fn name(&self) -> &str {
-        self.tab.name
-    }
-
-    fn order(&self) -> u32 {
-        self.tab.order
-    }
-
-    fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
-        Stepper::<P>::reset(self, problem, t0, y0)
-    }
-
+impl<P: Problem + ?Sized> Adaptive<P> for Rosenbrock {
     fn restart(&mut self, problem: &P, t: f64, y: &[f64]) -> Result<()> {
         check_dim(problem, y, "the restarted state")?;
         check_finite_state(y)?;
@@ -647,19 +637,7 @@ impl<P: Problem + ?Sized> AdaptiveStepper<P> for Rosenbrock {
         &self.dense
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-
     fn last_step(&self) -> Option<f64> {
         self.has_step.then_some(self.t - self.t_prev)
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }

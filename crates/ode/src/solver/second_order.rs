@@ -1,6 +1,7 @@
 //! The Verlet family: schemes for p'' = a(t, p) on the state `[p; v]`.
 
-use super::{Stepper, check_start, check_step};
+use super::{check_start, check_step};
+use crate::method::{Method, Stepper};
 use crate::problem::SecondOrder;
 use crate::schemes::splitting::Splitting;
 use crate::schemes::{velocity_verlet, verlet};
@@ -68,13 +69,15 @@ impl StormerVerlet {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for StormerVerlet {
+impl<P: Problem + ?Sized> Method<P> for StormerVerlet {
     fn name(&self) -> &str {
         verlet::NAME
     }
+
     fn order(&self) -> u32 {
         verlet::ORDER
     }
+
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
         check_start(problem, t0, y0)?;
         let so = second_order_of(problem, verlet::NAME)?;
@@ -90,6 +93,21 @@ impl<P: Problem + ?Sized> Stepper<P> for StormerVerlet {
         self.stats.rhs_evals = 1;
         Ok(())
     }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for StormerVerlet {
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(verlet::NAME, h)?;
         let so = second_order_of(problem, verlet::NAME)?;
@@ -124,15 +142,6 @@ impl<P: Problem + ?Sized> Stepper<P> for StormerVerlet {
         self.stats.rhs_evals += 1;
         Ok(())
     }
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn stats(&self) -> &Stats {
-        &self.stats
-    }
 }
 
 /// Velocity Verlet; see [`crate::schemes::velocity_verlet`].
@@ -160,13 +169,15 @@ impl VelocityVerlet {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for VelocityVerlet {
+impl<P: Problem + ?Sized> Method<P> for VelocityVerlet {
     fn name(&self) -> &str {
         velocity_verlet::NAME
     }
+
     fn order(&self) -> u32 {
         velocity_verlet::ORDER
     }
+
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
         check_start(problem, t0, y0)?;
         let so = second_order_of(problem, velocity_verlet::NAME)?;
@@ -181,6 +192,21 @@ impl<P: Problem + ?Sized> Stepper<P> for VelocityVerlet {
         self.stats.rhs_evals = 1;
         Ok(())
     }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for VelocityVerlet {
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(velocity_verlet::NAME, h)?;
         let so = second_order_of(problem, velocity_verlet::NAME)?;
@@ -198,15 +224,6 @@ impl<P: Problem + ?Sized> Stepper<P> for VelocityVerlet {
         self.stats.steps += 1;
         self.stats.rhs_evals += 1;
         Ok(())
-    }
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }
 
@@ -275,13 +292,15 @@ impl SplittingSolver {
     }
 }
 
-impl<P: Problem + ?Sized> Stepper<P> for SplittingSolver {
+impl<P: Problem + ?Sized> Method<P> for SplittingSolver {
     fn name(&self) -> &str {
         self.method.name
     }
+
     fn order(&self) -> u32 {
         self.method.order
     }
+
     fn reset(&mut self, problem: &P, t0: f64, y0: &[f64]) -> Result<()> {
         check_start(problem, t0, y0)?;
         let so = second_order_of(problem, self.method.name)?;
@@ -294,6 +313,21 @@ impl<P: Problem + ?Sized> Stepper<P> for SplittingSolver {
         self.stats = Stats::default();
         Ok(())
     }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}
+
+impl<P: Problem + ?Sized> Stepper<P> for SplittingSolver {
     fn step(&mut self, problem: &P, h: f64) -> Result<()> {
         check_step(self.method.name, h)?;
         let so = second_order_of(problem, self.method.name)?;
@@ -320,14 +354,5 @@ impl<P: Problem + ?Sized> Stepper<P> for SplittingSolver {
         }
         self.stats.steps += 1;
         Ok(())
-    }
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn stats(&self) -> &Stats {
-        &self.stats
     }
 }
