@@ -9,7 +9,7 @@ use stepwise_ode::{
 #[track_caller]
 fn assert_invalid<T>(r: Result<T, Error>, needles: &[&str]) -> String {
     match r {
-        Err(Error::InvalidInput { what }) => {
+        Err(Error::InvalidInput { what, .. }) => {
             for n in needles {
                 assert!(what.contains(n), "message {what:?} should mention {n:?}");
             }

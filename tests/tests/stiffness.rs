@@ -141,7 +141,7 @@ fn other_pairs_have_no_test_and_zero_interval_is_invalid() {
         adaptive_stepper(&Scheme::by_name("dopri5").unwrap(), p, e.t0, &e.y0, None).unwrap();
     let err = integrate_adaptive(p, s.as_mut(), e.t_end, &opts(1e-6, Some(0)), |_| {}).unwrap_err();
     assert!(
-        matches!(err, Error::InvalidInput { ref what } if what.contains("stiffness_check")),
+        matches!(err, Error::InvalidInput { ref what, .. } if what.contains("stiffness_check")),
         "{err}"
     );
 }

@@ -106,7 +106,7 @@ fn rk4_parts() -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
 #[track_caller]
 fn assert_invalid(r: Result<ButcherTableau, Error>, needle: &str) {
     match r {
-        Err(Error::InvalidInput { what }) => {
+        Err(Error::InvalidInput { what, .. }) => {
             assert!(
                 what.contains(needle),
                 "message {what:?} should mention {needle:?}"
@@ -168,7 +168,7 @@ fn an_implicit_tableau_is_refused_by_the_explicit_loop() {
     .unwrap();
     assert!(!t.is_explicit());
     match stepwise_ode::solver::ExplicitRk::new(t, 1) {
-        Err(Error::InvalidInput { what }) => assert!(what.contains("implicit"), "{what}"),
+        Err(Error::InvalidInput { what, .. }) => assert!(what.contains("implicit"), "{what}"),
         other => panic!("expected InvalidInput, got {other:?}"),
     }
 }
@@ -201,7 +201,7 @@ fn splitting_coefficients_are_consistent() {
         drifts: &[1.0],
     };
     match SplittingSolver::new(bad, 1) {
-        Err(Error::InvalidInput { what }) => assert!(what.contains("sum"), "{what}"),
+        Err(Error::InvalidInput { what, .. }) => assert!(what.contains("sum"), "{what}"),
         other => panic!("expected InvalidInput, got {other:?}"),
     }
 }

@@ -88,13 +88,15 @@ impl ControllerParams {
             return Err(Error::invalid(format!(
                 "controller: safety must lie in (0, 1], got {}",
                 self.safety
-            )));
+            ))
+            .with_param(crate::Param::Controller));
         }
         if !(ok(self.alpha) && self.alpha > 0.0 && ok(self.beta) && self.beta >= 0.0) {
             return Err(Error::invalid(format!(
                 "controller: need α > 0 and β ≥ 0, got α = {}, β = {}",
                 self.alpha, self.beta
-            )));
+            ))
+            .with_param(crate::Param::Controller));
         }
         if !(ok(self.ratio_min)
             && ok(self.ratio_max)
@@ -105,13 +107,14 @@ impl ControllerParams {
             return Err(Error::invalid(format!(
                 "controller: the step ratio bounds must satisfy 0 < ratio_min < 1 < ratio_max, got [{}, {}]",
                 self.ratio_min, self.ratio_max
-            )));
+            )).with_param(crate::Param::Controller));
         }
         if !(ok(self.err_floor) && self.err_floor > 0.0 && self.err_floor < 1.0) {
             return Err(Error::invalid(format!(
                 "controller: err_floor must lie in (0, 1), got {}",
                 self.err_floor
-            )));
+            ))
+            .with_param(crate::Param::Controller));
         }
         Ok(())
     }
@@ -222,21 +225,25 @@ impl Tolerance {
         }
     }
 
-    fn check(&self, what: &str, dim: usize) -> Result<()> {
+    fn check(&self, param: crate::Param, dim: usize) -> Result<()> {
+        let what = param.name();
         let bad = |x: f64| !(x.is_finite() && x >= 0.0);
         match self {
             Tolerance::Scalar(x) if bad(*x) => Err(Error::invalid(format!(
                 "{what} must be a finite number ≥ 0, got {x}"
-            ))),
+            ))
+            .with_param(param)),
             Tolerance::PerComponent(v) if v.len() != dim => Err(Error::invalid(format!(
                 "{what} has {} components but the problem has dimension {dim}",
                 v.len()
-            ))),
+            ))
+            .with_param(param)),
             Tolerance::PerComponent(v) => match v.iter().position(|&x| bad(x)) {
                 Some(i) => Err(Error::invalid(format!(
                     "component {i} of {what} must be a finite number ≥ 0, got {}",
                     v[i]
-                ))),
+                ))
+                .with_param(param)),
                 None => Ok(()),
             },
             Tolerance::Scalar(_) => Ok(()),
@@ -271,12 +278,13 @@ impl Tolerances {
     /// Checks that every tolerance is finite and ≥ 0, that per-component ones have `dim` entries, and that
     /// no component has both tolerances zero.
     pub fn validate(&self, dim: usize) -> Result<()> {
-        self.rtol.check("rtol", dim)?;
-        self.atol.check("atol", dim)?;
+        self.rtol.check(crate::Param::Rtol, dim)?;
+        self.atol.check(crate::Param::Atol, dim)?;
         if let Some(i) = (0..dim).find(|&i| self.rtol.get(i) == 0.0 && self.atol.get(i) == 0.0) {
             return Err(Error::invalid(format!(
                 "rtol and atol are both 0 for component {i}: no error would ever be small enough"
-            )));
+            ))
+            .with_param(crate::Param::Atol));
         }
         Ok(())
     }

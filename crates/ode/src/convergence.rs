@@ -77,12 +77,14 @@ pub fn convergence_study<P: Problem + ?Sized>(
             "the reference solution has {} components but the problem has dimension {}",
             reference.len(),
             problem.dim()
-        )));
+        ))
+        .with_param(crate::Param::Reference));
     }
     if levels == 0 || levels > 40 {
-        return Err(Error::invalid(format!(
-            "levels must be between 1 and 40, got {levels}"
-        )));
+        return Err(
+            Error::invalid(format!("levels must be between 1 and 40, got {levels}"))
+                .with_param(crate::Param::Levels),
+        );
     }
     let ymax = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let window_lo = 1e3 * f64::EPSILON * ymax.max(f64::MIN_POSITIVE);

@@ -47,13 +47,14 @@ impl FixedOptions {
                 "the step size must be a positive finite number, got h = {} (to integrate backward in time, \
                  negate the velocities and run forward)",
                 self.h
-            )));
+            )).with_param(crate::Param::H));
         }
         if !self.t_end.is_finite() {
             return Err(Error::invalid(format!(
                 "the end time must be finite, got t_end = {}",
                 self.t_end
-            )));
+            ))
+            .with_param(crate::Param::TEnd));
         }
         Ok(())
     }
@@ -66,14 +67,14 @@ impl FixedOptions {
                 "the end time t_end = {} is before the start time t0 = {t0}; integrate backward by negating \
                  the velocities and running forward",
                 self.t_end
-            )));
+            )).with_param(crate::Param::TEnd));
         }
         let n = self.steps_from(t0);
         if n > self.max_steps {
             return Err(Error::invalid(format!(
                 "h = {} needs {n} steps to go from t0 = {t0} to t_end = {}, more than the limit of {}",
                 self.h, self.t_end, self.max_steps
-            )));
+            )).with_param(crate::Param::MaxSteps));
         }
         Ok(())
     }

@@ -99,35 +99,41 @@ impl AdaptiveOptions {
         if !t_end.is_finite() {
             return Err(Error::invalid(format!(
                 "the end time must be finite, got t_end = {t_end}"
-            )));
+            ))
+            .with_param(crate::Param::TEnd));
         }
         if t_end < t0 {
             return Err(Error::invalid(format!(
                 "the end time t_end = {t_end} is before the start time t0 = {t0}; integrate backward by \
                  negating the velocities and running forward"
-            )));
+            )).with_param(crate::Param::TEnd));
         }
         if let Some(h0) = self.h0 {
             if !(h0.is_finite() && h0 > 0.0) {
                 return Err(Error::invalid(format!(
                     "the initial step h0 must be a positive finite number, got {h0}"
-                )));
+                ))
+                .with_param(crate::Param::H0));
             }
         }
         if let Some(hm) = self.h_max {
             if !(hm.is_finite() && hm > 0.0) {
                 return Err(Error::invalid(format!(
                     "the largest step h_max must be a positive finite number, got {hm}"
-                )));
+                ))
+                .with_param(crate::Param::HMax));
             }
         }
         if self.max_steps == 0 {
-            return Err(Error::invalid("max_steps must be at least 1"));
+            return Err(
+                Error::invalid("max_steps must be at least 1").with_param(crate::Param::MaxSteps)
+            );
         }
         if self.stiffness_check == Some(0) {
             return Err(Error::invalid(
                 "stiffness_check must be at least 1 (steps between tests), or None to disable it",
-            ));
+            )
+            .with_param(crate::Param::StiffnessCheck));
         }
         if let Some(c) = &self.controller {
             c.validate()?;
@@ -136,7 +142,8 @@ impl AdaptiveOptions {
             return Err(Error::invalid(format!(
                 "t_eval[{i}] = {} is not a finite time",
                 self.t_eval[i]
-            )));
+            ))
+            .with_param(crate::Param::TEval));
         }
         if let Some(i) = self.t_eval.windows(2).position(|w| w[1] < w[0]) {
             return Err(Error::invalid(format!(
@@ -144,13 +151,15 @@ impl AdaptiveOptions {
                 i + 1,
                 self.t_eval[i + 1],
                 self.t_eval[i]
-            )));
+            ))
+            .with_param(crate::Param::TEval));
         }
         if let (Some(&first), Some(&last)) = (self.t_eval.first(), self.t_eval.last()) {
             if first < t0 || last > t_end {
                 return Err(Error::invalid(format!(
                     "t_eval must lie within [t0, t_end] = [{t0}, {t_end}], got [{first}, {last}]"
-                )));
+                ))
+                .with_param(crate::Param::TEval));
             }
         }
         Ok(())
@@ -610,7 +619,8 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
         return Err(Error::invalid(format!(
             "scheme {} is an implicit method, not an embedded pair: build it with adaptive_stepper",
             scheme.name()
-        )));
+        ))
+        .with_param(crate::Param::Scheme));
     }
     let Some(tableau) = scheme.embedded() else {
         return Err(Error::invalid(format!(
@@ -618,7 +628,8 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
              adaptive scheme ({})",
             scheme.name(),
             crate::schemes::ADAPTIVE_NAMES.join(", ")
-        )));
+        ))
+        .with_param(crate::Param::Scheme));
     };
     let params = controller.unwrap_or(tableau.controller);
     let mut s = AdaptiveRk::with_controller(tableau.clone(), problem.dim(), params)?;
@@ -655,7 +666,8 @@ pub fn adaptive_stepper<P: Problem + ?Sized>(
                 "scheme radau5 uses its own predictive (Gustafsson) step-size controller; \
                  a custom controller is not supported"
                     .to_string(),
-            ));
+            )
+            .with_param(crate::Param::Controller));
         }
         let mut s =
             crate::solver::Radau5::new(problem.dim(), crate::jacobian::JacobianMethod::Auto)?;

@@ -9,6 +9,10 @@ pub enum Error {
     /// The caller passed something that cannot be integrated (negative step, NaN, wrong dimension, ...).
     #[error("invalid input: {what}")]
     InvalidInput {
+        /// The caller's parameter that holds the invalid value, when it is one ([`Param`]); `None` when the
+        /// input as a whole does not fit (a problem the scheme cannot integrate, dense output asked for too
+        /// early, ...). Front ends name their own flag from it instead of parsing `what`.
+        param: Option<Param>,
         /// What is wrong, in words a student understands.
         what: String,
     },
@@ -84,10 +88,139 @@ pub enum Error {
     },
 }
 
+/// The caller parameters an [`Error::InvalidInput`] can name: the vocabulary of the option structs and
+/// constructors of this crate, spelled as their fields are ([`name`](Param::name)).
+///
+/// | variant | field or argument |
+/// |---|---|
+/// | `H` | the fixed step `h` ([`crate::FixedOptions`], `Stepper::step`) |
+/// | `T0`, `TEnd` | start and end time of a solve |
+/// | `Y0` | the initial (or restarted) state: its dimension and finiteness |
+/// | `Rtol`, `Atol` | the tolerances of an adaptive solve |
+/// | `H0`, `HMax`, `MaxSteps`, `TEval`, `StiffnessCheck` | the other fields of the driver options |
+/// | `Controller` | step-size controller constants ([`crate::controller::ControllerParams`]) |
+/// | `Jacobian` | the Jacobian method, and what the problem must provide for it |
+/// | `Implicit` | the other implicit-solver options (Newton tolerances, reuse thresholds, typical scale) |
+/// | `Scheme` | the scheme: unknown name, or one that does not fit the problem or the mode (adaptive) |
+/// | `Tableau` | a tableau's coefficients (Butcher, embedded pair, Rosenbrock, splitting) |
+/// | `Pattern` | a sparsity pattern |
+/// | `Problem` | the problem: an unknown zoo name, or constructor arguments of a zoo problem |
+/// | `Levels` | the number of halvings of a convergence study |
+/// | `Reference` | the reference solution of a convergence study |
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Param {
+    /// The fixed step size `h`.
+    H,
+    /// The start time `t0`.
+    T0,
+    /// The end time `t_end`.
+    TEnd,
+    /// The initial state `y0`.
+    Y0,
+    /// The relative tolerance `rtol`.
+    Rtol,
+    /// The absolute tolerance `atol`.
+    Atol,
+    /// The initial step `h0` of an adaptive solve.
+    H0,
+    /// The largest step `h_max`.
+    HMax,
+    /// The step budget `max_steps`.
+    MaxSteps,
+    /// The output times `t_eval`.
+    TEval,
+    /// The interval of the stiffness test, `stiffness_check`.
+    StiffnessCheck,
+    /// The controller constants.
+    Controller,
+    /// The Jacobian method.
+    Jacobian,
+    /// The other implicit-solver options.
+    Implicit,
+    /// The scheme.
+    Scheme,
+    /// A tableau's coefficients.
+    Tableau,
+    /// A sparsity pattern.
+    Pattern,
+    /// The problem.
+    Problem,
+    /// The number of levels of a convergence study.
+    Levels,
+    /// The reference solution of a convergence study.
+    Reference,
+}
+
+impl Param {
+    /// The parameter as its field is spelled (`"h"`, `"t_end"`, `"rtol"`, `"jacobian"`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Param::H => "h",
+            Param::T0 => "t0",
+            Param::TEnd => "t_end",
+            Param::Y0 => "y0",
+            Param::Rtol => "rtol",
+            Param::Atol => "atol",
+            Param::H0 => "h0",
+            Param::HMax => "h_max",
+            Param::MaxSteps => "max_steps",
+            Param::TEval => "t_eval",
+            Param::StiffnessCheck => "stiffness_check",
+            Param::Controller => "controller",
+            Param::Jacobian => "jacobian",
+            Param::Implicit => "implicit",
+            Param::Scheme => "scheme",
+            Param::Tableau => "tableau",
+            Param::Pattern => "pattern",
+            Param::Problem => "problem",
+            Param::Levels => "levels",
+            Param::Reference => "reference",
+        }
+    }
+}
+
+impl std::fmt::Display for Param {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl Error {
-    /// Shorthand for [`Error::InvalidInput`].
+    /// Shorthand for [`Error::InvalidInput`] that names no parameter.
     pub fn invalid(what: impl Into<String>) -> Self {
-        Error::InvalidInput { what: what.into() }
+        Error::InvalidInput {
+            param: None,
+            what: what.into(),
+        }
+    }
+
+    /// Shorthand for [`Error::InvalidInput`] naming the caller's parameter `param`.
+    pub fn invalid_param(param: Param, what: impl Into<String>) -> Self {
+        Error::InvalidInput {
+            param: Some(param),
+            what: what.into(),
+        }
+    }
+
+    /// This error naming `param`, if it is an [`Error::InvalidInput`] (any other error is returned as it is):
+    /// `Error::invalid(what).with_param(Param::H)` equals `Error::invalid_param(Param::H, what)`.
+    pub fn with_param(self, param: Param) -> Self {
+        match self {
+            Error::InvalidInput { what, .. } => Error::InvalidInput {
+                param: Some(param),
+                what,
+            },
+            e => e,
+        }
+    }
+
+    /// The parameter an [`Error::InvalidInput`] names, if any (`None` for every other variant).
+    pub fn param(&self) -> Option<Param> {
+        match self {
+            Error::InvalidInput { param, .. } => *param,
+            _ => None,
+        }
     }
 }
 

@@ -490,14 +490,16 @@ where
         return Err(Error::invalid(format!(
             "t_eval must be non-decreasing, but t_eval[{}] < t_eval[{i}]",
             i + 1
-        )));
+        ))
+        .with_param(crate::Param::TEval));
     }
     if let (Some(&first), Some(&last)) = (t_eval.first(), t_eval.last()) {
         if !(first >= t0 && last <= opts.t_end) {
             return Err(Error::invalid(format!(
                 "t_eval must lie within [t0, t_end] = [{t0}, {}], got [{first}, {last}]",
                 opts.t_end
-            )));
+            ))
+            .with_param(crate::Param::TEval));
         }
     }
     ws.fit(n);

@@ -59,7 +59,8 @@ impl JacobianMethod {
                 return Err(Error::invalid(format!(
                     "unknown Jacobian method '{name}'; known methods: {}",
                     Self::NAMES.join(", ")
-                )));
+                ))
+                .with_param(crate::Param::Jacobian));
             }
         })
     }
@@ -110,7 +111,7 @@ impl JacobianEvaluator {
         if !(typical_scale.is_finite() && typical_scale > 0.0) {
             return Err(Error::invalid(format!(
                 "the typical scale of the finite-difference increments must be positive and finite, got {typical_scale}"
-            )));
+            )).with_param(crate::Param::Implicit));
         }
         Ok(Self {
             requested: method,
@@ -144,7 +145,7 @@ impl JacobianEvaluator {
                 self.n,
                 problem.dim(),
                 y.len()
-            )));
+            )).with_param(crate::Param::Y0));
         }
         match self.requested {
             JacobianMethod::Auto | JacobianMethod::Analytic => {
@@ -159,7 +160,7 @@ impl JacobianEvaluator {
                     Err(Error::invalid(
                         "the analytic Jacobian was requested but the problem provides none \
                          (choose finite-difference, or dual if it has a scalar-generic right-hand side)",
-                    ))
+                    ).with_param(crate::Param::Jacobian))
                 }
             }
             JacobianMethod::FiniteDifference => {
@@ -178,7 +179,7 @@ impl JacobianEvaluator {
                     return Err(Error::invalid(
                         "dual-number (forward-mode) differentiation was requested but the problem has no \
                          scalar-generic right-hand side (rhs_dual); choose analytic or finite-difference",
-                    ));
+                    ).with_param(crate::Param::Jacobian));
                 }
                 // The probe only showed that rhs_dual exists; now compute the full Jacobian with it.
                 let _ = self.evaluate_into(problem, t, y, jac, stats);

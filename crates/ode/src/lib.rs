@@ -53,7 +53,7 @@ pub use driver_adaptive::{
     integrate_adaptive_with_events, solve_adaptive, solve_adaptive_with_events,
 };
 pub use dual::Dual;
-pub use error::{Error, Result};
+pub use error::{Error, Param, Result};
 pub use events::{
     Direction, Event, EventAction, EventRecord, EventWorkspace, integrate_fixed_with_events,
     integrate_fixed_with_events_in, solve_fixed_with_events,

@@ -151,7 +151,8 @@ pub fn check_dim(problem: &(impl Problem + ?Sized), y: &[f64], what: &str) -> cr
             "{what} has {} components but the problem has dimension {}",
             y.len(),
             problem.dim()
-        )));
+        ))
+        .with_param(crate::Param::Y0));
     }
     Ok(())
 }

@@ -28,7 +28,8 @@ impl Pattern {
         if let Some(&(i, j)) = entries.iter().find(|&&(i, j)| i >= n || j >= n) {
             return Err(Error::invalid(format!(
                 "sparsity pattern entry ({i}, {j}) is outside the {n}×{n} matrix"
-            )));
+            ))
+            .with_param(crate::Param::Pattern));
         }
         let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
         for &(i, j) in entries {
@@ -230,7 +231,8 @@ impl ColoredFd {
         if !(typical.is_finite() && typical > 0.0) {
             return Err(Error::invalid(format!(
                 "the typical scale of finite differences must be positive and finite, got {typical}"
-            )));
+            ))
+            .with_param(crate::Param::Implicit));
         }
         let coloring = color_columns(&pattern);
         let n = pattern.n;

@@ -58,12 +58,13 @@ impl ButcherTableau {
     ) -> Result<Self> {
         let s = b.len();
         if s == 0 {
-            return Err(Error::invalid("a Butcher tableau needs at least one stage"));
+            return Err(Error::invalid("a Butcher tableau needs at least one stage")
+                .with_param(crate::Param::Tableau));
         }
         if a.len() != s || a.iter().any(|row| row.len() != s) || c.len() != s {
             return Err(Error::invalid(format!(
                 "Butcher tableau sizes disagree: b has {s} entries, so A must be {s}x{s} and c must have {s}"
-            )));
+            )).with_param(crate::Param::Tableau));
         }
         let t = Self {
             name: Cow::Owned(name.into()),
@@ -95,7 +96,8 @@ impl ButcherTableau {
             return Err(Error::invalid(format!(
                 "tableau {}: a coefficient is not finite",
                 self.name
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         for i in 0..self.stages {
             let row: f64 = (0..self.stages).map(|j| self.a(i, j)).sum();
@@ -103,7 +105,8 @@ impl ButcherTableau {
                 return Err(Error::invalid(format!(
                     "tableau {}: row {i} of A sums to {row} but c[{i}] = {}",
                     self.name, self.c[i]
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
         }
         let sb: f64 = self.b.iter().sum();
@@ -111,7 +114,8 @@ impl ButcherTableau {
             return Err(Error::invalid(format!(
                 "tableau {}: the weights b sum to {sb}, not 1",
                 self.name
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         Ok(())
     }

@@ -223,14 +223,16 @@ impl EmbeddedTableau {
             return Err(Error::invalid(format!(
                 "pair {name}: b_hat has {} entries, the method {s} stages",
                 self.b_hat.len()
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         if let ErrorEstimate::Blended { b_tilde, .. } = self.error {
             if b_tilde.len() != s {
                 return Err(Error::invalid(format!(
                     "pair {name}: b_tilde has {} entries, the method {s} stages",
                     b_tilde.len()
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
         }
         if self.fsal {
@@ -240,7 +242,8 @@ impl EmbeddedTableau {
             if !ok {
                 return Err(Error::invalid(format!(
                     "pair {name} claims FSAL but its last row of A is not b (or c_s ≠ 1)"
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
         }
         let m = self.total_stages();
@@ -250,7 +253,8 @@ impl EmbeddedTableau {
                 "pair {name}: the dense output's extra stages need {} coefficients, got {}",
                 nx * m,
                 self.dense.extra_a.len()
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         let a = self.extended_a();
         let c = self.extended_c();
@@ -258,33 +262,38 @@ impl EmbeddedTableau {
             if (i..m).any(|j| a[i * m + j] != 0.0) {
                 return Err(Error::invalid(format!(
                     "pair {name}: extended stage {i} uses itself or a later stage"
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
             let row: f64 = a[i * m..(i + 1) * m].iter().sum();
             if (row - c[i]).abs() > TOL * (1.0 + c[i].abs()) {
                 return Err(Error::invalid(format!(
                     "pair {name}: extended row {i} sums to {row} but c[{i}] = {}",
                     c[i]
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
         }
         let sh: f64 = self.b_hat.iter().sum();
         if (sh - 1.0).abs() > TOL {
             return Err(Error::invalid(format!(
                 "pair {name}: the embedded weights sum to {sh}, not 1"
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         match self.dense.form {
             DenseForm::Hairer { d } if d.len() % m != 0 => {
                 return Err(Error::invalid(format!(
                     "pair {name}: dense rows d must have {m} entries each"
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
             DenseForm::Monomial { r, degree } if r.len() != m * degree => {
                 return Err(Error::invalid(format!(
                     "pair {name}: monomial dense weights need {} entries",
                     m * degree
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
             _ => {}
         }
@@ -295,7 +304,8 @@ impl EmbeddedTableau {
             if (at1 - b).abs() > 1e-12 * (1.0 + b.abs()) {
                 return Err(Error::invalid(format!(
                     "pair {name}: the dense weight of stage {i} at θ = 1 is {at1}, not b = {b}"
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
         }
         Ok(CheckedParts {

@@ -1181,7 +1181,9 @@ impl Scene {
     /// The scheme, options, the scene's forces and the colliders, validated.
     fn common_parts(&self) -> Result<(Scheme, WorldOptions, Vec<Force>, Vec<Collider>), Error> {
         let scheme = Scheme::by_name(&self.integrator.scheme).map_err(|e| match e {
-            stepwise_ode::Error::InvalidInput { what } => Error::invalid("integrator.scheme", what),
+            stepwise_ode::Error::InvalidInput { what, .. } => {
+                Error::invalid("integrator.scheme", what)
+            }
             other => Error::Ode(other),
         })?;
         let dt = positive("integrator.dt", self.integrator.dt, "seconds")?;

@@ -74,7 +74,7 @@ impl ExplicitRk {
             return Err(Error::invalid(format!(
                 "tableau {} is implicit (A has entries on or above the diagonal); ExplicitRk needs a strictly lower-triangular A",
                 tableau.name
-            )));
+            )).with_param(crate::Param::Tableau));
         }
         let s = tableau.stages;
         let mut coefs = Vec::new();

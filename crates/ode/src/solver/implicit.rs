@@ -73,7 +73,8 @@ impl ImplicitOptions {
         let bad = |what: &str, v: f64, need: &str| {
             Err(Error::invalid(format!(
                 "implicit solver option {what} = {v} is invalid: it must be {need}"
-            )))
+            ))
+            .with_param(crate::Param::Implicit))
         };
         if !(self.typical_scale.is_finite() && self.typical_scale > 0.0) {
             return bad("typical_scale", self.typical_scale, "positive and finite");
@@ -326,7 +327,8 @@ impl SparseIterationMatrix {
             return Err(Error::invalid(
                 "dual-number Jacobians are not available on the sparse path; choose auto, analytic \
                  (the problem's sparse_jacobian) or finite-difference (coloured differences)",
-            ));
+            )
+            .with_param(crate::Param::Jacobian));
         }
         let n = pattern.n();
         Ok(Self {
@@ -355,7 +357,8 @@ impl SparseIterationMatrix {
             return Err(Error::invalid(format!(
                 "the sparsity pattern is {n}×{n} but the problem has dimension {}",
                 problem.dim()
-            )));
+            ))
+            .with_param(crate::Param::Pattern));
         }
         match self.requested {
             JacobianMethod::Auto | JacobianMethod::Analytic => {
@@ -370,7 +373,7 @@ impl SparseIterationMatrix {
                     Err(Error::invalid(
                         "the analytic sparse Jacobian was requested but the problem provides none on this \
                          pattern (Problem::sparse_jacobian returned false); choose finite-difference or auto",
-                    ))
+                    ).with_param(crate::Param::Jacobian))
                 }
             }
             _ => {
@@ -422,7 +425,7 @@ impl SparseIterationMatrix {
 pub(crate) fn sparse_dim_error(n: usize, got: usize) -> Error {
     Error::invalid(format!(
         "the solver was built on a {n}×{n} sparsity pattern but the initial state has {got} components"
-    ))
+    )).with_param(crate::Param::Y0)
 }
 
 /// Turns the failure of the last allowed attempt into the user-facing error.
@@ -564,13 +567,15 @@ impl ImplicitRk {
                 "tableau {} has entries above the diagonal; ImplicitRk handles diagonally implicit \
                  (lower-triangular) tableaux only",
                 tableau.name
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         if tableau.is_explicit() {
             return Err(Error::invalid(format!(
                 "tableau {} is explicit; use ExplicitRk",
                 tableau.name
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         let last = s - 1;
         let fsal = s > 1

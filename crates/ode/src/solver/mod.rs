@@ -57,6 +57,7 @@ fn bad_step(scheme: &str, h: f64) -> Error {
         "scheme {scheme}: the step size must be a positive finite number, got h = {h} \
          (to integrate backward in time, negate the velocities and run forward)"
     ))
+    .with_param(crate::Param::H)
 }
 
 /// The checks every solver's `reset` makes: `y0` has the problem's dimension and is finite, `t0` is finite.
@@ -64,9 +65,10 @@ pub(crate) fn check_start<P: Problem + ?Sized>(problem: &P, t0: f64, y0: &[f64])
     crate::problem::check_dim(problem, y0, "the initial state")?;
     check_finite_state(y0)?;
     if !t0.is_finite() {
-        return Err(Error::invalid(format!(
-            "the start time must be finite, got t0 = {t0}"
-        )));
+        return Err(
+            Error::invalid(format!("the start time must be finite, got t0 = {t0}"))
+                .with_param(crate::Param::T0),
+        );
     }
     Ok(())
 }
@@ -77,7 +79,8 @@ pub(crate) fn check_finite_state(y0: &[f64]) -> Result<()> {
         return Err(Error::invalid(format!(
             "component {i} of the initial state is {}, not a finite number",
             y0[i]
-        )));
+        ))
+        .with_param(crate::Param::Y0));
     }
     Ok(())
 }

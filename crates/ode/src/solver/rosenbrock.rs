@@ -106,7 +106,8 @@ impl RosenbrockTableau {
                 return Err(Error::invalid(format!(
                     "Rosenbrock tableau {}: {what} has {got} entries, expected {want}",
                     self.name
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
         }
         for i in 0..s {
@@ -115,7 +116,7 @@ impl RosenbrockTableau {
                     return Err(Error::invalid(format!(
                         "Rosenbrock tableau {}: a and c must be strictly lower triangular (entry {i},{j})",
                         self.name
-                    )));
+                    )).with_param(crate::Param::Tableau));
                 }
             }
         }
@@ -123,7 +124,8 @@ impl RosenbrockTableau {
             return Err(Error::invalid(format!(
                 "Rosenbrock tableau {}: γ must be positive, got {}",
                 self.name, self.gamma
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         Ok(())
     }
@@ -460,7 +462,8 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
                     self.n,
                     self.n,
                     y0.len()
-                )));
+                ))
+                .with_param(crate::Param::Y0));
             }
             *self = Rosenbrock::new(self.tab, y0.len(), self.method)?;
         }

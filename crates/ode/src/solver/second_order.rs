@@ -15,20 +15,20 @@ fn second_order_of<'p, P: Problem + ?Sized>(
         Error::invalid(format!(
             "scheme {scheme} integrates second-order problems p'' = a(t, p) only; this problem is not given in \
              that form (use a Runge-Kutta scheme such as rk4)"
-        ))
+        )).with_param(crate::Param::Scheme)
     })?;
     if so.velocity_dependent() {
         return Err(Error::invalid(format!(
             "scheme {scheme} needs an acceleration a(t, p) that does not depend on velocity, but this problem's \
              force does (drag, damping or Coriolis terms); use a Runge-Kutta scheme such as rk4"
-        )));
+        )).with_param(crate::Param::Scheme));
     }
     if 2 * so.positions() != problem.dim() {
         return Err(Error::invalid(format!(
             "scheme {scheme}: the problem has dimension {} but declares {} positions (expected half)",
             problem.dim(),
             so.positions()
-        )));
+        )).with_param(crate::Param::Problem));
     }
     Ok(so)
 }
@@ -234,7 +234,8 @@ impl SplittingSolver {
                 method.name,
                 m,
                 method.kicks.len()
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         let sk: f64 = method.kicks.iter().sum();
         let sd: f64 = method.drifts.iter().sum();
@@ -242,7 +243,8 @@ impl SplittingSolver {
             return Err(Error::invalid(format!(
                 "splitting {}: kicks sum to {sk} and drifts to {sd}; both must be 1",
                 method.name
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         Ok(Self {
             method,
