@@ -607,7 +607,8 @@ where
 }
 
 /// The adaptive solver of an embedded pair, started at (t0, y0), with its own controller or `controller`
-/// (allocates); `InvalidInput` for schemes without an error estimate.
+/// (allocates); `InvalidInput` for schemes without an error estimate. Prefer
+/// [`build_solver`](crate::solver::build_solver), of which this is a wrapper.
 pub fn adaptive_solver<P: Problem + ?Sized>(
     scheme: &Scheme,
     problem: &P,
@@ -615,32 +616,13 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
     y0: &[f64],
     controller: Option<ControllerParams>,
 ) -> Result<AdaptiveRk> {
-    if matches!(scheme, Scheme::Rosenbrock(_) | Scheme::Radau5) {
-        return Err(Error::invalid(format!(
-            "scheme {} is an implicit method, not an embedded pair: build it with adaptive_stepper",
-            scheme.name()
-        ))
-        .with_param(crate::Param::Scheme));
-    }
-    let Some(tableau) = scheme.embedded() else {
-        return Err(Error::invalid(format!(
-            "scheme {} has no error estimator, so it cannot adapt its step; use fixed steps or an \
-             adaptive scheme ({})",
-            scheme.name(),
-            crate::schemes::ADAPTIVE_NAMES.join(", ")
-        ))
-        .with_param(crate::Param::Scheme));
-    };
-    let params = controller.unwrap_or(tableau.controller);
-    let mut s = AdaptiveRk::with_controller(tableau.clone(), problem.dim(), params)?;
-    AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
-    Ok(s)
+    adaptive_build(scheme, problem, t0, y0, controller)?.into_pair()
 }
 
 /// The adaptive solver of any scheme with an error estimate — an embedded pair or a Rosenbrock method —
 /// started at (t0, y0), with its own controller or `controller` (allocates); `InvalidInput` for schemes
 /// without an estimate. Rosenbrock methods use the problem's analytic Jacobian when it has one, else finite
-/// differences.
+/// differences. Prefer [`build_solver`](crate::solver::build_solver), of which this is a wrapper.
 pub fn adaptive_stepper<P: Problem + ?Sized>(
     scheme: &Scheme,
     problem: &P,
@@ -648,33 +630,21 @@ pub fn adaptive_stepper<P: Problem + ?Sized>(
     y0: &[f64],
     controller: Option<ControllerParams>,
 ) -> Result<Box<dyn AdaptiveStepper<P>>> {
-    if let Scheme::Rosenbrock(t) = scheme {
-        let mut s = crate::solver::Rosenbrock::new(
-            *t,
-            problem.dim(),
-            crate::jacobian::JacobianMethod::Auto,
-        )?;
-        if let Some(params) = controller {
-            s = s.with_controller(params)?;
-        }
-        AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
-        return Ok(Box::new(s));
-    }
-    if let Scheme::Radau5 = scheme {
-        if controller.is_some() {
-            return Err(Error::invalid(
-                "scheme radau5 uses its own predictive (Gustafsson) step-size controller; \
-                 a custom controller is not supported"
-                    .to_string(),
-            )
-            .with_param(crate::Param::Controller));
-        }
-        let mut s =
-            crate::solver::Radau5::new(problem.dim(), crate::jacobian::JacobianMethod::Auto)?;
-        AdaptiveStepper::reset(&mut s, problem, t0, y0)?;
-        return Ok(Box::new(s));
-    }
-    Ok(Box::new(adaptive_solver(
-        scheme, problem, t0, y0, controller,
-    )?))
+    adaptive_build(scheme, problem, t0, y0, controller)?.into_adaptive()
+}
+
+/// [`build_solver`](crate::solver::build_solver) for adaptive steps with default options but `controller`.
+fn adaptive_build<P: Problem + ?Sized>(
+    scheme: &Scheme,
+    problem: &P,
+    t0: f64,
+    y0: &[f64],
+    controller: Option<ControllerParams>,
+) -> Result<crate::solver::Solver> {
+    let options = crate::solver::SolverOptions {
+        controller,
+        ..Default::default()
+    };
+    let adaptive = crate::solver::Stepping::Adaptive;
+    crate::solver::build_solver(scheme, problem, t0, y0, adaptive, &options)
 }

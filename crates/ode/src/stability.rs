@@ -194,16 +194,6 @@ pub fn oscillator_interval(scheme: &Scheme) -> Interval {
 pub fn scheme_stability_function(
     scheme: &Scheme,
 ) -> Option<impl Fn(Complex64) -> Option<Complex64> + '_> {
-    let t: ButcherTableau = match scheme {
-        Scheme::ExplicitRk(t) | Scheme::Implicit(t) => t.clone(),
-        // On y' = λy the single linear solve is exact: the step is backward Euler's.
-        Scheme::LinearImplicitEuler => {
-            crate::schemes::linear_implicit_euler::STABILITY_TABLEAU.clone()
-        }
-        // A Rosenbrock method's R(z) is that of the Runge–Kutta tableau (α + Γ, b).
-        Scheme::Rosenbrock(r) => r.stability_tableau().ok()?,
-        Scheme::Radau5 => crate::schemes::radau5::tableau(),
-        _ => return None,
-    };
+    let t: ButcherTableau = scheme.stability_tableau()?;
     Some(move |z| rk_stability_function(&t, z))
 }

@@ -1,5 +1,6 @@
 //! Butcher tableaux: the coefficients that define a Runge–Kutta method.
 
+use crate::schemes::SchemeInfo;
 use crate::{Error, Result};
 use std::borrow::Cow;
 
@@ -8,7 +9,12 @@ use std::borrow::Cow;
 ///
 /// The built-in tableaux are `const` values with a citation (see [`crate::schemes`]); a user builds their own
 /// with [`ButcherTableau::new`], which checks consistency.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// A built-in tableau also carries, privately, the registry entry it was taken from: the solvers trust it
+/// (to take the built-in's specialised step, shared data or stiffness bound) only while `a`, `b` and `c` are
+/// still the scheme file's own static storage, so a clone whose coefficients were changed runs the generic
+/// loop ([`crate::schemes::registry`]). Equality and `Debug` ignore it: they are about the coefficients.
+#[derive(Clone)]
 pub struct ButcherTableau {
     /// Kebab-case name, e.g. `"rk4"`.
     pub name: Cow<'static, str>,
@@ -22,6 +28,32 @@ pub struct ButcherTableau {
     pub b: Cow<'static, [f64]>,
     /// Nodes cᵢ.
     pub c: Cow<'static, [f64]>,
+    /// The registry entry of the built-in these coefficients were taken from (see the type's docs).
+    pub(crate) origin: Option<&'static SchemeInfo>,
+}
+
+impl PartialEq for ButcherTableau {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+            && self.order == other.order
+            && self.stages == other.stages
+            && self.a == other.a
+            && self.b == other.b
+            && self.c == other.c
+    }
+}
+
+impl std::fmt::Debug for ButcherTableau {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ButcherTableau")
+            .field("name", &self.name)
+            .field("order", &self.order)
+            .field("stages", &self.stages)
+            .field("a", &self.a)
+            .field("b", &self.b)
+            .field("c", &self.c)
+            .finish()
+    }
 }
 
 /// Tolerance of the consistency checks: the built-in coefficients are exact to rounding.
@@ -44,7 +76,14 @@ impl ButcherTableau {
             a: Cow::Borrowed(a),
             b: Cow::Borrowed(b),
             c: Cow::Borrowed(c),
+            origin: None,
         }
+    }
+
+    /// The same tableau marked as the built-in `info` describes (the scheme files' `TABLEAU`s).
+    pub(crate) const fn built_in(mut self, info: &'static SchemeInfo) -> Self {
+        self.origin = Some(info);
+        self
     }
 
     /// A user tableau; fails with [`Error::InvalidInput`] when the sizes disagree, a coefficient is not
@@ -73,6 +112,7 @@ impl ButcherTableau {
             a: Cow::Owned(a.into_iter().flatten().collect()),
             b: Cow::Owned(b),
             c: Cow::Owned(c),
+            origin: None,
         };
         t.check()?;
         Ok(t)
@@ -167,8 +207,8 @@ pub(crate) trait ConstTableau {
     const C: &'static [f64];
 }
 
-/// Implements [`ConstTableau`] for a unit struct `Coefficients` from the consts `A`, `B` and `C` of an
-/// s-stage built-in tableau's module.
+/// Implements [`ConstTableau`] for a unit struct `Coefficients` from the statics `A`, `B` and `C` of an
+/// s-stage built-in tableau's module (copied into constants, so the specialised step sees immediates).
 macro_rules! const_tableau {
     ($s:expr) => {
         /// The coefficients above as constants, for `ExplicitRk`'s specialised step on small systems.
@@ -176,9 +216,9 @@ macro_rules! const_tableau {
 
         impl crate::tableau::ConstTableau for Coefficients {
             const S: usize = $s;
-            const A: &'static [f64] = &A;
-            const B: &'static [f64] = &B;
-            const C: &'static [f64] = &C;
+            const A: &'static [f64] = &{ A };
+            const B: &'static [f64] = &{ B };
+            const C: &'static [f64] = &{ C };
         }
     };
 }

@@ -332,10 +332,7 @@ impl World {
         // Explicit Runge-Kutta, Verlet and splitting steps are elementwise in the state (no norms): inert
         // padding changes no bit of the living particles. Implicit, Rosenbrock and embedded schemes take
         // norms over the whole state, so they keep the exact dimension.
-        let pad = matches!(
-            scheme,
-            Scheme::ExplicitRk(_) | Scheme::Verlet | Scheme::VelocityVerlet | Scheme::Splitting(_)
-        );
+        let pad = scheme.is_elementwise();
         Ok(Self {
             t: 0.0,
             pool: Pool::with_capacity(capacity),

@@ -3,6 +3,8 @@
 // The published digits are kept as printed; the compiler rounds them to the nearest double.
 #![allow(clippy::excessive_precision)]
 
+use super::Scheme;
+use super::registry::{Family, FastPath, SchemeInfo};
 use crate::controller::ControllerParams;
 use crate::tableau::ButcherTableau;
 use crate::tableau_embedded::{ContinuousExtension, DenseForm, EmbeddedTableau, ErrorEstimate};
@@ -17,7 +19,7 @@ use std::borrow::Cow;
 /// dop853.f (version of 2004; Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., §II.10), digits as
 /// transcribed in SciPy's `dop853_coefficients.py`.
 pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
-    method: ButcherTableau::from_static("dop853", 8, 12, &A, &B, &C),
+    method: ButcherTableau::from_static(INFO.name, INFO.order, 12, &A, &B, &C).built_in(&INFO),
     b_hat: Cow::Borrowed(&B_HAT),
     embedded_order: 5,
     fsal: false,
@@ -33,6 +35,21 @@ pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
         form: DenseForm::Hairer { d: &DENSE_D },
         source: "Hairer's dop853.f, CONTD8 with coefficients A14…A16 and D4…D7",
     },
+};
+
+/// The scheme's entry in the [registry](super::registry).
+pub const INFO: SchemeInfo = SchemeInfo {
+    name: "dop853",
+    family: Family::ExplicitRungeKutta,
+    order: 8,
+    adaptive: true,
+    uses_jacobian: false,
+    symplectic: false,
+    summary: "Dormand-Prince 8(5,3) with 7th-order dense output: Hairer's DOP853",
+    // Hairer's boundary for the stiffness test, a little inside the real stability interval [−6.2, 0].
+    stiffness_bound: Some(6.1),
+    fast: Some(FastPath::Dop853),
+    build: || Scheme::Embedded(TABLEAU),
 };
 
 /// Step matrix A (12×12, row-major), from dop853.f (A21 … A1211).

@@ -1,5 +1,7 @@
 //! Dormand–Prince 5(4), "DOPRI5": Hairer's default non-stiff code, FSAL, with a free 4th-order dense output.
 
+use super::Scheme;
+use super::registry::{Family, FastPath, SchemeInfo};
 use crate::controller::ControllerParams;
 use crate::tableau::ButcherTableau;
 use crate::tableau_embedded::{ContinuousExtension, DenseForm, EmbeddedTableau, ErrorEstimate};
@@ -12,7 +14,7 @@ use std::borrow::Cow;
 /// 6 (1980) 19–26; coefficients, dense output (d₁…d₇) and controller constants as in Hairer's dopri5.f
 /// (Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., Table II.5.2 and §II.6).
 pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
-    method: ButcherTableau::from_static("dopri5", 5, 7, &A, &B, &C),
+    method: ButcherTableau::from_static(INFO.name, INFO.order, 7, &A, &B, &C).built_in(&INFO),
     b_hat: Cow::Borrowed(&B_HAT),
     embedded_order: 4,
     fsal: true,
@@ -25,6 +27,21 @@ pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
         form: DenseForm::Hairer { d: &D },
         source: "Hairer's dopri5.f, coefficients D1..D7 (Shampine's 4th-order extension)",
     },
+};
+
+/// The scheme's entry in the [registry](super::registry).
+pub const INFO: SchemeInfo = SchemeInfo {
+    name: "dopri5",
+    family: Family::ExplicitRungeKutta,
+    order: 5,
+    adaptive: true,
+    uses_jacobian: false,
+    symplectic: false,
+    summary: "Dormand-Prince 5(4) pair, FSAL, free dense output: Hairer's DOPRI5",
+    // Hairer's boundary for the stiffness test, a little inside the real stability interval [−3.31, 0].
+    stiffness_bound: Some(3.25),
+    fast: Some(FastPath::Dopri5),
+    build: || Scheme::Embedded(TABLEAU),
 };
 
 /// Step matrix A (7×7, row-major; row 7 is b: FSAL), dopri5.f A21 … A76.

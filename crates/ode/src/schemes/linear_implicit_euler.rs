@@ -6,6 +6,8 @@
 //! For non-autonomous problems the ∂f/∂t term of the Rosenbrock form, h²(I − hJ)⁻¹∂f/∂t, is omitted: it
 //! is O(h²) per step and so does not change the order 1 (it matters for Rosenbrock methods of order ≥ 2).
 
+use super::Scheme;
+use super::registry::{Family, SchemeInfo};
 use crate::tableau::ButcherTableau;
 
 /// Kebab-case name.
@@ -13,6 +15,20 @@ pub const NAME: &str = "linear-implicit-euler";
 
 /// Global order of convergence.
 pub const ORDER: u32 = 1;
+
+/// The scheme's entry in the [registry](super::registry).
+pub const INFO: SchemeInfo = SchemeInfo {
+    name: NAME,
+    family: Family::Rosenbrock,
+    order: ORDER,
+    adaptive: false,
+    uses_jacobian: true,
+    symplectic: false,
+    summary: "linearly implicit (Rosenbrock-) Euler: one linear solve per step, the seed's implicit Euler",
+    stiffness_bound: None,
+    fast: None,
+    build: || Scheme::LinearImplicitEuler,
+};
 
 /// The tableau whose stability function the scheme shares: on linear constant-coefficient problems the
 /// single linear solve is exact, so the step equals backward Euler's, R(z) = 1/(1 − z).

@@ -7,7 +7,23 @@
 // The constants are printed to 20 digits as in radau5.f; they round to the nearest f64.
 #![allow(clippy::excessive_precision)]
 
+use super::Scheme;
+use super::registry::{Family, SchemeInfo};
 use crate::ButcherTableau;
+
+/// The scheme's entry in the [registry](super::registry).
+pub const INFO: SchemeInfo = SchemeInfo {
+    name: "radau5",
+    family: Family::ImplicitRungeKutta,
+    order: 5,
+    adaptive: true,
+    uses_jacobian: true,
+    symplectic: false,
+    summary: "Radau IIA of order 5, three stages, L-stable: Hairer's RADAU5",
+    stiffness_bound: None,
+    fast: None,
+    build: || Scheme::Radau5,
+};
 
 /// √6.
 fn sq6() -> f64 {

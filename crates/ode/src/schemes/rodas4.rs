@@ -9,6 +9,8 @@
 //! of the zoo, the observed order is 3.91 with −0.0362 and 1.03 with +0.0362 (`tests/tests/rosenbrock.rs`).
 #![allow(clippy::excessive_precision)] // the constants are printed to the digits of the source
 
+use super::Scheme;
+use super::registry::{Family, SchemeInfo};
 use crate::solver::RosenbrockTableau;
 
 /// Kebab-case name.
@@ -16,6 +18,20 @@ pub const NAME: &str = "rodas4";
 
 /// Order of the solution.
 pub const ORDER: u32 = 4;
+
+/// The scheme's entry in the [registry](super::registry).
+pub const INFO: SchemeInfo = SchemeInfo {
+    name: NAME,
+    family: Family::Rosenbrock,
+    order: ORDER,
+    adaptive: true,
+    uses_jacobian: true,
+    symplectic: false,
+    summary: "RODAS4: L-stable Rosenbrock method of order 4(3), Hairer's rodas.f",
+    stiffness_bound: None,
+    fast: None,
+    build: || Scheme::Rosenbrock(TABLEAU),
+};
 
 const A51: f64 = 0.1221224509226641e+01;
 const A52: f64 = 0.6019134481288629e+01;

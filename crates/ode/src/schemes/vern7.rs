@@ -2,6 +2,8 @@
 // The published digits are kept as printed; the compiler rounds them to the nearest double.
 #![allow(clippy::excessive_precision)]
 
+use super::Scheme;
+use super::registry::{Family, FastPath, SchemeInfo};
 use crate::controller::ControllerParams;
 use crate::tableau::ButcherTableau;
 use crate::tableau_embedded::{EmbeddedTableau, ErrorEstimate, HERMITE};
@@ -17,7 +19,7 @@ use std::borrow::Cow;
 /// the compiler). Controller: Hairer's recipe for an I controller of order 7 (α = 1/7, β = 0, ratio in
 /// [0.333, 6], as DOP853's).
 pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
-    method: ButcherTableau::from_static("vern7", 7, 10, &A, &B, &C),
+    method: ButcherTableau::from_static(INFO.name, INFO.order, 10, &A, &B, &C).built_in(&INFO),
     b_hat: Cow::Borrowed(&B_HAT),
     embedded_order: 6,
     fsal: false,
@@ -26,8 +28,22 @@ pub const TABLEAU: EmbeddedTableau = EmbeddedTableau {
     dense: HERMITE,
 };
 
+/// The scheme's entry in the [registry](super::registry).
+pub const INFO: SchemeInfo = SchemeInfo {
+    name: "vern7",
+    family: Family::ExplicitRungeKutta,
+    order: 7,
+    adaptive: true,
+    uses_jacobian: false,
+    symplectic: false,
+    summary: "Verner's efficient 7(6) pair",
+    stiffness_bound: None,
+    fast: Some(FastPath::Vern7),
+    build: || Scheme::Embedded(TABLEAU),
+};
+
 /// Nodes c₁ … c₁₀.
-const C: [f64; 10] = [
+static C: [f64; 10] = [
     0.0,
     0.5e-2,
     0.1088888888888888888888888888888888888889,
@@ -42,7 +58,7 @@ const C: [f64; 10] = [
 
 /// Step matrix A (10×10, row-major).
 #[rustfmt::skip]
-const A: [f64; 100] = [
+static A: [f64; 100] = [
     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
     0.5e-2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
     -1.076790123456790123456790123456790123457, 1.185679012345679012345679012345679012346, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
@@ -56,7 +72,7 @@ const A: [f64; 100] = [
 ];
 
 /// Weights b of the 7th-order solution.
-const B: [f64; 10] = [
+static B: [f64; 10] = [
     0.4715561848627222170431765108838175679569e-1,
     0.0,
     0.0,
@@ -70,7 +86,7 @@ const B: [f64; 10] = [
 ];
 
 /// Weights b̂ of the 6th-order embedded solution.
-const B_HAT: [f64; 10] = [
+static B_HAT: [f64; 10] = [
     0.4460860660634117628731817597479197781432e-1,
     0.0,
     0.0,

@@ -4,6 +4,8 @@
 //! Source: H. Yoshida, Phys. Lett. A 150 (1990) 262–268, eq. (4.4); also Forest & Ruth (1990).
 //! The negative middle step makes it stable only for hω below about 1.57.
 
+use super::Scheme;
+use super::registry::{Family, SchemeInfo};
 use super::splitting::Splitting;
 
 /// w₁ = 1/(2 − 2^{1/3}).
@@ -15,8 +17,25 @@ pub const W0: f64 = -1.702_414_383_919_315_3;
 pub const YOSHIDA4: Splitting = Splitting {
     name: "yoshida4",
     order: 4,
-    kicks: &[W1 / 2.0, (W1 + W0) / 2.0, (W0 + W1) / 2.0, W1 / 2.0],
-    drifts: &[W1, W0, W1],
+    kicks: &KICKS,
+    drifts: &DRIFTS,
+};
+
+static KICKS: [f64; 4] = [W1 / 2.0, (W1 + W0) / 2.0, (W0 + W1) / 2.0, W1 / 2.0];
+static DRIFTS: [f64; 3] = [W1, W0, W1];
+
+/// The scheme's entry in the [registry](super::registry).
+pub const INFO: SchemeInfo = SchemeInfo {
+    name: YOSHIDA4.name,
+    family: Family::Verlet,
+    order: YOSHIDA4.order,
+    adaptive: false,
+    uses_jacobian: false,
+    symplectic: true,
+    summary: "Yoshida's fourth-order composition of three leapfrog steps",
+    stiffness_bound: None,
+    fast: None,
+    build: || Scheme::Splitting(YOSHIDA4),
 };
 
 #[cfg(test)]

@@ -141,7 +141,7 @@ struct PairData {
     dense_terms: Vec<Vec<(usize, f64)>>,
     degree: usize,
     end: usize,
-    /// The built-in pair whose specialised step applies (the coefficients equal its constants).
+    /// The built-in pair whose specialised step applies (the pair is that built-in, unchanged).
     fast: Option<Fast>,
 }
 
@@ -315,20 +315,11 @@ fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64]
     }
 }
 
-/// Hairer's boundary for the stiffness test of the built-in pairs: a little inside the real stability
-/// interval (DOPRI5 [−3.31, 0], DOP853 [−6.2, 0]); other pairs have no test (their constants are not
-/// Hairer's, and we have not calibrated any).
-fn stiffness_bound(name: &str) -> Option<f64> {
-    match name {
-        "dopri5" => Some(3.25),
-        "dop853" => Some(6.1),
-        _ => None,
-    }
-}
-
 impl PairData {
-    /// Checks the pair and derives the loop's data (allocates).
-    fn derive(tableau: &EmbeddedTableau) -> Result<Self> {
+    /// Checks the pair and derives the loop's data (allocates); `stiffness_bound` is the boundary of
+    /// Hairer's stiffness test for a built-in pair that has one ([`crate::schemes::SchemeInfo`]), `None`
+    /// for any other pair (their constants are not Hairer's, and we have not calibrated any).
+    fn derive(tableau: &EmbeddedTableau, stiffness_bound: Option<f64>) -> Result<Self> {
         let parts = tableau.checked_parts()?;
         let s = tableau.stages();
         let m = tableau.total_stages();
@@ -343,7 +334,7 @@ impl PairData {
             ErrorEstimate::Blended { b_tilde, .. } => nonzero(b_tilde.iter().copied()),
             ErrorEstimate::Difference => Vec::new(),
         };
-        let stiff = stiffness_bound(tableau.name()).and_then(|bound| {
+        let stiff = stiffness_bound.and_then(|bound| {
             // dopri5.f compares f(Y₆) with f(y₁) (FSAL stage 7), dop853.f f(Y₁₂) with f(t + h, y₁).
             let st = if tableau.fsal {
                 s.checked_sub(2)?
@@ -372,66 +363,34 @@ impl PairData {
     }
 }
 
-/// Equal in everything [`PairData`] depends on (all but the controller constants).
-fn same_coefficients(x: &EmbeddedTableau, y: &EmbeddedTableau) -> bool {
-    // A built-in pair's constants usually share their static storage: then only the scalars differ.
-    let same = |a: &[f64], b: &[f64]| std::ptr::eq(a, b) || a == b;
-    x.method.name == y.method.name
-        && x.method.order == y.method.order
-        && x.method.stages == y.method.stages
-        && same(&x.method.a, &y.method.a)
-        && same(&x.method.b, &y.method.b)
-        && same(&x.method.c, &y.method.c)
-        && same(&x.b_hat, &y.b_hat)
-        && x.b_hat == y.b_hat
-        && x.embedded_order == y.embedded_order
-        && x.fsal == y.fsal
-        && x.error == y.error
-        && same_dense(&x.dense, &y.dense)
-}
-
-/// [`ContinuousExtension`](crate::tableau_embedded::ContinuousExtension) equality, by address first.
-fn same_dense(
-    x: &crate::tableau_embedded::ContinuousExtension,
-    y: &crate::tableau_embedded::ContinuousExtension,
-) -> bool {
-    use crate::tableau_embedded::DenseForm;
-    let same = |a: &[f64], b: &[f64]| std::ptr::eq(a, b) || a == b;
-    let form = match (x.form, y.form) {
-        (DenseForm::Hairer { d: a }, DenseForm::Hairer { d: b }) => same(a, b),
-        (DenseForm::Monomial { r: a, degree: p }, DenseForm::Monomial { r: b, degree: q }) => {
-            p == q && same(a, b)
-        }
-        _ => false,
-    };
-    form && x.order == y.order && same(x.extra_c, y.extra_c) && same(x.extra_a, y.extra_a)
-}
-
-/// The loop's data for `tableau`: for a pair equal to a built-in one, checked and derived once per process
-/// and shared (a solver's construction then allocates only its state-sized buffers); for any other pair,
-/// checked and derived now.
+/// The loop's data for `tableau`: for a built-in pair (the registry's mark, trusted while everything the
+/// data depends on is still the pair's own storage: [`crate::schemes::registry`]) checked and derived once
+/// per process and shared, so a solver's construction then allocates only its state-sized buffers; for any
+/// other pair, changed clones of built-ins included, checked and derived now.
 fn pair_data(tableau: &EmbeddedTableau) -> Result<Arc<PairData>> {
-    use crate::schemes::{bs3, dop853, dopri5, tsit5, vern7};
-    type Cell = OnceLock<Arc<PairData>>;
-    static BUILT_IN: [(&EmbeddedTableau, Option<Fast>, Cell); 5] = [
-        (&dopri5::TABLEAU, Some(Fast::Dopri5), OnceLock::new()),
-        (&dop853::TABLEAU, Some(Fast::Dop853), OnceLock::new()),
-        (&tsit5::TABLEAU, None, OnceLock::new()),
-        (&bs3::TABLEAU, None, OnceLock::new()),
-        (&vern7::TABLEAU, None, OnceLock::new()),
-    ];
-    for (built_in, fast, cell) in &BUILT_IN {
-        if same_coefficients(tableau, built_in) {
-            if let Some(d) = cell.get() {
-                return Ok(Arc::clone(d));
-            }
-            let mut d = PairData::derive(tableau)?;
-            d.fast = *fast;
-            let d = Arc::new(d);
-            return Ok(Arc::clone(cell.get_or_init(|| d)));
-        }
+    use crate::schemes::registry::{FastPath, pair_origin};
+    static SHARED: [OnceLock<Arc<PairData>>; 5] = [const { OnceLock::new() }; 5];
+    let built_in = pair_origin(tableau).and_then(|info| {
+        let (slot, fast) = match info.fast? {
+            FastPath::Dopri5 => (0, Some(Fast::Dopri5)),
+            FastPath::Dop853 => (1, Some(Fast::Dop853)),
+            FastPath::Tsit5 => (2, None),
+            FastPath::Bs3 => (3, None),
+            FastPath::Vern7 => (4, None),
+            _ => return None,
+        };
+        Some((&SHARED[slot], fast, info.stiffness_bound))
+    });
+    let Some((cell, fast, bound)) = built_in else {
+        return Ok(Arc::new(PairData::derive(tableau, None)?));
+    };
+    if let Some(d) = cell.get() {
+        return Ok(Arc::clone(d));
     }
-    Ok(Arc::new(PairData::derive(tableau)?))
+    let mut d = PairData::derive(tableau, bound)?;
+    d.fast = fast;
+    let d = Arc::new(d);
+    Ok(Arc::clone(cell.get_or_init(|| d)))
 }
 
 impl AdaptiveRk {

@@ -28,7 +28,8 @@ pub struct ExplicitRk {
     ytmp: Vec<f64>,
     stage_states: Option<Vec<f64>>,
     stats: Stats,
-    /// The built-in tableau this one equals, whose specialised step runs on systems of ≤ 8 components.
+    /// The built-in tableau this one was taken from (unchanged), whose specialised step runs on systems of
+    /// ≤ 8 components.
     fast: Option<FastRk>,
     /// Take the specialised step when there is one (off only in the test that compares both paths).
     specialised: bool,
@@ -46,24 +47,22 @@ enum FastRk {
     Rk38,
 }
 
-/// The built-in tableau equal to `t` (name and coefficients), if any.
+/// The specialised step of the built-in `t` was taken from, while its coefficients are still that
+/// built-in's storage (the registry's mark, [`crate::schemes::registry`]); `None` for any other tableau,
+/// changed clones included.
 fn fast_rk(t: &ButcherTableau) -> Option<FastRk> {
-    use crate::schemes::{euler, heun, midpoint, ralston, rk3, rk4, rk38};
-    let built_in = [
-        (euler::TABLEAU, FastRk::Euler),
-        (midpoint::TABLEAU, FastRk::Midpoint),
-        (heun::TABLEAU, FastRk::Heun),
-        (ralston::TABLEAU, FastRk::Ralston),
-        (rk3::TABLEAU, FastRk::Rk3),
-        (rk4::TABLEAU, FastRk::Rk4),
-        (rk38::TABLEAU, FastRk::Rk38),
-    ];
-    built_in
-        .into_iter()
-        .find(|(b, _)| {
-            t.name == b.name && t.stages == b.stages && t.a == b.a && t.b == b.b && t.c == b.c
-        })
-        .map(|(_, f)| f)
+    use crate::schemes::registry::{FastPath, tableau_fast_path};
+    Some(match tableau_fast_path(t)? {
+        FastPath::Euler => FastRk::Euler,
+        FastPath::Midpoint => FastRk::Midpoint,
+        FastPath::Heun => FastRk::Heun,
+        FastPath::Ralston => FastRk::Ralston,
+        FastPath::Rk3 => FastRk::Rk3,
+        FastPath::Rk4 => FastRk::Rk4,
+        FastPath::Rk38 => FastRk::Rk38,
+        // Pairs' tags: their specialised code is the adaptive solver's.
+        _ => return None,
+    })
 }
 
 impl ExplicitRk {
@@ -536,8 +535,7 @@ mod tests {
                 t.name
             );
         }
-        // A user tableau equal in name and coefficients to RK4 takes the specialised step; one that
-        // differs in a coefficient does not.
+        // A copy of RK4 takes the specialised step; one whose coefficients were changed does not.
         let mut other = rk4::TABLEAU;
         assert_eq!(fast_rk(&other), Some(FastRk::Rk4));
         other.b = vec![0.25, 0.25, 0.25, 0.25].into();

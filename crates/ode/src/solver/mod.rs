@@ -1,6 +1,7 @@
 //! Solvers own the state, the stage buffers and the statistics. `new` allocates; `step` never does.
 
 mod adaptive;
+mod build;
 mod const_rk;
 mod explicit_rk;
 mod implicit;
@@ -11,6 +12,7 @@ mod second_order;
 
 pub(crate) use adaptive::RunOn;
 pub use adaptive::{AdaptiveRk, AdaptiveStepper, Attempt};
+pub use build::{Solver, SolverOptions, Stepping, build_solver};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;

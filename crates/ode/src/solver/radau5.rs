@@ -190,6 +190,11 @@ impl Radau5 {
         })
     }
 
+    /// The Jacobian method in use (resolved at `reset`).
+    pub fn jacobian_method(&self) -> JacobianMethod {
+        self.im.method()
+    }
+
     /// Chooses how the first step is picked when the driver is not given one (default
     /// [`Radau5InitialStep::Fixed`], RADAU5's 1e-6).
     pub fn with_initial_step(mut self, initial: Radau5InitialStep) -> Self {

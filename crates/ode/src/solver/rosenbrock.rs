@@ -320,6 +320,12 @@ impl Rosenbrock {
         Ok(s)
     }
 
+    /// The Jacobian method in use (resolved at `reset`; the coloured differences or the problem's sparse
+    /// Jacobian on the sparse path are reported as finite differences).
+    pub fn jacobian_method(&self) -> JacobianMethod {
+        self.im.method()
+    }
+
     /// Replaces the step-size controller's constants (default [`RODAS_CONTROLLER`]).
     pub fn with_controller(mut self, params: ControllerParams) -> Result<Self> {
         params.validate()?;
