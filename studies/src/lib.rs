@@ -78,5 +78,47 @@ impl Error {
     }
 }
 
+/// The command-line flag of each library parameter ([`stepwise_ode::Param`]) the command line sets: the one
+/// table from which an [`stepwise_ode::Error::InvalidInput`] is reported as "invalid argument --flag".
+/// Parameters the command line does not expose (`max_steps`, `h_max`, the controller, ...) have none.
+pub const FLAGS: &[(stepwise_ode::Param, &str)] = {
+    use stepwise_ode::Param;
+    &[
+        (Param::H, "--h"),
+        // An adaptive run's initial step is also given with --h.
+        (Param::H0, "--h"),
+        (Param::T0, "--t0"),
+        (Param::TEnd, "--t-end"),
+        (Param::Y0, "--y0"),
+        (Param::Rtol, "--rtol"),
+        (Param::Atol, "--atol"),
+        (Param::TEval, "--t-eval"),
+        (Param::Jacobian, "--jacobian"),
+        (Param::Scheme, "--scheme"),
+        (Param::Problem, "--problem"),
+    ]
+};
+
+/// The flag of `param` in [`FLAGS`], if the command line has one.
+pub fn flag_of(param: stepwise_ode::Param) -> Option<&'static str> {
+    FLAGS.iter().find(|(p, _)| *p == param).map(|(_, f)| *f)
+}
+
+impl Error {
+    /// A library error as the command line reports it: an `InvalidInput` becomes an
+    /// [`InvalidArgument`](Error::InvalidArgument) of the flag its parameter maps to ([`FLAGS`]), or of
+    /// `fallback` when the parameter has no flag (the flag whose value the caller was checking); any other
+    /// error stays a solver error.
+    pub fn from_ode(e: stepwise_ode::Error, fallback: Option<&str>) -> Self {
+        let flag = e.param().and_then(flag_of).or(fallback);
+        match (&e, flag) {
+            (stepwise_ode::Error::InvalidInput { .. }, Some(flag)) => {
+                Error::arg(flag, e.to_string())
+            }
+            _ => Error::Ode(e),
+        }
+    }
+}
+
 /// Result alias of the studies.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

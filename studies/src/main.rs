@@ -11,7 +11,7 @@ use serde::Serialize;
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use stepwise_ode::{Scheme, schemes, zoo};
+use stepwise_ode::{schemes, zoo};
 use stepwise_studies::output::{to_json, write_atomic};
 use stepwise_studies::plot::render_svg;
 use stepwise_studies::solve::{self, SolveSpec};
@@ -103,8 +103,7 @@ struct SolveArgs {
     /// step of adaptive schemes (default: chosen automatically).
     #[arg(long, allow_hyphen_values = true)]
     h: Option<f64>,
-    /// Scheme name (see `stepwise list`); bs3, dopri5, tsit5 and dop853 adapt their step.
-    #[arg(long, default_value = "rk4")]
+    #[arg(long, default_value = "rk4", help = scheme_help(), long_help = scheme_long_help())]
     scheme: String,
     /// Relative tolerance of adaptive schemes (default 1e-6).
     #[arg(long, allow_hyphen_values = true)]
@@ -116,9 +115,7 @@ struct SolveArgs {
     /// them); the trajectory then holds only these times.
     #[arg(long, value_name = "T1,T2,...", allow_hyphen_values = true)]
     t_eval: Option<String>,
-    /// How implicit schemes get the Jacobian: auto (the problem's own, exact for --rhs through symbolic
-    /// differentiation; else finite differences), analytic, finite-difference, dual.
-    #[arg(long)]
+    #[arg(long, help = jacobian_help())]
     jacobian: Option<String>,
     /// Print every stage of every step (stage time, stage state, slope), as the slides do for RK4.
     #[arg(long)]
@@ -279,6 +276,39 @@ fn names(s: &str) -> Vec<String> {
         .collect()
 }
 
+/// The help of `solve --scheme`, from the scheme registry.
+fn scheme_help() -> String {
+    format!(
+        "Scheme name (see `stepwise list`); {} adapt their step",
+        schemes::ADAPTIVE_NAMES.join(", ")
+    )
+}
+
+/// The long help of `solve --scheme`: every scheme of the registry with its summary.
+fn scheme_long_help() -> String {
+    let w = schemes::NAMES.iter().map(|n| n.len()).max().unwrap_or(0);
+    let mut s = scheme_help();
+    s.push_str(":\n");
+    for i in schemes::REGISTRY {
+        let step = if i.adaptive { "adaptive" } else { "fixed" };
+        s.push_str(&format!("\n  {:<w$}  {step:<8}  {}", i.name, i.summary));
+    }
+    s
+}
+
+/// The help of `solve --jacobian`, from the scheme registry and the Jacobian methods.
+fn jacobian_help() -> String {
+    let users: Vec<&str> = schemes::registry::using_jacobian()
+        .map(|i| i.name)
+        .collect();
+    format!(
+        "How the schemes that use a Jacobian ({}) get it: {} (auto: the problem's own, exact for --rhs \
+         through symbolic differentiation, else finite differences; accepted for every scheme)",
+        users.join(", "),
+        stepwise_ode::jacobian::JacobianMethod::NAMES.join(", ")
+    )
+}
+
 #[derive(Serialize)]
 struct SchemeRow {
     name: String,
@@ -289,6 +319,7 @@ struct SchemeRow {
     symplectic: bool,
     adaptive: bool,
     evals_per_step: usize,
+    summary: String,
 }
 
 #[derive(Serialize)]
@@ -310,18 +341,21 @@ struct ListOut {
 }
 
 fn list() -> ListOut {
-    let schemes = schemes::NAMES
+    let schemes = schemes::REGISTRY
         .iter()
-        .filter_map(|n| Scheme::by_name(n).ok())
-        .map(|s| SchemeRow {
-            name: s.name().to_string(),
-            order: s.order(),
-            family: stepwise_studies::studies::family_name(&s).into(),
-            adaptive: s.is_adaptive(),
-            explicit: !s.is_implicit(),
-            implicit: s.is_implicit(),
-            symplectic: s.is_symplectic(),
-            evals_per_step: s.evals_per_step(),
+        .map(|i| {
+            let s = i.scheme();
+            SchemeRow {
+                name: i.name.to_string(),
+                order: i.order,
+                family: stepwise_studies::studies::family_name(&s).into(),
+                adaptive: i.adaptive,
+                explicit: !i.uses_jacobian,
+                implicit: i.uses_jacobian,
+                symplectic: i.symplectic,
+                evals_per_step: s.evals_per_step(),
+                summary: i.summary.to_string(),
+            }
         })
         .collect();
     let problems = zoo::all()
@@ -574,12 +608,21 @@ fn run(cli: Cli) -> Result<()> {
                             if s.symplectic { "symplectic" } else { "-" }.into(),
                             if s.adaptive { "adaptive" } else { "fixed" }.into(),
                             s.family.clone(),
+                            s.summary.clone(),
                         ]
                     })
                     .collect();
                 let mut text = String::from("Schemes\n");
                 text.push_str(&stepwise_studies::output::aligned_table(
-                    &h(&["name", "order", "kind", "symplectic", "step", "family"]),
+                    &h(&[
+                        "name",
+                        "order",
+                        "kind",
+                        "symplectic",
+                        "step",
+                        "family",
+                        "summary",
+                    ]),
                     &rows,
                 ));
                 text.push_str("\nProblems\n");

@@ -5,9 +5,9 @@ use crate::{Error, Result, fmt};
 use exmex::prelude::*;
 use serde::Serialize;
 use std::cell::RefCell;
-use stepwise_ode::driver_adaptive::adaptive_stepper;
 use stepwise_ode::jacobian::JacobianMethod;
-use stepwise_ode::solver::{ExplicitRk, ImplicitOptions, Stepper};
+use stepwise_ode::schemes::Family;
+use stepwise_ode::solver::{ExplicitRk, Solver, SolverOptions, Stepper, Stepping, build_solver};
 use stepwise_ode::{
     AdaptiveOptions, FixedOptions, Problem, Sample, Scheme, Stats, integrate_adaptive,
     integrate_fixed, zoo,
@@ -592,66 +592,53 @@ fn run_fixed<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
             ),
         )
     })?;
-    let opts = FixedOptions::new(h, s.t_end).map_err(|x| Error::arg("--h", x.to_string()))?;
+    let opts = FixedOptions::new(h, s.t_end).map_err(|x| Error::from_ode(x, Some("--h")))?;
     opts.validate(s.t0)
-        .map_err(|x| Error::arg("--t-end", x.to_string()))?;
+        .map_err(|x| Error::from_ode(x, Some("--t-end")))?;
+    let trace_error = || {
+        Error::arg(
+            "--trace",
+            format!(
+                "--trace prints the stages of explicit Runge-Kutta schemes; scheme {} has none to print \
+                 (use rk4, midpoint, euler, ...)",
+                s.scheme.name()
+            ),
+        )
+    };
+    if s.spec.trace && s.scheme.family() != Family::ExplicitRungeKutta {
+        return Err(trace_error());
+    }
+    // Building the solver checks that the scheme fits the problem (Verlet needs a second-order one, dual
+    // numbers need a scalar-generic right-hand side) and the Jacobian method fits the scheme; the error
+    // names the parameter, and so the flag.
+    let solver = build_solver(
+        s.scheme,
+        p,
+        s.t0,
+        s.y0,
+        Stepping::Fixed,
+        &solver_options(s)?,
+    )
+    .map_err(|e| Error::from_ode(e, Some("--scheme")))?;
+    let jacobian = solver.jacobian_method().map(|m| m.name().to_string());
     let mut traj = Vec::new();
     let obs = |t: f64, y: &[f64]| traj.push(TrajectoryPoint { t, y: y.to_vec() });
     let (stats, trace) = if s.spec.trace {
-        let Scheme::ExplicitRk(tab) = s.scheme else {
-            return Err(Error::arg(
-                "--trace",
-                format!(
-                    "--trace prints the stages of explicit Runge-Kutta schemes; scheme {} has none to print \
-                     (use rk4, midpoint, euler, ...)",
-                    s.scheme.name()
-                ),
-            ));
+        let Solver::ExplicitRk(rk) = solver else {
+            return Err(trace_error());
         };
         let mut tr = Tracer {
-            rk: ExplicitRk::new(tab.clone(), p.dim())?.with_trace(),
+            rk: rk.with_trace(),
             steps: Vec::with_capacity(opts.steps_from(s.t0).min(1 << 20) as usize),
         };
         tr.reset(p, s.t0, s.y0)?;
         let stats = integrate_fixed(p, &mut tr, &opts, obs)?;
         (stats, Some(tr.steps))
     } else {
-        let implicit = implicit_options(s)?;
-        // Building the solver checks that the scheme fits the problem (Verlet needs a second-order one, dual
-        // numbers need a scalar-generic right-hand side): name the flag that chose what does not fit.
-        let flag = if implicit.is_some() && s.spec.jacobian.is_some() {
-            "--jacobian"
-        } else {
-            "--scheme"
-        };
-        let mut solver = match &implicit {
-            Some(o) => s.scheme.solver_with_options(p, s.t0, s.y0, o),
-            None => s.scheme.solver(p, s.t0, s.y0),
-        }
-        .map_err(|e| match e {
-            stepwise_ode::Error::InvalidInput { .. } => Error::arg(flag, e.to_string()),
-            e => e.into(),
-        })?;
+        let mut solver = solver.into_stepper();
         let stats = integrate_fixed(p, solver.as_mut(), &opts, obs)?;
         (stats, None)
     };
-    let jacobian = implicit_options(s)?.map(|o| {
-        match o.jacobian {
-            JacobianMethod::Auto => {
-                // Auto takes the problem's own Jacobian when it has one (exmex's derivatives for --rhs).
-                let n = p.dim();
-                if p.jacobian(s.t0, s.y0, &mut vec![0.0; n * n]) {
-                    "analytic"
-                } else {
-                    "finite-difference"
-                }
-            }
-            JacobianMethod::Analytic => "analytic",
-            JacobianMethod::FiniteDifference => "finite-difference",
-            JacobianMethod::Dual => "dual",
-        }
-        .to_string()
-    });
     let last = traj.last().expect("the driver observes the start");
     Ok(Run {
         jacobian,
@@ -663,31 +650,16 @@ fn run_fixed<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
     })
 }
 
-/// The implicit schemes' options from `--jacobian` (`None` for explicit schemes).
-fn implicit_options(s: &Setup<'_>) -> Result<Option<ImplicitOptions>> {
-    if !s.scheme.is_implicit() {
-        return match &s.spec.jacobian {
-            Some(_) => Err(Error::arg(
-                "--jacobian",
-                format!(
-                    "scheme {} is explicit and uses no Jacobian; --jacobian applies to implicit schemes \
-                     (implicit-euler, linear-implicit-euler, implicit-midpoint, trapezoid)",
-                    s.scheme.name()
-                ),
-            )),
-            None => Ok(None),
-        };
-    }
+/// The solver options from `--jacobian` (`auto` when not given; the solver builder refuses any other method
+/// for a scheme that uses no Jacobian).
+fn solver_options(s: &Setup<'_>) -> Result<SolverOptions> {
     let jacobian = match &s.spec.jacobian {
         Some(n) => {
-            JacobianMethod::by_name(n).map_err(|e| Error::arg("--jacobian", e.to_string()))?
+            JacobianMethod::by_name(n).map_err(|e| Error::from_ode(e, Some("--jacobian")))?
         }
         None => JacobianMethod::Auto,
     };
-    Ok(Some(ImplicitOptions {
-        jacobian,
-        ..ImplicitOptions::default()
-    }))
+    Ok(SolverOptions::default().with_jacobian(jacobian))
 }
 
 fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
@@ -704,31 +676,25 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
     let d = AdaptiveOptions::default();
     let rtol = s.spec.rtol.unwrap_or(d.rtol.get(0));
     let atol = s.spec.atol.unwrap_or(d.atol.get(0));
-    let mut opts = AdaptiveOptions::new(rtol, atol).map_err(|e| {
-        let flag = if s.spec.rtol.is_some() && !(rtol.is_finite() && rtol >= 0.0) {
-            "--rtol"
-        } else if s.spec.atol.is_some() {
-            "--atol"
-        } else {
-            "--rtol"
-        };
-        Error::arg(flag, e.to_string())
-    })?;
+    let mut opts =
+        AdaptiveOptions::new(rtol, atol).map_err(|e| Error::from_ode(e, Some("--rtol")))?;
     opts.h0 = s.h;
     if let Some(te) = &s.spec.t_eval {
         opts.t_eval = te.clone();
     }
-    opts.validate(p.dim(), s.t0, s.t_end).map_err(|e| {
-        let flag = if e.to_string().contains("t_eval") {
-            "--t-eval"
-        } else if e.to_string().contains("h0") {
-            "--h"
-        } else {
-            "--t-end"
-        };
-        Error::arg(flag, e.to_string())
-    })?;
-    let mut solver = adaptive_stepper(s.scheme, p, s.t0, s.y0, None)?;
+    opts.validate(p.dim(), s.t0, s.t_end)
+        .map_err(|e| Error::from_ode(e, Some("--t-end")))?;
+    let solver = build_solver(
+        s.scheme,
+        p,
+        s.t0,
+        s.y0,
+        Stepping::Adaptive,
+        &solver_options(s)?,
+    )
+    .map_err(|e| Error::from_ode(e, None))?;
+    let jacobian = solver.jacobian_method().map(|m| m.name().to_string());
+    let mut solver = solver.into_adaptive()?;
     let mut traj = Vec::new();
     let dense_only = !opts.t_eval.is_empty();
     let out = integrate_adaptive(p, solver.as_mut(), s.t_end, &opts, |sample| match sample {
@@ -750,7 +716,7 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         e => e.into(),
     })?;
     Ok(Run {
-        jacobian: None,
+        jacobian,
         trajectory: traj,
         t: out.t,
         y: solver.y().to_vec(),

@@ -420,6 +420,117 @@ fn solve_implicit_schemes_with_symbolic_jacobian() {
 }
 
 #[test]
+fn solve_radau5_and_rodas4_honour_the_jacobian_flag() {
+    // Van der Pol (μ = 1000) has the zoo's analytic Jacobian and a scalar-generic right-hand side.
+    for scheme in ["radau5", "rodas4"] {
+        for rtol in ["1e-6", "1e-8"] {
+            let run = |jac: Option<&str>| {
+                let mut a = vec![
+                    "solve",
+                    "--problem",
+                    "van-der-pol",
+                    "--t-end",
+                    "2",
+                    "--scheme",
+                    scheme,
+                    "--rtol",
+                    rtol,
+                    "--atol",
+                    rtol,
+                    "--json",
+                ];
+                if let Some(j) = jac {
+                    a.extend(["--jacobian", j]);
+                }
+                ok_json(&a)
+            };
+            let auto = run(None);
+            assert_eq!(auto["jacobian"], "analytic", "{scheme}: the zoo's Jacobian");
+            assert_eq!(auto["stats"]["jac_rhs_evals"], 0, "{scheme}");
+            assert_eq!(
+                run(Some("auto"))["y"],
+                auto["y"],
+                "{scheme}: auto is the default"
+            );
+            assert_eq!(run(Some("analytic"))["y"], auto["y"], "{scheme}");
+            for (flag, mode) in [("dual", "dual"), ("fd", "finite-difference")] {
+                let d = run(Some(flag));
+                assert_eq!(d["jacobian"], mode, "{scheme} --jacobian {flag}");
+                assert!(
+                    d["stats"]["jac_rhs_evals"].as_u64().unwrap() > 0,
+                    "{scheme} --jacobian {flag} differentiates f"
+                );
+                let tol: f64 = rtol.parse().unwrap();
+                for k in 0..2 {
+                    let want = auto["y"][k].as_f64().unwrap();
+                    close(&d["y"][k], want, tol * (1.0 + want.abs()));
+                }
+            }
+        }
+        // Typed expressions have no dual-number right-hand side: named as --jacobian, exit 1.
+        let e = failure(
+            &[
+                "solve",
+                "--rhs",
+                "-y",
+                "--y0",
+                "1",
+                "--t-end",
+                "1",
+                "--scheme",
+                scheme,
+                "--jacobian",
+                "dual",
+            ],
+            1,
+        );
+        assert!(e.contains("--jacobian") && e.contains("dual"), "{e}");
+    }
+    // A scheme without a Jacobian accepts auto (and reports none), and refuses any other method.
+    let rk4 = |jac: &'static str| {
+        vec![
+            "solve",
+            "--rhs",
+            "-y",
+            "--y0",
+            "1",
+            "--t-end",
+            "1",
+            "--h",
+            "0.1",
+            "--scheme",
+            "rk4",
+            "--jacobian",
+            jac,
+        ]
+    };
+    let mut a = rk4("auto");
+    a.push("--json");
+    let d = ok_json(&a);
+    assert!(d["jacobian"].is_null());
+    close(&d["y"][0], (-1f64).exp(), 1e-5);
+    for jac in ["fd", "dual", "analytic"] {
+        let e = failure(&rk4(jac), 1);
+        assert!(e.contains("--jacobian") && e.contains("rk4"), "{e}");
+    }
+    let d = ok_json(&[
+        "solve",
+        "--rhs",
+        "-y",
+        "--y0",
+        "1",
+        "--t-end",
+        "1",
+        "--scheme",
+        "dopri5",
+        "--jacobian",
+        "auto",
+        "--json",
+    ]);
+    assert!(d["jacobian"].is_null());
+}
+
+#[test]
 fn adaptive_flags_on_fixed_step_schemes_are_errors() {
     for (flag, value) in [("--rtol", "1e-6"), ("--atol", "1e-9"), ("--t-eval", "0.5")] {
         let e = failure(

@@ -303,3 +303,78 @@ impl Scheme {
         build_solver(self, problem, t0, y0, Stepping::Fixed, &options).map(Solver::into_stepper)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::schemes::REGISTRY;
+
+    #[test]
+    fn every_registry_entry_builds_what_it_claims() {
+        // Kepler is second order (Verlet runs it) and has a dual-number right-hand side, no analytic Jacobian.
+        let e = crate::zoo::get("kepler").unwrap();
+        let p: &dyn Problem = e.problem.as_ref();
+        let build =
+            |s: &Scheme, stepping, o: &SolverOptions| build_solver(s, p, e.t0, &e.y0, stepping, o);
+        let auto = SolverOptions::default();
+        for info in REGISTRY {
+            let s = info.scheme();
+            let fixed = build(&s, Stepping::Fixed, &auto)
+                .unwrap()
+                .into_stepper::<dyn Problem>();
+            assert_eq!((fixed.name(), fixed.order()), (info.name, info.order));
+            match build(&s, Stepping::Adaptive, &auto) {
+                Ok(a) => {
+                    assert!(info.adaptive, "{} built adaptively", info.name);
+                    let a = a.into_adaptive::<dyn Problem>().unwrap();
+                    assert_eq!((a.name(), a.order()), (info.name, info.order));
+                    assert_eq!(a.stiffness_bound(), info.stiffness_bound, "{}", info.name);
+                }
+                Err(err) => {
+                    assert!(!info.adaptive, "{}: {err}", info.name);
+                    assert_eq!(err.param(), Some(Param::Scheme));
+                    assert!(err.to_string().contains("no error estimator"), "{err}");
+                }
+            }
+            for m in [JacobianMethod::FiniteDifference, JacobianMethod::Dual] {
+                let o = auto.with_jacobian(m);
+                match build(&s, Stepping::Fixed, &o) {
+                    Ok(b) => {
+                        assert!(info.uses_jacobian, "{} accepted {m:?}", info.name);
+                        assert_eq!(b.jacobian_method(), Some(m), "{}", info.name);
+                    }
+                    Err(err) => {
+                        assert!(!info.uses_jacobian, "{}: {err}", info.name);
+                        assert_eq!(err.param(), Some(Param::Jacobian), "{err}");
+                    }
+                }
+                if info.adaptive {
+                    let b = build(&s, Stepping::Adaptive, &o);
+                    assert_eq!(
+                        b.ok().and_then(|b| b.jacobian_method()),
+                        info.uses_jacobian.then_some(m)
+                    );
+                }
+            }
+            let resolved = build(&s, Stepping::Fixed, &auto).unwrap().jacobian_method();
+            let want = JacobianMethod::FiniteDifference; // Kepler has no analytic Jacobian.
+            assert_eq!(
+                resolved,
+                info.uses_jacobian.then_some(want),
+                "{}",
+                info.name
+            );
+            let c = auto.with_controller(ControllerParams::DOPRI5);
+            assert_eq!(
+                build(&s, Stepping::Fixed, &c).unwrap_err().param(),
+                Some(Param::Controller)
+            );
+        }
+        let radau5 = Scheme::Radau5;
+        let c = auto.with_controller(ControllerParams::DOPRI5);
+        let err = build(&radau5, Stepping::Adaptive, &c).unwrap_err();
+        assert_eq!(err.param(), Some(Param::Controller));
+        let rk4 = build(&Scheme::by_name("rk4").unwrap(), Stepping::Fixed, &auto).unwrap();
+        assert_eq!(rk4.into_pair().unwrap_err().param(), Some(Param::Scheme));
+    }
+}
