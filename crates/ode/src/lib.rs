@@ -69,7 +69,7 @@ pub mod events {
 }
 
 pub use convergence::{ConvergencePoint, ConvergenceStudy, convergence_study};
-pub use error::{Error, Result};
+pub use error::{Error, Param, Result};
 pub use integrate::{
     AdaptiveOptions, Direction, Event, EventAction, EventRecord, EventWorkspace, FixedOptions,
     Outcome, Sample, Solution, Status, Trajectory, integrate_adaptive, integrate_adaptive_in,

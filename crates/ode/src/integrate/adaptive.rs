@@ -4,7 +4,7 @@
 use super::events::{Event, EventWorkspace, StepEnd};
 use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
 use crate::controller::{ControllerParams, Tolerance, Tolerances};
-use crate::method::{Adaptive, Attempt, Method};
+use crate::method::{Adaptive, Attempt};
 use crate::schemes::Scheme;
 use crate::solver::AdaptiveRk;
 use crate::{Error, Problem, Result, Stats};
@@ -101,35 +101,41 @@ impl AdaptiveOptions {
         if !t_end.is_finite() {
             return Err(Error::invalid(format!(
                 "the end time must be finite, got t_end = {t_end}"
-            )));
+            ))
+            .with_param(crate::Param::TEnd));
         }
         if t_end < t0 {
             return Err(Error::invalid(format!(
                 "the end time t_end = {t_end} is before the start time t0 = {t0}; integrate backward by \
                  negating the velocities and running forward"
-            )));
+            )).with_param(crate::Param::TEnd));
         }
         if let Some(h0) = self.h0 {
             if !(h0.is_finite() && h0 > 0.0) {
                 return Err(Error::invalid(format!(
                     "the initial step h0 must be a positive finite number, got {h0}"
-                )));
+                ))
+                .with_param(crate::Param::H0));
             }
         }
         if let Some(hm) = self.h_max {
             if !(hm.is_finite() && hm > 0.0) {
                 return Err(Error::invalid(format!(
                     "the largest step h_max must be a positive finite number, got {hm}"
-                )));
+                ))
+                .with_param(crate::Param::HMax));
             }
         }
         if self.max_steps == 0 {
-            return Err(Error::invalid("max_steps must be at least 1"));
+            return Err(
+                Error::invalid("max_steps must be at least 1").with_param(crate::Param::MaxSteps)
+            );
         }
         if self.stiffness_check == Some(0) {
             return Err(Error::invalid(
                 "stiffness_check must be at least 1 (steps between tests), or None to disable it",
-            ));
+            )
+            .with_param(crate::Param::StiffnessCheck));
         }
         if let Some(c) = &self.controller {
             c.validate()?;
@@ -138,7 +144,8 @@ impl AdaptiveOptions {
             return Err(Error::invalid(format!(
                 "t_eval[{i}] = {} is not a finite time",
                 self.t_eval[i]
-            )));
+            ))
+            .with_param(crate::Param::TEval));
         }
         if let Some(i) = self.t_eval.windows(2).position(|w| w[1] < w[0]) {
             return Err(Error::invalid(format!(
@@ -146,13 +153,15 @@ impl AdaptiveOptions {
                 i + 1,
                 self.t_eval[i + 1],
                 self.t_eval[i]
-            )));
+            ))
+            .with_param(crate::Param::TEval));
         }
         if let (Some(&first), Some(&last)) = (self.t_eval.first(), self.t_eval.last()) {
             if first < t0 || last > t_end {
                 return Err(Error::invalid(format!(
                     "t_eval must lie within [t0, t_end] = [{t0}, {t_end}], got [{first}, {last}]"
-                )));
+                ))
+                .with_param(crate::Param::TEval));
             }
         }
         Ok(())
@@ -448,7 +457,8 @@ where
 }
 
 /// The adaptive solver of an embedded pair, started at (t0, y0), with its own controller or `controller`
-/// (allocates); `InvalidInput` for schemes without an error estimate.
+/// (allocates); `InvalidInput` for schemes without an error estimate. Prefer
+/// [`build_solver`](crate::solver::build_solver), of which this is a wrapper.
 pub fn adaptive_solver<P: Problem + ?Sized>(
     scheme: &Scheme,
     problem: &P,
@@ -456,30 +466,13 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
     y0: &[f64],
     controller: Option<ControllerParams>,
 ) -> Result<AdaptiveRk> {
-    if matches!(scheme, Scheme::Rosenbrock(_) | Scheme::Radau5) {
-        return Err(Error::invalid(format!(
-            "scheme {} is an implicit method, not an embedded pair: build it with adaptive_stepper",
-            scheme.name()
-        )));
-    }
-    let Some(tableau) = scheme.embedded() else {
-        return Err(Error::invalid(format!(
-            "scheme {} has no error estimator, so it cannot adapt its step; use fixed steps or an \
-             adaptive scheme ({})",
-            scheme.name(),
-            crate::schemes::ADAPTIVE_NAMES.join(", ")
-        )));
-    };
-    let params = controller.unwrap_or(tableau.controller);
-    let mut s = AdaptiveRk::with_controller(tableau.clone(), problem.dim(), params)?;
-    Method::reset(&mut s, problem, t0, y0)?;
-    Ok(s)
+    adaptive_build(scheme, problem, t0, y0, controller)?.into_pair()
 }
 
 /// The adaptive solver of any scheme with an error estimate — an embedded pair or a Rosenbrock method —
 /// started at (t0, y0), with its own controller or `controller` (allocates); `InvalidInput` for schemes
 /// without an estimate. Rosenbrock methods use the problem's analytic Jacobian when it has one, else finite
-/// differences.
+/// differences. Prefer [`build_solver`](crate::solver::build_solver), of which this is a wrapper.
 pub fn adaptive_stepper<P: Problem + ?Sized>(
     scheme: &Scheme,
     problem: &P,
@@ -487,32 +480,21 @@ pub fn adaptive_stepper<P: Problem + ?Sized>(
     y0: &[f64],
     controller: Option<ControllerParams>,
 ) -> Result<Box<dyn Adaptive<P>>> {
-    if let Scheme::Rosenbrock(t) = scheme {
-        let mut s = crate::solver::Rosenbrock::new(
-            *t,
-            problem.dim(),
-            crate::jacobian::JacobianMethod::Auto,
-        )?;
-        if let Some(params) = controller {
-            s = s.with_controller(params)?;
-        }
-        Method::reset(&mut s, problem, t0, y0)?;
-        return Ok(Box::new(s));
-    }
-    if let Scheme::Radau5 = scheme {
-        if controller.is_some() {
-            return Err(Error::invalid(
-                "scheme radau5 uses its own predictive (Gustafsson) step-size controller; \
-                 a custom controller is not supported"
-                    .to_string(),
-            ));
-        }
-        let mut s =
-            crate::solver::Radau5::new(problem.dim(), crate::jacobian::JacobianMethod::Auto)?;
-        Method::reset(&mut s, problem, t0, y0)?;
-        return Ok(Box::new(s));
-    }
-    Ok(Box::new(adaptive_solver(
-        scheme, problem, t0, y0, controller,
-    )?))
+    adaptive_build(scheme, problem, t0, y0, controller)?.into_adaptive()
+}
+
+/// [`build_solver`](crate::solver::build_solver) for adaptive steps with default options but `controller`.
+fn adaptive_build<P: Problem + ?Sized>(
+    scheme: &Scheme,
+    problem: &P,
+    t0: f64,
+    y0: &[f64],
+    controller: Option<ControllerParams>,
+) -> Result<crate::solver::Solver> {
+    let options = crate::solver::SolverOptions {
+        controller,
+        ..Default::default()
+    };
+    let adaptive = crate::solver::Stepping::Adaptive;
+    crate::solver::build_solver(scheme, problem, t0, y0, adaptive, &options)
 }

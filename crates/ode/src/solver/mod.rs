@@ -1,6 +1,7 @@
 //! Solvers own the state, the stage buffers and the statistics. `new` allocates; `step` never does.
 
 mod adaptive;
+mod build;
 mod const_rk;
 mod explicit_rk;
 mod implicit;
@@ -13,6 +14,7 @@ mod second_order;
 pub use crate::method::{Adaptive, AdaptiveStepper, Attempt, Method, Stepper};
 pub use adaptive::AdaptiveRk;
 pub(crate) use adaptive::RunOn;
+pub use build::{Solver, SolverOptions, Stepping, build_solver};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;
@@ -39,6 +41,7 @@ fn bad_step(scheme: &str, h: f64) -> Error {
         "scheme {scheme}: the step size must be a positive finite number, got h = {h} \
          (to integrate backward in time, negate the velocities and run forward)"
     ))
+    .with_param(crate::Param::H)
 }
 
 /// The checks every solver's `reset` makes: `y0` has the problem's dimension and is finite, `t0` is finite.
@@ -46,9 +49,10 @@ pub(crate) fn check_start<P: Problem + ?Sized>(problem: &P, t0: f64, y0: &[f64])
     crate::problem::check_dim(problem, y0, "the initial state")?;
     check_finite_state(y0)?;
     if !t0.is_finite() {
-        return Err(Error::invalid(format!(
-            "the start time must be finite, got t0 = {t0}"
-        )));
+        return Err(
+            Error::invalid(format!("the start time must be finite, got t0 = {t0}"))
+                .with_param(crate::Param::T0),
+        );
     }
     Ok(())
 }
@@ -59,7 +63,8 @@ pub(crate) fn check_finite_state(y0: &[f64]) -> Result<()> {
         return Err(Error::invalid(format!(
             "component {i} of the initial state is {}, not a finite number",
             y0[i]
-        )));
+        ))
+        .with_param(crate::Param::Y0));
     }
     Ok(())
 }

@@ -106,7 +106,8 @@ impl RosenbrockTableau {
                 return Err(Error::invalid(format!(
                     "Rosenbrock tableau {}: {what} has {got} entries, expected {want}",
                     self.name
-                )));
+                ))
+                .with_param(crate::Param::Tableau));
             }
         }
         for i in 0..s {
@@ -115,7 +116,7 @@ impl RosenbrockTableau {
                     return Err(Error::invalid(format!(
                         "Rosenbrock tableau {}: a and c must be strictly lower triangular (entry {i},{j})",
                         self.name
-                    )));
+                    )).with_param(crate::Param::Tableau));
                 }
             }
         }
@@ -123,7 +124,8 @@ impl RosenbrockTableau {
             return Err(Error::invalid(format!(
                 "Rosenbrock tableau {}: γ must be positive, got {}",
                 self.name, self.gamma
-            )));
+            ))
+            .with_param(crate::Param::Tableau));
         }
         Ok(())
     }
@@ -318,6 +320,12 @@ impl Rosenbrock {
         Ok(s)
     }
 
+    /// The Jacobian method in use (resolved at `reset`; the coloured differences or the problem's sparse
+    /// Jacobian on the sparse path are reported as finite differences).
+    pub fn jacobian_method(&self) -> JacobianMethod {
+        self.im.method()
+    }
+
     /// Replaces the step-size controller's constants (default [`RODAS_CONTROLLER`]).
     pub fn with_controller(mut self, params: ControllerParams) -> Result<Self> {
         params.validate()?;
@@ -460,7 +468,8 @@ impl<P: Problem + ?Sized> Method<P> for Rosenbrock {
                     self.n,
                     self.n,
                     y0.len()
-                )));
+                ))
+                .with_param(crate::Param::Y0));
             }
             *self = Rosenbrock::new(self.tab, y0.len(), self.method)?;
         }
