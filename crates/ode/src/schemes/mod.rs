@@ -1,4 +1,5 @@
-//! The schemes: one file each, coefficients as cited constants, and a registry by kebab-case name.
+//! The schemes: one file each, coefficients as cited constants and the scheme's properties (`INFO`), and the
+//! [`registry`] of them by kebab-case name, from which every name list and [`Scheme::by_name`] derive.
 //!
 //! | name | family | order | symplectic |
 //! |---|---|---|---|

@@ -612,7 +612,7 @@ mod tests {
             rtol: Tolerance::Scalar(1e-7),
             atol: Tolerance::Scalar(1e-7),
         };
-        let t_end = 17.0652165601579625588917206249;
+        let t_end = crate::zoo::Arenstorf::PERIOD;
         let mut s = AdaptiveRk::new(e.clone(), 4).unwrap();
         AdaptiveStepper::reset(&mut s, &p, 0.0, &crate::zoo::Arenstorf::Y0).unwrap();
         let mut h = s.initial_step(&p, &tol, t_end);
