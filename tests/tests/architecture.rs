@@ -897,13 +897,18 @@ fn solvers_below_drivers(k: &Crate) -> Vec<Violation> {
 fn scheme_matches_outside_schemes(k: &Crate) -> Vec<Violation> {
     k.files
         .iter()
-        .filter(|(f, _)| module_of(&f.rel).first().map(String::as_str) != Some("schemes"))
+        // The registry may not import solvers, so the one factory that turns a scheme into its solver
+        // (`solver/build.rs`) is the other place allowed to match on the variants.
+        .filter(|(f, _)| {
+            module_of(&f.rel).first().map(String::as_str) != Some("schemes")
+                && f.rel != "solver/build.rs"
+        })
         .flat_map(|(_, s)| s.scheme_patterns.iter())
         .map(|h| Violation {
             file: h.file.clone(),
             line: h.line,
             message: format!(
-                "pattern {} outside schemes/ (rule: only the scheme registry matches on Scheme variants)",
+                "pattern {} outside schemes/ and solver/build.rs (rule: only the scheme registry and the solver factory match on Scheme variants)",
                 h.what
             ),
         })
