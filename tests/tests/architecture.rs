@@ -205,14 +205,14 @@ fn lex(src: &str) -> Vec<Token> {
             let two: String = c[i..(i + 2).min(c.len())].iter().collect();
             if let Some(p) = PUNCT2.iter().find(|p| **p == two) {
                 out.push(Token {
-                    tok: Tok::Punct(*p),
+                    tok: Tok::Punct(p),
                     line,
                 });
                 i += 2;
             } else {
                 let one = ch.to_string();
                 let tok = match PUNCT1.iter().find(|p| **p == one) {
-                    Some(p) => Tok::Punct(*p),
+                    Some(p) => Tok::Punct(p),
                     None => Tok::Other,
                 };
                 out.push(Token { tok, line });
@@ -456,30 +456,30 @@ fn scan(file: &SourceFile) -> Scan {
             i = end;
             continue;
         }
-        if t.is_ident("mod") {
-            if let Some(name) = toks.get(i + 1).and_then(|t| t.ident()) {
-                match toks.get(i + 2) {
-                    Some(n) if n.is("{") => {
-                        depth += 1;
-                        inline.push((name.to_string(), depth, cfg_test_pending || in_test));
-                        cfg_test_pending = false;
-                        i += 3;
-                        stmt_start = i;
-                        continue;
-                    }
-                    Some(n) if n.is(";") => {
-                        if cfg_test_pending || in_test {
-                            let mut child = current(&file_mod, &inline);
-                            child.push(name.to_string());
-                            scan.test_children.push(child.join("::"));
-                        }
-                        cfg_test_pending = false;
-                        i += 3;
-                        stmt_start = i;
-                        continue;
-                    }
-                    _ => {}
+        if t.is_ident("mod")
+            && let Some(name) = toks.get(i + 1).and_then(|t| t.ident())
+        {
+            match toks.get(i + 2) {
+                Some(n) if n.is("{") => {
+                    depth += 1;
+                    inline.push((name.to_string(), depth, cfg_test_pending || in_test));
+                    cfg_test_pending = false;
+                    i += 3;
+                    stmt_start = i;
+                    continue;
                 }
+                Some(n) if n.is(";") => {
+                    if cfg_test_pending || in_test {
+                        let mut child = current(&file_mod, &inline);
+                        child.push(name.to_string());
+                        scan.test_children.push(child.join("::"));
+                    }
+                    cfg_test_pending = false;
+                    i += 3;
+                    stmt_start = i;
+                    continue;
+                }
+                _ => {}
             }
         }
         if t.is("{") {
@@ -502,12 +502,11 @@ fn scan(file: &SourceFile) -> Scan {
                 matches_stack.pop();
             }
             paren = paren.saturating_sub(1);
-        } else if t.is(",") {
-            if let Some(m) = matches_stack.last_mut() {
-                if m.0 == paren {
-                    m.1 = true;
-                }
-            }
+        } else if t.is(",")
+            && let Some(m) = matches_stack.last_mut()
+            && m.0 == paren
+        {
+            m.1 = true;
         }
         if t.is_ident("matches")
             && toks.get(i + 1).is_some_and(|t| t.is("!"))
@@ -625,10 +624,11 @@ impl Crate {
                     }
                     i = parse_path(&toks, j, Vec::new(), &mut paths);
                     for (p, _, alias) in paths {
-                        if let (Some(first), Some(last)) = (p.first(), p.last()) {
-                            if top.contains(first) && p.len() > 1 {
-                                root_items.insert(alias.unwrap_or(last.clone()), first.clone());
-                            }
+                        if let (Some(first), Some(last)) = (p.first(), p.last())
+                            && top.contains(first)
+                            && p.len() > 1
+                        {
+                            root_items.insert(alias.unwrap_or(last.clone()), first.clone());
                         }
                     }
                 } else {
@@ -697,10 +697,10 @@ impl Crate {
         let mut out = Vec::new();
         for (_, s) in &self.files {
             for r in &s.refs {
-                if let (Some(from), Some(to)) = (r.from.first().cloned(), self.top_of(&r.to)) {
-                    if from != to {
-                        out.push((from, to, r));
-                    }
+                if let (Some(from), Some(to)) = (r.from.first().cloned(), self.top_of(&r.to))
+                    && from != to
+                {
+                    out.push((from, to, r));
                 }
             }
         }

@@ -38,6 +38,7 @@ pub mod jacobian;
 pub mod linalg;
 pub mod method;
 pub mod order_conditions;
+pub mod pattern;
 pub mod problem;
 pub mod scalar;
 pub mod schemes;
@@ -47,6 +48,7 @@ pub mod stability;
 pub mod stats;
 pub mod tableau;
 pub mod tableau_embedded;
+pub mod tableau_rosenbrock;
 pub mod zoo;
 
 /// The fixed-step driver's old path (now [`integrate::fixed`]), kept for existing callers.

@@ -61,7 +61,7 @@ pub enum Scheme {
     /// at fixed steps (FSAL reused).
     Embedded(crate::tableau_embedded::EmbeddedTableau),
     /// A Rosenbrock method with an embedded estimate (RODAS4): adaptive, or at fixed steps.
-    Rosenbrock(crate::solver::RosenbrockTableau),
+    Rosenbrock(crate::tableau_rosenbrock::RosenbrockTableau),
     /// Radau IIA of order 5 ([`crate::solver::Radau5`], Hairer's RADAU5): adaptive, or at fixed steps.
     Radau5,
 }

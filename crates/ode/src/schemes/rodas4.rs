@@ -11,7 +11,7 @@
 
 use super::Scheme;
 use super::registry::{Family, SchemeInfo};
-use crate::solver::RosenbrockTableau;
+use crate::tableau_rosenbrock::RosenbrockTableau;
 
 /// Kebab-case name.
 pub const NAME: &str = "rodas4";
