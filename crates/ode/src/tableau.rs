@@ -1,6 +1,5 @@
 //! Butcher tableaux: the coefficients that define a Runge–Kutta method.
 
-use crate::schemes::SchemeInfo;
 use crate::{Error, Result};
 use std::borrow::Cow;
 
@@ -29,7 +28,9 @@ pub struct ButcherTableau {
     /// Nodes cᵢ.
     pub c: Cow<'static, [f64]>,
     /// The registry entry of the built-in these coefficients were taken from (see the type's docs).
-    pub(crate) origin: Option<&'static SchemeInfo>,
+    /// Type-erased so that the coefficients layer does not import the registry that reads it
+    /// (`schemes::registry` downcasts it to its `SchemeInfo`).
+    pub(crate) origin: Option<&'static (dyn std::any::Any + Send + Sync)>,
 }
 
 impl PartialEq for ButcherTableau {
@@ -81,7 +82,10 @@ impl ButcherTableau {
     }
 
     /// The same tableau marked as the built-in `info` describes (the scheme files' `TABLEAU`s).
-    pub(crate) const fn built_in(mut self, info: &'static SchemeInfo) -> Self {
+    pub(crate) const fn built_in(
+        mut self,
+        info: &'static (dyn std::any::Any + Send + Sync),
+    ) -> Self {
         self.origin = Some(info);
         self
     }

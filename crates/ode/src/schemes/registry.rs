@@ -233,7 +233,7 @@ fn same_pair(e: &EmbeddedTableau, c: &EmbeddedTableau) -> bool {
 /// `method`), while its coefficients are still that built-in's storage; `None` for user tableaux and
 /// changed clones.
 pub(crate) fn tableau_origin(t: &ButcherTableau) -> Option<&'static SchemeInfo> {
-    let info = t.origin?;
+    let info = t.origin?.downcast_ref::<SchemeInfo>()?;
     let same = match (info.build)() {
         Scheme::ExplicitRk(c) | Scheme::Implicit(c) => same_butcher(t, &c),
         Scheme::Embedded(c) => same_butcher(t, &c.method),
@@ -245,7 +245,7 @@ pub(crate) fn tableau_origin(t: &ButcherTableau) -> Option<&'static SchemeInfo> 
 /// The entry of the built-in pair `e` was taken from, while everything its solver derives from is still
 /// that pair's storage; `None` for user pairs and changed clones.
 pub(crate) fn pair_origin(e: &EmbeddedTableau) -> Option<&'static SchemeInfo> {
-    let info = e.method.origin?;
+    let info = e.method.origin?.downcast_ref::<SchemeInfo>()?;
     let Scheme::Embedded(c) = (info.build)() else {
         return None;
     };
