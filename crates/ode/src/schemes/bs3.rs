@@ -28,7 +28,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 3,
     adaptive: true,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Bogacki-Shampine 3(2) pair, FSAL: MATLAB's ode23",
     stiffness_bound: None,

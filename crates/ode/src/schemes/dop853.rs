@@ -43,7 +43,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 8,
     adaptive: true,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Dormand-Prince 8(5,3) with 7th-order dense output: Hairer's DOP853",
     // Hairer's boundary for the stiffness test, a little inside the real stability interval [−6.2, 0].

@@ -35,7 +35,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 5,
     adaptive: true,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Dormand-Prince 5(4) pair, FSAL, free dense output: Hairer's DOPRI5",
     // Hairer's boundary for the stiffness test, a little inside the real stability interval [−3.31, 0].

@@ -16,7 +16,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 1,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: false,
     summary: "explicit Euler: one slope per step",
     stiffness_bound: None,

@@ -16,7 +16,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 2,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Heun's method (explicit trapezoid): the mean of two slopes",
     stiffness_bound: None,

@@ -18,7 +18,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ImplicitRungeKutta,
     order: 1,
     adaptive: false,
-    uses_jacobian: true,
     symplectic: false,
     summary: "implicit (backward) Euler: L-stable, Newton on one implicit stage",
     stiffness_bound: None,

@@ -18,7 +18,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ImplicitRungeKutta,
     order: 2,
     adaptive: false,
-    uses_jacobian: true,
     symplectic: true,
     summary: "implicit midpoint rule: A-stable and symplectic",
     stiffness_bound: None,

@@ -26,7 +26,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::Verlet,
     order: LEAPFROG.order,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: true,
     summary: "leapfrog (kick-drift-kick): velocity Verlet as a splitting",
     stiffness_bound: None,

@@ -22,7 +22,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::Rosenbrock,
     order: ORDER,
     adaptive: false,
-    uses_jacobian: true,
     symplectic: false,
     summary: "linearly implicit (Rosenbrock-) Euler: one linear solve per step, the seed's implicit Euler",
     stiffness_bound: None,

@@ -16,7 +16,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 2,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: false,
     summary: "explicit midpoint rule: the slope half a step ahead",
     stiffness_bound: None,

@@ -17,7 +17,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ImplicitRungeKutta,
     order: 5,
     adaptive: true,
-    uses_jacobian: true,
     symplectic: false,
     summary: "Radau IIA of order 5, three stages, L-stable: Hairer's RADAU5",
     stiffness_bound: None,

@@ -16,7 +16,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 2,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Ralston's two-stage method of minimal error bound",
     stiffness_bound: None,

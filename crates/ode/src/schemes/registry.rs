@@ -66,9 +66,6 @@ pub struct SchemeInfo {
     pub order: u32,
     /// `true` when it has an error estimate, so it can adapt its step.
     pub adaptive: bool,
-    /// `true` when its solver uses the Jacobian ∂f/∂y (implicit and Rosenbrock schemes): the only schemes
-    /// a Jacobian method other than `auto` may be given to.
-    pub uses_jacobian: bool,
     /// `true` when its step is a symplectic map.
     pub symplectic: bool,
     /// One line for help texts and listings.
@@ -83,6 +80,12 @@ pub struct SchemeInfo {
 }
 
 impl SchemeInfo {
+    /// `true` when its solver uses the Jacobian ∂f/∂y (the implicit and Rosenbrock families): the only
+    /// schemes a Jacobian method other than `auto` may be given to. Derived from the family.
+    pub const fn uses_jacobian(&self) -> bool {
+        matches!(self.family, Family::ImplicitRungeKutta | Family::Rosenbrock)
+    }
+
     /// The scheme value (its coefficients are the scheme file's own storage).
     pub fn scheme(&self) -> Scheme {
         (self.build)()
@@ -133,7 +136,7 @@ pub fn adaptive() -> impl Iterator<Item = &'static SchemeInfo> {
 
 /// The entries whose solvers use a Jacobian, in registry order.
 pub fn using_jacobian() -> impl Iterator<Item = &'static SchemeInfo> {
-    REGISTRY.iter().filter(|i| i.uses_jacobian)
+    REGISTRY.iter().filter(|i| i.uses_jacobian())
 }
 
 /// Which names a derived list holds.
@@ -484,7 +487,7 @@ mod tests {
             assert_eq!(s.order(), info.order, "{name}");
             assert_eq!(s.family(), info.family, "{name}");
             assert_eq!(s.is_adaptive(), info.adaptive, "{name}");
-            assert_eq!(s.uses_jacobian(), info.uses_jacobian, "{name}");
+            assert_eq!(s.uses_jacobian(), info.uses_jacobian(), "{name}");
             assert_eq!(s.is_symplectic(), info.symplectic, "{name}");
             assert!(!info.summary.is_empty() && !info.summary.contains('\n'));
         }

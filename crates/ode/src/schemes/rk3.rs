@@ -16,7 +16,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 3,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Kutta's third-order method, three stages",
     stiffness_bound: None,

@@ -16,7 +16,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 4,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Kutta's 3/8 rule, four stages",
     stiffness_bound: None,

@@ -16,7 +16,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 4,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: false,
     summary: "the classical fourth-order Runge-Kutta method",
     stiffness_bound: None,

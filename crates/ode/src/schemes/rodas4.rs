@@ -25,7 +25,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::Rosenbrock,
     order: ORDER,
     adaptive: true,
-    uses_jacobian: true,
     symplectic: false,
     summary: "RODAS4: L-stable Rosenbrock method of order 4(3), Hairer's rodas.f",
     stiffness_bound: None,

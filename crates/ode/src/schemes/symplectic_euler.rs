@@ -24,7 +24,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::Verlet,
     order: SYMPLECTIC_EULER.order,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: true,
     summary: "symplectic Euler: kick, then drift",
     stiffness_bound: None,

@@ -21,7 +21,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ImplicitRungeKutta,
     order: 2,
     adaptive: false,
-    uses_jacobian: true,
     symplectic: false,
     summary: "trapezoidal rule (Crank-Nicolson): A-stable, not L-stable",
     stiffness_bound: None,

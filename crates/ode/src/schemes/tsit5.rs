@@ -60,7 +60,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 5,
     adaptive: true,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Tsitouras 5(4) pair, FSAL, free dense output: DifferentialEquations.jl's default",
     stiffness_bound: None,

@@ -17,7 +17,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::Verlet,
     order: ORDER,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: true,
     summary: "velocity Verlet: one acceleration per step",
     stiffness_bound: None,

@@ -20,7 +20,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::Verlet,
     order: ORDER,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: true,
     summary: "position (Stormer) Verlet for p'' = a(t, p), the seed's form",
     stiffness_bound: None,

@@ -34,7 +34,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::ExplicitRungeKutta,
     order: 7,
     adaptive: true,
-    uses_jacobian: false,
     symplectic: false,
     summary: "Verner's efficient 7(6) pair",
     stiffness_bound: None,

@@ -30,7 +30,6 @@ pub const INFO: SchemeInfo = SchemeInfo {
     family: Family::Verlet,
     order: YOSHIDA4.order,
     adaptive: false,
-    uses_jacobian: false,
     symplectic: true,
     summary: "Yoshida's fourth-order composition of three leapfrog steps",
     stiffness_bound: None,

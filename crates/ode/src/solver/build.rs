@@ -341,11 +341,11 @@ mod tests {
                 let o = auto.with_jacobian(m);
                 match build(&s, Stepping::Fixed, &o) {
                     Ok(b) => {
-                        assert!(info.uses_jacobian, "{} accepted {m:?}", info.name);
+                        assert!(info.uses_jacobian(), "{} accepted {m:?}", info.name);
                         assert_eq!(b.jacobian_method(), Some(m), "{}", info.name);
                     }
                     Err(err) => {
-                        assert!(!info.uses_jacobian, "{}: {err}", info.name);
+                        assert!(!info.uses_jacobian(), "{}: {err}", info.name);
                         assert_eq!(err.param(), Some(Param::Jacobian), "{err}");
                     }
                 }
@@ -353,7 +353,7 @@ mod tests {
                     let b = build(&s, Stepping::Adaptive, &o);
                     assert_eq!(
                         b.ok().and_then(|b| b.jacobian_method()),
-                        info.uses_jacobian.then_some(m)
+                        info.uses_jacobian().then_some(m)
                     );
                 }
             }
@@ -361,7 +361,7 @@ mod tests {
             let want = JacobianMethod::FiniteDifference; // Kepler has no analytic Jacobian.
             assert_eq!(
                 resolved,
-                info.uses_jacobian.then_some(want),
+                info.uses_jacobian().then_some(want),
                 "{}",
                 info.name
             );

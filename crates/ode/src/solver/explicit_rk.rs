@@ -3,6 +3,7 @@
 use super::const_rk::{Terms, const_sum, nonzero_count, stage as const_stage_of};
 use super::{check_start, check_step};
 use crate::method::{Method, Stepper};
+use crate::schemes::registry::{FastPath, tableau_fast_path};
 use crate::tableau::ConstTableau;
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
 
@@ -31,39 +32,19 @@ pub struct ExplicitRk {
     stats: Stats,
     /// The built-in tableau this one was taken from (unchanged), whose specialised step runs on systems of
     /// ≤ 8 components.
-    fast: Option<FastRk>,
+    fast: Option<FastPath>,
     /// Take the specialised step when there is one (off only in the test that compares both paths).
     specialised: bool,
 }
 
-/// The built-in tableaux with a specialised step: every coefficient a constant ([`ConstTableau`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum FastRk {
-    Euler,
-    Midpoint,
-    Heun,
-    Ralston,
-    Rk3,
-    Rk4,
-    Rk38,
-}
-
-/// The specialised step of the built-in `t` was taken from, while its coefficients are still that
-/// built-in's storage (the registry's mark, [`crate::schemes::registry`]); `None` for any other tableau,
-/// changed clones included.
-fn fast_rk(t: &ButcherTableau) -> Option<FastRk> {
-    use crate::schemes::registry::{FastPath, tableau_fast_path};
-    Some(match tableau_fast_path(t)? {
-        FastPath::Euler => FastRk::Euler,
-        FastPath::Midpoint => FastRk::Midpoint,
-        FastPath::Heun => FastRk::Heun,
-        FastPath::Ralston => FastRk::Ralston,
-        FastPath::Rk3 => FastRk::Rk3,
-        FastPath::Rk4 => FastRk::Rk4,
-        FastPath::Rk38 => FastRk::Rk38,
-        // Pairs' tags: their specialised code is the adaptive solver's.
-        _ => return None,
-    })
+/// The registry's fast-path tag of the built-in `t` was taken from, while its coefficients are still that
+/// built-in's storage ([`crate::schemes::registry`]), if it is one of the explicit tableaux with a
+/// specialised step (every coefficient a constant, [`ConstTableau`]); `None` for any other tableau, changed
+/// clones included, and for the pairs' tags (their specialised code is the adaptive solver's).
+fn fast_rk(t: &ButcherTableau) -> Option<FastPath> {
+    use FastPath::*;
+    tableau_fast_path(t)
+        .filter(|f| matches!(f, Euler | Midpoint | Heun | Ralston | Rk3 | Rk4 | Rk38))
 }
 
 impl ExplicitRk {
@@ -429,13 +410,15 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
             }
             use crate::schemes::{euler, heun, midpoint, ralston, rk3, rk4, rk38};
             match fast {
-                FastRk::Euler => go!(euler::Coefficients),
-                FastRk::Midpoint => go!(midpoint::Coefficients),
-                FastRk::Heun => go!(heun::Coefficients),
-                FastRk::Ralston => go!(ralston::Coefficients),
-                FastRk::Rk3 => go!(rk3::Coefficients),
-                FastRk::Rk4 => go!(rk4::Coefficients),
-                FastRk::Rk38 => go!(rk38::Coefficients),
+                FastPath::Euler => go!(euler::Coefficients),
+                FastPath::Midpoint => go!(midpoint::Coefficients),
+                FastPath::Heun => go!(heun::Coefficients),
+                FastPath::Ralston => go!(ralston::Coefficients),
+                FastPath::Rk3 => go!(rk3::Coefficients),
+                FastPath::Rk4 => go!(rk4::Coefficients),
+                FastPath::Rk38 => go!(rk38::Coefficients),
+                // `fast_rk` keeps only the tags above.
+                _ => {}
             }
         }
         let n = self.n;
@@ -540,7 +523,7 @@ mod tests {
         }
         // A copy of RK4 takes the specialised step; one whose coefficients were changed does not.
         let mut other = rk4::TABLEAU;
-        assert_eq!(fast_rk(&other), Some(FastRk::Rk4));
+        assert_eq!(fast_rk(&other), Some(FastPath::Rk4));
         other.b = vec![0.25, 0.25, 0.25, 0.25].into();
         assert_eq!(fast_rk(&other), None);
     }
