@@ -5,9 +5,11 @@
 //! - **Problem** ([`Problem`], [`SecondOrder`]): the mathematics, y' = f(t, y) written into a slice, with
 //!   optional analytic Jacobian, dual-number right-hand side, exact solution and second-order form.
 //! - **Scheme** ([`schemes`], [`Scheme`], [`ButcherTableau`]): coefficients with a citation, one file each.
-//! - **Solver** ([`solver::Stepper`], [`solver::ExplicitRk`], [`solver::StormerVerlet`], …): owns the state,
-//!   the stage buffers and the [`Stats`]; `new` allocates, `step` never does.
-//! - **Driver** ([`integrate_fixed`], [`solve_fixed`]): steps over a span, calling an observer.
+//! - **Solver** ([`solver::ExplicitRk`], [`solver::StormerVerlet`], …, behind the traits of [`method`]:
+//!   [`Method`] with [`Stepper`] and [`Adaptive`] under it): owns the state, the stage buffers and the
+//!   [`Stats`]; `new` allocates, `step` never does.
+//! - **Driver** ([`solve`], over the loops of [`integrate`]): steps over a span, fixed or adaptive, with
+//!   events and dense output, reporting [`Sample`]s to an observer.
 //!
 //! Around them: [`stability`] (R(z), stability intervals, Verlet amplification), [`convergence`] (observed
 //! orders over halving steps), and the [`zoo`] of reference problems.
@@ -58,22 +60,27 @@ pub mod driver_adaptive {
     pub use crate::integrate::{Outcome, Sample, Solution, Status};
 }
 
-/// The events' old path (now [`integrate::events`]), kept for existing callers.
+/// The events' old path (now [`integrate::events`], and the fixed-step event loop in [`integrate::fixed`]),
+/// kept for existing callers.
 pub mod events {
     pub use crate::integrate::EventRecord;
     pub use crate::integrate::events::*;
+    pub use crate::integrate::fixed::{
+        integrate_fixed_with_events, integrate_fixed_with_events_in, solve_fixed_with_events,
+    };
 }
 
 pub use convergence::{ConvergencePoint, ConvergenceStudy, convergence_study};
 pub use dual::Dual;
 pub use error::{Error, Result};
 pub use integrate::{
-    AdaptiveOptions, Direction, Event, EventAction, EventRecord, EventWorkspace, FixedOptions,
-    Outcome, Sample, Solution, Status, Trajectory, integrate_adaptive, integrate_adaptive_in,
-    integrate_adaptive_with_events, integrate_fixed, integrate_fixed_with_events,
-    integrate_fixed_with_events_in, solve_adaptive, solve_adaptive_with_events, solve_fixed,
-    solve_fixed_with_events,
+    AdaptiveOptions, DenseSolution, Direction, Event, EventAction, EventRecord, EventWorkspace,
+    FixedOptions, Outcome, Sample, Solution, SolveOptions, Status, Stepping, Trajectory,
+    integrate_adaptive, integrate_adaptive_in, integrate_adaptive_with_events, integrate_fixed,
+    integrate_fixed_with_events, integrate_fixed_with_events_in, solve, solve_adaptive,
+    solve_adaptive_with_events, solve_fixed, solve_fixed_with_events,
 };
+pub use method::{Adaptive, Method, Stepper};
 pub use problem::{FnProblem, Problem, Scalar, ScalarRhs, SecondOrder};
 pub use schemes::Scheme;
 pub use stats::Stats;

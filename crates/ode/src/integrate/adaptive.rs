@@ -195,10 +195,22 @@ where
     P: Problem + ?Sized,
     S: Adaptive<P> + ?Sized,
 {
-    // Without events or t_eval the workspace is never touched: dimension 0 allocates nothing.
-    let needs_ws = !events.is_empty() || !opts.t_eval.is_empty();
-    let mut ws = EventWorkspace::new(if needs_ws { solver.y().len() } else { 0 });
-    integrate_adaptive_in(problem, solver, t_end, opts, events, &mut ws, observer)
+    let mut ws = workspace(solver.y().len(), opts, false, events);
+    run(
+        problem, solver, t_end, opts, false, events, &mut ws, observer,
+    )
+}
+
+/// The event and output buffers a run needs: without events, `t_eval` or interpolants the workspace is never
+/// touched, and dimension 0 allocates nothing.
+fn workspace(
+    n: usize,
+    opts: &AdaptiveOptions,
+    interpolants: bool,
+    events: &[Event<'_>],
+) -> EventWorkspace {
+    let needs_ws = interpolants || !events.is_empty() || !opts.t_eval.is_empty();
+    EventWorkspace::new(if needs_ws { n } else { 0 })
 }
 
 /// [`integrate_adaptive_with_events`] with caller-owned buffers: the steps, the dense output and the event
@@ -209,6 +221,27 @@ pub fn integrate_adaptive_in<P, S>(
     solver: &mut S,
     t_end: f64,
     opts: &AdaptiveOptions,
+    events: &mut [Event<'_>],
+    ws: &mut EventWorkspace,
+    observer: impl FnMut(Sample<'_>),
+) -> Result<Outcome>
+where
+    P: Problem + ?Sized,
+    S: Adaptive<P> + ?Sized,
+{
+    run(problem, solver, t_end, opts, false, events, ws, observer)
+}
+
+/// The adaptive loop behind every adaptive entry ([`crate::solve`], the `integrate_adaptive*` and
+/// `solve_adaptive*` functions): see [`integrate_adaptive_with_events`]. With `interpolants` every accepted
+/// step's dense output is built and sent ([`Sample::Interpolant`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run<P, S>(
+    problem: &P,
+    solver: &mut S,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    interpolants: bool,
     events: &mut [Event<'_>],
     ws: &mut EventWorkspace,
     mut observer: impl FnMut(Sample<'_>),
@@ -222,7 +255,7 @@ where
     opts.validate(n, t0, t_end)?;
     let tol = opts.tolerances();
     let h_max = opts.h_max.unwrap_or(t_end - t0);
-    if !events.is_empty() || !opts.t_eval.is_empty() {
+    if interpolants || !events.is_empty() || !opts.t_eval.is_empty() {
         ws.fit(n);
     }
     let watcher = &mut ws.watcher;
@@ -249,7 +282,7 @@ where
         None => solver.initial_step(problem, &tol, h_max.max(f64::MIN_POSITIVE)),
     };
     let mut attempts: u64 = 0;
-    let watch_dense = !events.is_empty();
+    let watch_dense = interpolants || !events.is_empty();
     let stiff_every = opts
         .stiffness_check
         .filter(|_| solver.stiffness_bound().is_some());
@@ -320,6 +353,11 @@ where
                 let mut end = StepEnd::Continue;
                 if wants_dense {
                     solver.prepare_dense(problem)?;
+                    if interpolants {
+                        observer(Sample::Interpolant {
+                            dense: solver.dense(),
+                        });
+                    }
                     end = watcher.process_step(
                         events,
                         solver.dense(),
@@ -372,7 +410,7 @@ where
 }
 
 /// Convenience wrapper (allocates): builds the named scheme's adaptive solver at (t0, y0) and stores the
-/// solution (every step, or the `t_eval` times).
+/// solution (every step, or the `t_eval` times). Prefer [`crate::solve`].
 pub fn solve_adaptive<P: Problem + ?Sized>(
     problem: &P,
     scheme: &Scheme,
@@ -381,10 +419,10 @@ pub fn solve_adaptive<P: Problem + ?Sized>(
     t_end: f64,
     opts: &AdaptiveOptions,
 ) -> Result<Solution> {
-    solve_adaptive_with_events(problem, scheme, t0, y0, t_end, opts, &mut [])
+    solve_with(problem, scheme, t0, y0, t_end, opts, false, &mut [])
 }
 
-/// [`solve_adaptive`] with events.
+/// [`solve_adaptive`] with events. Prefer [`crate::solve`].
 pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
     problem: &P,
     scheme: &Scheme,
@@ -392,6 +430,22 @@ pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
     y0: &[f64],
     t_end: f64,
     opts: &AdaptiveOptions,
+    events: &mut [Event<'_>],
+) -> Result<Solution> {
+    solve_with(problem, scheme, t0, y0, t_end, opts, false, events)
+}
+
+/// Builds the scheme's adaptive solver at (t0, y0) and stores its run: every step (or the `t_eval` times),
+/// event points and restarts, and every step's interpolant when `interpolants`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_with<P: Problem + ?Sized>(
+    problem: &P,
+    scheme: &Scheme,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    interpolants: bool,
     events: &mut [Event<'_>],
 ) -> Result<Solution> {
     // An embedded pair runs on its concrete solver type, so the step loop calls `attempt` directly
@@ -403,11 +457,12 @@ pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
             problem,
             t_end,
             opts,
+            interpolants,
             events,
         });
     }
     let mut solver = adaptive_stepper(scheme, problem, t0, y0, opts.controller)?;
-    collect(problem, solver.as_mut(), t_end, opts, events)
+    collect(problem, solver.as_mut(), t_end, opts, interpolants, events)
 }
 
 /// [`collect`] as a computation generic over the solver type ([`AdaptiveRk::run_specialised`]).
@@ -415,13 +470,21 @@ struct Collect<'a, 'e, P: ?Sized> {
     problem: &'a P,
     t_end: f64,
     opts: &'a AdaptiveOptions,
+    interpolants: bool,
     events: &'a mut [Event<'e>],
 }
 
 impl<P: Problem + ?Sized> crate::solver::RunOn<P> for Collect<'_, '_, P> {
     type Output = Result<Solution>;
     fn run<S: Adaptive<P>>(self, solver: &mut S) -> Result<Solution> {
-        collect(self.problem, solver, self.t_end, self.opts, self.events)
+        collect(
+            self.problem,
+            solver,
+            self.t_end,
+            self.opts,
+            self.interpolants,
+            self.events,
+        )
     }
 }
 
@@ -431,20 +494,27 @@ fn collect<P, S>(
     solver: &mut S,
     t_end: f64,
     opts: &AdaptiveOptions,
+    interpolants: bool,
     events: &mut [Event<'_>],
 ) -> Result<Solution>
 where
     P: Problem + ?Sized,
     S: Adaptive<P> + ?Sized,
 {
-    let mut c = Collector::new(solver.y().len(), !opts.t_eval.is_empty());
-    let out = integrate_adaptive_with_events(problem, solver, t_end, opts, events, |s| c.push(s))?;
-    c.tr.stats = out.stats;
-    Ok(Solution {
-        trajectory: c.tr,
-        events: c.events,
-        status: out.status,
-    })
+    let n = solver.y().len();
+    let mut c = Collector::new(n, !opts.t_eval.is_empty(), interpolants);
+    let mut ws = workspace(n, opts, interpolants, events);
+    let out = run(
+        problem,
+        solver,
+        t_end,
+        opts,
+        interpolants,
+        events,
+        &mut ws,
+        |s| c.push(s),
+    )?;
+    Ok(c.finish(out))
 }
 
 /// The adaptive solver of an embedded pair, started at (t0, y0), with its own controller or `controller`

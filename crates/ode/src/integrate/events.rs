@@ -8,14 +8,12 @@
 //! ignored, so that a handler which reverses a velocity on g = 0 (a bounce) does not fire twice.
 //!
 //! Fixed-step and Verlet-family schemes get dense output by cubic Hermite interpolation between steps
-//! ([`integrate_fixed_with_events`]), costing one extra evaluation of f per step.
+//! ([`integrate_fixed_with_events`](crate::integrate_fixed_with_events)), costing one extra evaluation of f
+//! per step.
 
-use super::fixed::FixedOptions;
-use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
+use super::Sample;
+use crate::Stats;
 use crate::dense::DenseOutput;
-use crate::method::Stepper;
-use crate::schemes::Scheme;
-use crate::{Error, Problem, Result, Stats};
 
 /// Which sign changes of g count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -137,16 +135,16 @@ pub(crate) enum StepEnd {
 }
 
 /// Buffers of the dense-output and event machinery: allocated once by [`EventWorkspace::new`] and reused by
-/// the `*_in` drivers ([`crate::integrate_adaptive_in`], [`integrate_fixed_with_events_in`]), so that a run
+/// the `*_in` drivers ([`crate::integrate_adaptive_in`], [`crate::integrate_fixed_with_events_in`]), so that a run
 /// allocates nothing after construction.
 #[derive(Debug, Clone)]
 pub struct EventWorkspace {
     pub(crate) watcher: Watcher,
     // Fixed-step runs: the Hermite interpolant and the state and slopes at both ends of the step.
-    hermite: DenseOutput,
-    y_prev: Vec<f64>,
-    f_prev: Vec<f64>,
-    f_new: Vec<f64>,
+    pub(crate) hermite: DenseOutput,
+    pub(crate) y_prev: Vec<f64>,
+    pub(crate) f_prev: Vec<f64>,
+    pub(crate) f_new: Vec<f64>,
 }
 
 impl EventWorkspace {
@@ -416,192 +414,4 @@ fn illinois(
         }
     }
     (b, g_b_true)
-}
-
-/// Fixed steps with dense output and events: [`integrate_fixed`](crate::integrate_fixed) plus `t_eval`
-/// outputs and events located on the cubic Hermite interpolant of each step (f is evaluated once more per
-/// step; counted in `rhs_evals`). After an event whose handler changed the state, the stepper restarts there
-/// and the grid restarts from the event time with the same h.
-pub fn integrate_fixed_with_events<P, S>(
-    problem: &P,
-    stepper: &mut S,
-    opts: &FixedOptions,
-    t_eval: &[f64],
-    events: &mut [Event<'_>],
-    observer: impl FnMut(Sample<'_>),
-) -> Result<Outcome>
-where
-    P: Problem + ?Sized,
-    S: Stepper<P> + ?Sized,
-{
-    let mut ws = EventWorkspace::new(stepper.y().len());
-    integrate_fixed_with_events_in(problem, stepper, opts, t_eval, events, &mut ws, observer)
-}
-
-/// [`integrate_fixed_with_events`] with caller-owned buffers: allocates nothing when `ws` has the
-/// problem's dimension.
-pub fn integrate_fixed_with_events_in<P, S>(
-    problem: &P,
-    stepper: &mut S,
-    opts: &FixedOptions,
-    t_eval: &[f64],
-    events: &mut [Event<'_>],
-    ws: &mut EventWorkspace,
-    mut observer: impl FnMut(Sample<'_>),
-) -> Result<Outcome>
-where
-    P: Problem + ?Sized,
-    S: Stepper<P> + ?Sized,
-{
-    let t0 = stepper.t();
-    opts.validate(t0)?;
-    let n = stepper.y().len();
-    if let Some(i) = t_eval.windows(2).position(|w| w[1] < w[0]) {
-        return Err(Error::invalid(format!(
-            "t_eval must be non-decreasing, but t_eval[{}] < t_eval[{i}]",
-            i + 1
-        )));
-    }
-    if let (Some(&first), Some(&last)) = (t_eval.first(), t_eval.last()) {
-        if !(first >= t0 && last <= opts.t_end) {
-            return Err(Error::invalid(format!(
-                "t_eval must lie within [t0, t_end] = [{t0}, {}], got [{first}, {last}]",
-                opts.t_end
-            )));
-        }
-    }
-    ws.fit(n);
-    let EventWorkspace {
-        watcher,
-        hermite: dense,
-        y_prev,
-        f_prev,
-        f_new,
-    } = ws;
-    let mut base = Stats::default();
-    let mut extra = Stats::default();
-    watcher.begin(events, t0, stepper.y(), &mut extra);
-    observer(Sample::Start {
-        t: t0,
-        y: stepper.y(),
-    });
-    let mut te_idx = t_eval.iter().take_while(|&&t| t <= t0).count();
-    for &t in &t_eval[..te_idx] {
-        observer(Sample::Dense { t, y: stepper.y() });
-    }
-    let watch = !events.is_empty();
-    let mut f_prev_valid = false;
-    let mut grid_start = t0;
-    let mut total_steps: u64 = 0;
-    'outer: loop {
-        let span = FixedOptions {
-            h: opts.h,
-            t_end: opts.t_end,
-            max_steps: opts.max_steps,
-        };
-        let count = span.steps_from(grid_start);
-        for i in 1..=count {
-            let t_next = if i == count {
-                opts.t_end
-            } else {
-                grid_start + i as f64 * opts.h
-            };
-            let t_a = stepper.t();
-            let need = watch || t_eval.get(te_idx).is_some_and(|&te| te <= t_next);
-            if need && !f_prev_valid {
-                problem.rhs(t_a, stepper.y(), f_prev);
-                extra.rhs_evals += 1;
-            }
-            y_prev.copy_from_slice(stepper.y());
-            stepper.step(problem, t_next - t_a)?;
-            total_steps += 1;
-            let y = stepper.y();
-            if let Some(component) = y.iter().position(|x| !x.is_finite()) {
-                return Err(Error::NonFinite {
-                    step: total_steps,
-                    t: stepper.t(),
-                    component,
-                });
-            }
-            f_prev_valid = false;
-            let mut end = StepEnd::Continue;
-            if need {
-                problem.rhs(stepper.t(), y, f_new);
-                extra.rhs_evals += 1;
-                dense.set_hermite(t_a, stepper.t() - t_a, y_prev, y, f_prev, f_new);
-                end = watcher.process_step(
-                    events,
-                    dense,
-                    y,
-                    t_eval,
-                    &mut te_idx,
-                    &mut observer,
-                    &mut extra,
-                );
-                std::mem::swap(f_prev, f_new);
-                f_prev_valid = true;
-            }
-            match end {
-                StepEnd::Continue => observer(Sample::Step {
-                    t: stepper.t(),
-                    y: stepper.y(),
-                }),
-                StepEnd::Restart { t: te } => {
-                    base = add_stats(&base, stepper.stats());
-                    stepper.reset(problem, te, watcher.state())?;
-                    observer(Sample::Restart {
-                        t: te,
-                        y: stepper.y(),
-                    });
-                    watcher.after_restart(events, te, stepper.y(), &mut extra);
-                    f_prev_valid = false;
-                    grid_start = te;
-                    continue 'outer;
-                }
-                StepEnd::Stopped { index, t: te } => {
-                    base = add_stats(&base, stepper.stats());
-                    stepper.reset(problem, te, watcher.state())?;
-                    let all = add_stats(&add_stats(&base, stepper.stats()), &extra);
-                    return Ok(Outcome {
-                        status: Status::Stopped {
-                            event: index,
-                            t: te,
-                        },
-                        t: te,
-                        stats: all,
-                    });
-                }
-            }
-        }
-        break;
-    }
-    Ok(Outcome {
-        status: Status::Completed,
-        t: stepper.t(),
-        stats: add_stats(&add_stats(&base, stepper.stats()), &extra),
-    })
-}
-
-/// Convenience wrapper (allocates): a fixed-step solve with a named scheme, `t_eval` outputs (stored instead
-/// of the steps when non-empty) and events.
-pub fn solve_fixed_with_events<P: Problem + ?Sized>(
-    problem: &P,
-    scheme: &Scheme,
-    t0: f64,
-    y0: &[f64],
-    opts: &FixedOptions,
-    t_eval: &[f64],
-    events: &mut [Event<'_>],
-) -> Result<Solution> {
-    let mut stepper = scheme.solver(problem, t0, y0)?;
-    let mut c = Collector::new(y0.len(), !t_eval.is_empty());
-    let out = integrate_fixed_with_events(problem, stepper.as_mut(), opts, t_eval, events, |s| {
-        c.push(s)
-    })?;
-    c.tr.stats = out.stats;
-    Ok(Solution {
-        trajectory: c.tr,
-        events: c.events,
-        status: out.status,
-    })
 }

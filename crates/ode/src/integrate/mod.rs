@@ -1,6 +1,9 @@
 //! Running a solver over a span: the one vocabulary of every run (what an observer sees, how a run ended,
 //! what is stored) and the loops that produce it.
 //!
+//! - [`solve`]: the one entry (as SciPy's `solve_ivp`): a scheme, a span and [`SolveOptions`] (fixed or
+//!   adaptive steps, `t_eval`, dense output), events; the `solve_*` and `integrate_*` functions are thin
+//!   wrappers over the same two loops.
 //! - [`fixed`]: fixed steps on the grid t₀ + i·h, the last step landing on t_end, with optional `t_eval`
 //!   outputs and events on the cubic Hermite interpolant of each step.
 //! - [`adaptive`]: Hairer's step loop with error control, dense output and events.
@@ -13,19 +16,22 @@
 pub mod adaptive;
 pub mod events;
 pub mod fixed;
+mod solve;
 
 pub use adaptive::{
     AdaptiveOptions, DEFAULT_MAX_STEPS, DEFAULT_STIFFNESS_CHECK, UROUND, adaptive_solver,
     adaptive_stepper, integrate_adaptive, integrate_adaptive_in, integrate_adaptive_with_events,
     solve_adaptive, solve_adaptive_with_events,
 };
-pub use events::{
-    DEFAULT_SAMPLES, Direction, Event, EventAction, EventWorkspace, integrate_fixed_with_events,
-    integrate_fixed_with_events_in, solve_fixed_with_events,
+pub use events::{DEFAULT_SAMPLES, Direction, Event, EventAction, EventWorkspace};
+pub use fixed::{
+    DEFAULT_MAX_FIXED_STEPS, FixedOptions, integrate_fixed, integrate_fixed_with_events,
+    integrate_fixed_with_events_in, solve_fixed, solve_fixed_with_events,
 };
-pub use fixed::{DEFAULT_MAX_FIXED_STEPS, FixedOptions, integrate_fixed, solve_fixed};
+pub use solve::{SolveOptions, Stepping, solve};
 
-use crate::Stats;
+use crate::dense::DenseOutput;
+use crate::{Error, Result, Stats};
 
 /// What the observer of a run sees, in time order.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,6 +73,13 @@ pub enum Sample<'a> {
         t: f64,
         /// The new state.
         y: &'a [f64],
+    },
+    /// The interpolant of the step just taken, over [`t_start`](DenseOutput::t_start) …
+    /// [`t_end`](DenseOutput::t_end) of `dense`; sent before the step's other samples, and only when every
+    /// step's interpolant was asked for ([`SolveOptions::dense_output`]).
+    Interpolant {
+        /// The step's dense output.
+        dense: &'a DenseOutput,
     },
 }
 
@@ -137,6 +150,8 @@ pub struct Solution {
     pub events: Vec<EventRecord>,
     /// How the run ended.
     pub status: Status,
+    /// The solution at any time of the run, when asked for ([`SolveOptions::dense_output`]).
+    pub dense: Option<DenseSolution>,
 }
 
 impl Solution {
@@ -146,15 +161,19 @@ impl Solution {
     }
 }
 
-/// Collects samples into a [`Solution`]: steps (or `t_eval` outputs), event points and restarts.
+/// Collects samples into a [`Solution`]: steps (or `t_eval` outputs), event points and restarts, and the
+/// step interpolants when asked for.
 pub(crate) struct Collector {
-    pub(crate) tr: Trajectory,
-    pub(crate) events: Vec<EventRecord>,
+    tr: Trajectory,
+    events: Vec<EventRecord>,
     dense_only: bool,
+    dense: Option<DenseSolution>,
 }
 
 impl Collector {
-    pub(crate) fn new(dim: usize, dense_only: bool) -> Self {
+    /// Storage for a run of dimension `dim`: only the `t_eval` outputs when `dense_only`, every step's
+    /// interpolant too when `interpolants`.
+    pub(crate) fn new(dim: usize, dense_only: bool, interpolants: bool) -> Self {
         // Room for the first (up to 32) steps, at most 32 KB of states, up front: a short run on a small
         // system then stores its solution without regrowing.
         let first = (4096 / dim.max(1)).clamp(1, 32);
@@ -167,10 +186,18 @@ impl Collector {
             },
             events: Vec::new(),
             dense_only,
+            dense: interpolants.then(|| DenseSolution {
+                t_final: f64::NAN,
+                y_final: vec![0.0; dim],
+                steps: Vec::new(),
+            }),
         }
     }
 
     pub(crate) fn push(&mut self, s: Sample<'_>) {
+        if let Some(d) = &mut self.dense {
+            d.push(s);
+        }
         let (t, y) = match s {
             Sample::Start { t, y } | Sample::Step { t, y } if !self.dense_only => (t, y),
             Sample::Dense { t, y } if self.dense_only => (t, y),
@@ -190,6 +217,95 @@ impl Collector {
         };
         self.tr.t.push(t);
         extend_small(&mut self.tr.y, y);
+    }
+
+    /// The solution of a run that ended with `out`.
+    pub(crate) fn finish(mut self, out: Outcome) -> Solution {
+        self.tr.stats = out.stats;
+        Solution {
+            trajectory: self.tr,
+            events: self.events,
+            status: out.status,
+            dense: self.dense,
+        }
+    }
+}
+
+/// The continuous solution of a run ([`SolveOptions::dense_output`]): the interpolant of every step, so the
+/// solution can be evaluated at any time of the run after it ended (as SciPy's `OdeSolution`).
+///
+/// Each step's interpolant is the one `t_eval` outputs and events use: the pair's continuous extension
+/// (DOPRI5, DOP853, …), the collocation polynomial (Radau IIA), the Rosenbrock method's own or the cubic
+/// Hermite interpolant (fixed steps). At a time where a step ends the next step's start is used, which is
+/// the exact state there; at an event whose handler changed the state, that is the changed state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseSolution {
+    t_final: f64,
+    y_final: Vec<f64>,
+    steps: Vec<DenseOutput>,
+}
+
+impl DenseSolution {
+    fn push(&mut self, s: Sample<'_>) {
+        match s {
+            Sample::Interpolant { dense } => self.steps.push(dense.clone()),
+            Sample::Start { t, y }
+            | Sample::Step { t, y }
+            | Sample::Event { t, y, .. }
+            | Sample::Restart { t, y } => {
+                self.t_final = t;
+                self.y_final.copy_from_slice(y);
+            }
+            _ => {}
+        }
+    }
+
+    /// Start of the run.
+    pub fn t_start(&self) -> f64 {
+        self.steps.first().map_or(self.t_final, |d| d.t_start())
+    }
+
+    /// End of the run (t_end, or the time of the event that stopped it).
+    pub fn t_end(&self) -> f64 {
+        self.t_final
+    }
+
+    /// The interpolants, one per step, in time order.
+    pub fn steps(&self) -> &[DenseOutput] {
+        &self.steps
+    }
+
+    /// Writes the solution at `t` into `out` (the problem's dimension); `InvalidInput` if t is outside
+    /// [`t_start`](Self::t_start) … [`t_end`](Self::t_end).
+    pub fn eval_into(&self, t: f64, out: &mut [f64]) -> Result<()> {
+        let (t0, t1) = (self.t_start(), self.t_final);
+        if !(t >= t0 && t <= t1) {
+            return Err(Error::invalid(format!(
+                "the dense solution covers [{t0}, {t1}], so it cannot be evaluated at t = {t}"
+            )));
+        }
+        if out.len() != self.y_final.len() {
+            return Err(Error::invalid(format!(
+                "the output has {} components, the solution {}",
+                out.len(),
+                self.y_final.len()
+            )));
+        }
+        if t == t1 {
+            out.copy_from_slice(&self.y_final);
+            return Ok(());
+        }
+        // The last step starting at or before t.
+        let i = self.steps.partition_point(|d| d.t_start() <= t);
+        self.steps[i.saturating_sub(1)].eval_into(t, out);
+        Ok(())
+    }
+
+    /// The solution at `t` (allocates); see [`eval_into`](Self::eval_into).
+    pub fn eval(&self, t: f64) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.y_final.len()];
+        self.eval_into(t, &mut out)?;
+        Ok(out)
     }
 }
 
@@ -222,21 +338,39 @@ pub struct EventRecord {
     pub y: Vec<f64>,
 }
 
-/// Field-wise sum (a stepper's counters restart at every reset; a run reports the total).
+/// Field-wise sum (a stepper's counters restart at every reset; a run reports the total). Every field is
+/// named, so a new counter cannot be left out of the total.
 pub(crate) fn add_stats(a: &Stats, b: &Stats) -> Stats {
+    let Stats {
+        steps,
+        rejected,
+        rhs_evals,
+        jac_evals,
+        lu_factorizations,
+        newton_iterations,
+        linear_solves,
+        jac_rhs_evals,
+        newton_failures,
+        jac_reuses,
+        lu_reuses,
+        step_halvings,
+        rejected_newton,
+        event_evals,
+    } = *b;
     let mut s = *a;
-    s.steps += b.steps;
-    s.rejected += b.rejected;
-    s.rhs_evals += b.rhs_evals;
-    s.jac_evals += b.jac_evals;
-    s.lu_factorizations += b.lu_factorizations;
-    s.newton_iterations += b.newton_iterations;
-    s.linear_solves += b.linear_solves;
-    s.jac_rhs_evals += b.jac_rhs_evals;
-    s.newton_failures += b.newton_failures;
-    s.jac_reuses += b.jac_reuses;
-    s.lu_reuses += b.lu_reuses;
-    s.step_halvings += b.step_halvings;
-    s.event_evals += b.event_evals;
+    s.steps += steps;
+    s.rejected += rejected;
+    s.rhs_evals += rhs_evals;
+    s.jac_evals += jac_evals;
+    s.lu_factorizations += lu_factorizations;
+    s.newton_iterations += newton_iterations;
+    s.linear_solves += linear_solves;
+    s.jac_rhs_evals += jac_rhs_evals;
+    s.newton_failures += newton_failures;
+    s.jac_reuses += jac_reuses;
+    s.lu_reuses += lu_reuses;
+    s.step_halvings += step_halvings;
+    s.rejected_newton += rejected_newton;
+    s.event_evals += event_evals;
     s
 }
