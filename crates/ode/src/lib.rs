@@ -27,13 +27,14 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod controller;
+pub mod control;
 pub mod convergence;
 pub mod dense;
 pub mod dual;
 pub mod error;
 pub mod integrate;
 pub mod jacobian;
+pub mod kernel;
 pub mod linalg;
 pub mod method;
 pub mod order_conditions;
@@ -46,6 +47,12 @@ pub mod stats;
 pub mod tableau;
 pub mod tableau_embedded;
 pub mod zoo;
+
+/// Step-size control's old path (now [`control`]), kept for existing callers.
+pub mod controller {
+    pub use crate::control::controller::*;
+    pub use crate::control::tolerance::{Tolerance, Tolerances};
+}
 
 /// The fixed-step driver's old path (now [`integrate::fixed`]), kept for existing callers.
 pub mod driver {

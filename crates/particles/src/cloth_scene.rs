@@ -541,17 +541,13 @@ impl SpringBodies {
     pub fn run(scene: &Scene, mut observe: impl FnMut(f64, &SpringBodies)) -> Result<Self, Error> {
         let mut bodies = Self::from_scene(scene)?;
         let dt = scene.integrator.dt;
-        let n = stepwise_ode::FixedOptions::new(dt, scene.duration)
+        let grid = stepwise_ode::FixedOptions::new(dt, scene.duration)
             .map_err(Error::Ode)?
-            .steps_from(0.0);
+            .grid(0.0);
         observe(0.0, &bodies);
         let mut t = 0.0;
-        for i in 1..=n {
-            let t_next = if i == n {
-                scene.duration
-            } else {
-                i as f64 * dt
-            };
+        for i in 1..=grid.steps() {
+            let t_next = grid.time(i);
             bodies.step(t_next - t)?;
             t = t_next;
             observe(t, &bodies);

@@ -1378,13 +1378,14 @@ impl Scene {
         let mut systems = self.build_systems_on(path)?;
         let dt = systems[0].sim.dt();
         let out_dt = self.integrator.output_dt.unwrap_or(dt);
-        let n = stepwise_ode::FixedOptions::new(dt, self.duration)
+        let grid = stepwise_ode::FixedOptions::new(dt, self.duration)
             .map_err(Error::Ode)?
-            .steps_from(0.0);
+            .grid(0.0);
+        let n = grid.steps();
         observe(&systems, true);
         let mut next_out = out_dt;
         for i in 1..=n {
-            let t_next = if i == n { self.duration } else { i as f64 * dt };
+            let t_next = grid.time(i);
             for s in &mut systems {
                 s.sim.step(t_next - s.sim.time())?;
                 s.sim.set_time(t_next);

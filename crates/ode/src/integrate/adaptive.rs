@@ -3,7 +3,7 @@
 
 use super::events::{Event, EventWorkspace, StepEnd};
 use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
-use crate::controller::{ControllerParams, Tolerance, Tolerances};
+use crate::control::{ControllerParams, StiffnessTest, Tolerance, Tolerances};
 use crate::method::{Adaptive, Attempt, Method};
 use crate::schemes::Scheme;
 use crate::solver::AdaptiveRk;
@@ -283,12 +283,10 @@ where
     };
     let mut attempts: u64 = 0;
     let watch_dense = interpolants || !events.is_empty();
-    let stiff_every = opts
+    let mut stiffness = opts
         .stiffness_check
-        .filter(|_| solver.stiffness_bound().is_some());
-    let (mut positive, mut negative) = (0u32, 0u32);
-    // Accepted steps until the next periodic stiffness test (a countdown instead of a division per step).
-    let mut until_test = stiff_every.unwrap_or(0);
+        .filter(|_| solver.stiffness_bound().is_some())
+        .map(StiffnessTest::new);
     loop {
         let t = solver.t();
         if attempts >= opts.max_steps {
@@ -314,36 +312,20 @@ where
                 h_next, h: h_done, ..
             } => {
                 let t_new = solver.t();
-                if let Some(every) = stiff_every {
-                    // Every `every`-th accepted step (dopri5.f's MOD(NACCPT, NSTIFF) = 0).
-                    until_test -= 1;
-                    let periodic = until_test == 0;
-                    if periodic {
-                        until_test = every;
-                    }
-                    // dopri5.f / dop853.f: IASTI positive tests, reset by NONSTI = 6 negative ones.
-                    if (periodic || positive > 0) && !last {
+                if let Some(test) = &mut stiffness {
+                    if test.due(last) {
                         if let (Some(hl), Some(bound)) =
                             (solver.h_lambda(), solver.stiffness_bound())
                         {
-                            if hl > bound {
-                                negative = 0;
-                                positive += 1;
-                                if positive == 15 {
-                                    return Err(Error::Stiff {
-                                        t: t_new,
-                                        h: h_done,
-                                        h_lambda: hl,
-                                        bound,
-                                        scheme: solver.name().to_string(),
-                                        steps: solver.stats().steps,
-                                    });
-                                }
-                            } else {
-                                negative += 1;
-                                if negative == 6 {
-                                    positive = 0;
-                                }
+                            if test.record(hl, bound) {
+                                return Err(Error::Stiff {
+                                    t: t_new,
+                                    h: h_done,
+                                    h_lambda: hl,
+                                    bound,
+                                    scheme: solver.name().to_string(),
+                                    steps: solver.stats().steps,
+                                });
                             }
                         }
                     }

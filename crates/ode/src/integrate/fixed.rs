@@ -6,6 +6,7 @@
 
 use super::events::{Event, EventWorkspace, StepEnd};
 use super::{Collector, Outcome, Sample, Solution, Status, Trajectory, add_stats};
+use crate::kernel::grid::{self, Grid};
 use crate::method::Stepper;
 use crate::schemes::Scheme;
 use crate::solver::ImplicitOptions;
@@ -40,12 +41,12 @@ impl FixedOptions {
 
     /// Number of steps from `t0`: ⌈(t_end − t0)/h⌉, not counting a last step that rounding alone creates.
     pub fn steps_from(&self, t0: f64) -> u64 {
-        let span = self.t_end - t0;
-        if span <= 0.0 {
-            return 0;
-        }
-        // A relative slack of 1e-10 keeps 1.0 / 0.1 from asking for an 11th step of length 1e-16.
-        ((span / self.h) * (1.0 - 1e-10)).ceil().max(1.0) as u64
+        grid::steps(t0, self.h, self.t_end)
+    }
+
+    /// The time grid from `t0`: t0 + i·h, the last point t_end.
+    pub fn grid(&self, t0: f64) -> Grid {
+        Grid::new(t0, self.h, self.t_end)
     }
 
     fn validate_step(&self) -> Result<()> {
@@ -226,13 +227,9 @@ where
     let mut grid_start = t0;
     let mut total_steps: u64 = 0;
     'outer: loop {
-        let count = opts.steps_from(grid_start);
-        for i in 1..=count {
-            let t_next = if i == count {
-                opts.t_end
-            } else {
-                grid_start + i as f64 * opts.h
-            };
+        let grid = opts.grid(grid_start);
+        for i in 1..=grid.steps() {
+            let t_next = grid.time(i);
             let t_a = stepper.t();
             let need = watch || t_eval.get(te_idx).is_some_and(|&te| te <= t_next);
             if need {

@@ -31,6 +31,7 @@ pub use fixed::{
 pub use solve::{SolveOptions, Stepping, solve};
 
 use crate::dense::DenseOutput;
+use crate::kernel::const_dispatch;
 use crate::{Error, Result, Stats};
 
 /// What the observer of a run sees, in time order.
@@ -313,18 +314,15 @@ impl DenseSolution {
 /// to 8 components: a small system stores every step, and the call was a third of the cost of storing it.
 #[inline]
 fn extend_small(v: &mut Vec<f64>, y: &[f64]) {
-    macro_rules! small {
-        ($($n:literal)*) => {
-            match y.len() {
-                $($n => {
-                    let a: &[f64; $n] = y.try_into().expect("length checked");
-                    v.extend_from_slice(a);
-                })*
-                _ => v.extend_from_slice(y),
-            }
-        };
-    }
-    small!(1 2 3 4 5 6 7 8)
+    const_dispatch!(
+        y.len(),
+        dims,
+        |N| {
+            let a: &[f64; N] = y.try_into().expect("length checked");
+            v.extend_from_slice(a);
+        },
+        _ => v.extend_from_slice(y)
+    )
 }
 
 /// One located event, as stored by the `solve_*` wrappers.

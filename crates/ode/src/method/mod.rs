@@ -7,7 +7,7 @@
 //! The solvers themselves live in [`crate::solver`] (one file per family). This module imports no driver:
 //! [`crate::integrate`] is built on these traits, never the other way round.
 
-use crate::controller::Tolerances;
+use crate::control::Tolerances;
 use crate::dense::DenseOutput;
 use crate::{Problem, Result, Stats};
 

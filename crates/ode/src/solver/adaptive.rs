@@ -3,8 +3,11 @@
 
 use super::const_rk::{Terms, const_sum, stage};
 use super::{check_start, check_step};
-use crate::controller::{Controller, ControllerParams, Tolerances};
+use crate::control::tolerance::scale;
+use crate::control::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
+use crate::kernel::initial_step::hairer_initial_step;
+use crate::kernel::{RmsNorm, const_dispatch};
 use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::tableau_embedded::{ConstPair, EmbeddedTableau, ErrorEstimate, MAX_CONST_STAGES};
 use crate::{Error, Problem, Result, Stats};
@@ -83,51 +86,10 @@ macro_rules! with_fast {
     ($s:expr, |$pair:ident, $n:ident| $body:expr) => {
         if $s.specialised {
             macro_rules! dims {
-                ($p:ty) => {
-                    match $s.n {
-                        1 => {
-                            type $pair = $p;
-                            const $n: usize = 1;
-                            $body
-                        }
-                        2 => {
-                            type $pair = $p;
-                            const $n: usize = 2;
-                            $body
-                        }
-                        3 => {
-                            type $pair = $p;
-                            const $n: usize = 3;
-                            $body
-                        }
-                        4 => {
-                            type $pair = $p;
-                            const $n: usize = 4;
-                            $body
-                        }
-                        5 => {
-                            type $pair = $p;
-                            const $n: usize = 5;
-                            $body
-                        }
-                        6 => {
-                            type $pair = $p;
-                            const $n: usize = 6;
-                            $body
-                        }
-                        7 => {
-                            type $pair = $p;
-                            const $n: usize = 7;
-                            $body
-                        }
-                        8 => {
-                            type $pair = $p;
-                            const $n: usize = 8;
-                            $body
-                        }
-                        _ => {}
-                    }
-                };
+                ($p:ty) => {{
+                    type $pair = $p;
+                    const_dispatch! { $s.n, dims, |$n| $body, _ => {} }
+                }};
             }
             match $s.data.fast {
                 Some(Fast::Dopri5) => dims!(crate::schemes::dopri5::Pair),
@@ -162,34 +124,25 @@ fn nonzero(v: impl IntoIterator<Item = f64>) -> Vec<(usize, f64)> {
 /// Systems of up to 8 components take a kernel with the dimension as a constant instead: the running sums
 /// live in registers as one array and each term is one (vectorised) multiply–add over it.
 fn lincomb_into(out: &mut [f64], terms: &[(usize, f64)], k: &[f64], n: usize) {
-    macro_rules! small {
-        ($($n:literal)*) => {
-            match n {
-                $($n => return lincomb_small::<$n>(out, terms, k),)*
-                _ => {}
-            }
-        };
-    }
-    small!(1 2 3 4 5 6 7 8);
+    const_dispatch!(n, dims, |N| return lincomb_small::<N>(out, terms, k), _ => {});
     let out = &mut out[..n];
-    macro_rules! dispatch {
-        ($($t:literal)*) => {
-            match terms.len() {
-                0 => out.fill(0.0),
-                $($t => lincomb_const::<$t>(out, terms, k, n),)*
-                _ => {
-                    for (l, o) in out.iter_mut().enumerate() {
-                        let mut s = 0.0;
-                        for &(j, a) in terms {
-                            s += a * k[j * n + l];
-                        }
-                        *o = s;
-                    }
-                }
-            }
-        };
+    if terms.is_empty() {
+        return out.fill(0.0);
     }
-    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    const_dispatch!(
+        terms.len(),
+        [1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16],
+        |T| lincomb_const::<T>(out, terms, k, n),
+        _ => {
+            for (l, o) in out.iter_mut().enumerate() {
+                let mut s = 0.0;
+                for &(j, a) in terms {
+                    s += a * k[j * n + l];
+                }
+                *o = s;
+            }
+        }
+    )
 }
 
 /// [`lincomb_into`] for dimension N: acc = a₀k₀, then acc += aⱼkⱼ term by term (the same left-to-right sum).
@@ -599,29 +552,25 @@ impl AdaptiveRk {
         let scalars = tol.scalars();
         match self.tableau.error {
             ErrorEstimate::Difference => {
-                let mut acc = 0.0;
+                let mut acc = RmsNorm::new();
                 if let Some((rtol, atol)) = scalars {
                     for ((&s, &y0), &y1) in sum.iter().zip(y).zip(y_new) {
-                        let e = s * h;
-                        let sk = atol + rtol * y0.abs().max(y1.abs());
-                        acc += (e / sk) * (e / sk);
+                        acc.add(s * h, scale(rtol, atol, y0, y1));
                     }
                 } else {
                     for (l, ((&s, &y0), &y1)) in sum.iter().zip(y).zip(y_new).enumerate() {
-                        let e = s * h;
-                        let sk = tol.scale(l, y0, y1);
-                        acc += (e / sk) * (e / sk);
+                        acc.add(s * h, tol.scale(l, y0, y1));
                     }
                 }
-                (acc / n as f64).sqrt()
+                acc.rms(n)
             }
             ErrorEstimate::Blended { .. } => {
-                let (mut err5, mut err3) = (0.0, 0.0);
+                let (mut err5, mut err3) = (RmsNorm::new(), RmsNorm::new());
                 let ytmp = &p.ytmp[..n];
                 let tilde = &d.tilde_terms;
                 for l in 0..n {
                     let sk = match scalars {
-                        Some((rtol, atol)) => atol + rtol * y[l].abs().max(y_new[l].abs()),
+                        Some((rtol, atol)) => scale(rtol, atol, y[l], y_new[l]),
                         None => tol.scale(l, y[l], y_new[l]),
                     };
                     // E₃ = Σ bᵢkᵢ − Σ b̃ᵢkᵢ, subtracted term by term as dop853.f does.
@@ -629,15 +578,10 @@ impl AdaptiveRk {
                     for &(j, a) in tilde {
                         e3 -= a * k[j * n + l];
                     }
-                    err3 += (e3 / sk) * (e3 / sk);
-                    let e5 = sum[l];
-                    err5 += (e5 / sk) * (e5 / sk);
+                    err3.add(e3, sk);
+                    err5.add(sum[l], sk);
                 }
-                let mut deno = err5 + 0.01 * err3;
-                if deno <= 0.0 {
-                    deno = 1.0;
-                }
-                h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+                RmsNorm::blended(err5, err3, h, n)
             }
         }
     }
@@ -744,23 +688,21 @@ impl AdaptiveRk {
         };
         let (sum, _) = const_sum::<N>(C::E, C::S, k);
         let scalars = tol.scalars();
-        let scale = |l: usize| match scalars {
-            Some((rtol, atol)) => atol + rtol * y[l].abs().max(y_new[l].abs()),
+        let weight = |l: usize| match scalars {
+            Some((rtol, atol)) => scale(rtol, atol, y[l], y_new[l]),
             None => tol.scale(l, y[l], y_new[l]),
         };
         if C::B_TILDE.is_empty() {
-            let mut acc = 0.0;
+            let mut acc = RmsNorm::new();
             for l in 0..N {
-                let e = sum[l] * h;
-                let sk = scale(l);
-                acc += (e / sk) * (e / sk);
+                acc.add(sum[l] * h, weight(l));
             }
-            (acc / N as f64).sqrt()
+            acc.rms(N)
         } else {
             let bk = &head[3 * N..4 * N];
-            let (mut err5, mut err3) = (0.0, 0.0);
+            let (mut err5, mut err3) = (RmsNorm::new(), RmsNorm::new());
             for l in 0..N {
-                let sk = scale(l);
+                let sk = weight(l);
                 // E₃ = Σ bᵢkᵢ − Σ b̃ᵢkᵢ, subtracted term by term as dop853.f does.
                 let mut e3 = bk[l];
                 macro_rules! tilde {
@@ -773,15 +715,10 @@ impl AdaptiveRk {
                     };
                 }
                 tilde!(0 1 2 3 4 5 6 7 8 9 10 11);
-                err3 += (e3 / sk) * (e3 / sk);
-                let e5 = sum[l];
-                err5 += (e5 / sk) * (e5 / sk);
+                err3.add(e3, sk);
+                err5.add(sum[l], sk);
             }
-            let mut deno = err5 + 0.01 * err3;
-            if deno <= 0.0 {
-                deno = 1.0;
-            }
-            h.abs() * err5 * (1.0 / (N as f64 * deno)).sqrt()
+            RmsNorm::blended(err5, err3, h, N)
         }
     }
 
@@ -1083,56 +1020,10 @@ impl<P: Problem + ?Sized> Stepper<P> for AdaptiveRk {
     }
 }
 
-/// Hairer's HINIT (dopri5.f / dop853.f, also used by the Rosenbrock solver), forward in time, from
-/// (t, y) with f0 = f(t, y) already known: one evaluation of f at an explicit Euler step of the first
-/// guess (into `f1`, with `ytmp` as scratch; the caller counts it). `iord` is the order whose step the
-/// second guess (0.01/max(‖f′‖, ‖f‖))^(1/iord) models. Sums of squares, not RMS, as in Hairer's code.
-pub(crate) fn hairer_initial_step<P: Problem + ?Sized>(
-    problem: &P,
-    tol: &Tolerances,
-    h_max: f64,
-    iord: f64,
-    (t, y, f0): (f64, &[f64], &[f64]),
-    ytmp: &mut [f64],
-    f1: &mut [f64],
-) -> f64 {
-    let n = y.len();
-    let (mut dnf, mut dny) = (0.0, 0.0);
-    for i in 0..n {
-        let sk = tol.atol.get(i) + tol.rtol.get(i) * y[i].abs();
-        dnf += (f0[i] / sk) * (f0[i] / sk);
-        dny += (y[i] / sk) * (y[i] / sk);
-    }
-    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-        1e-6
-    } else {
-        (dny / dnf).sqrt() * 0.01
-    };
-    h = h.min(h_max);
-    for i in 0..n {
-        ytmp[i] = y[i] + h * f0[i];
-    }
-    problem.rhs(t + h, ytmp, f1);
-    let mut der2 = 0.0;
-    for i in 0..n {
-        let sk = tol.atol.get(i) + tol.rtol.get(i) * y[i].abs();
-        der2 += ((f1[i] - f0[i]) / sk) * ((f1[i] - f0[i]) / sk);
-    }
-    let der2 = der2.sqrt() / h;
-    let der12 = der2.abs().max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 {
-        (h.abs() * 1e-3).max(1e-6)
-    } else {
-        (0.01 / der12).powf(1.0 / iord)
-    };
-    let h = (100.0 * h.abs()).min(h1).min(h_max);
-    if h.is_finite() && h > 0.0 { h } else { 1e-6 }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::Tolerance;
+    use crate::control::Tolerance;
     use crate::schemes::{dop853, dopri5};
     use crate::zoo;
 

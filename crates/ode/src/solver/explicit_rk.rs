@@ -2,6 +2,7 @@
 
 use super::const_rk::{Terms, const_sum, nonzero_count, stage as const_stage_of};
 use super::{check_start, check_step};
+use crate::kernel::const_dispatch;
 use crate::method::{Method, Stepper};
 use crate::tableau::ConstTableau;
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
@@ -146,54 +147,17 @@ fn stage(k: &[f64], j: usize, n: usize) -> &[f64] {
 /// cannot tie to the slices' lengths kept a bounds check per element and made RK4 on a 3-dimensional
 /// problem twice as slow as the hand-written loop (docs/performance.md).
 ///
-/// Systems of up to 8 components get a copy of the body with n a literal (`small_n!`), so the loops unroll
-/// completely; the arithmetic is the same in every copy.
+/// Systems of up to 8 components get a copy of the body with n a constant (`const_dispatch!`), so the
+/// loops unroll completely; the arithmetic is the same in every copy.
 #[inline(always)]
 fn combine(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
-    small_n!(n, |m| combine_body(out, y, h, terms, k, m))
+    const_dispatch!(
+        n,
+        dims,
+        |N| combine_body(out, y, h, terms, k, N),
+        _ => combine_body(out, y, h, terms, k, n)
+    )
 }
-
-/// Calls `$body` with the dimension as a literal for n = 1 … 8, and with `n` itself otherwise.
-macro_rules! small_n {
-    ($n:expr, |$m:ident| $body:expr) => {
-        match $n {
-            1 => {
-                let $m = 1;
-                $body
-            }
-            2 => {
-                let $m = 2;
-                $body
-            }
-            3 => {
-                let $m = 3;
-                $body
-            }
-            4 => {
-                let $m = 4;
-                $body
-            }
-            5 => {
-                let $m = 5;
-                $body
-            }
-            6 => {
-                let $m = 6;
-                $body
-            }
-            7 => {
-                let $m = 7;
-                $body
-            }
-            8 => {
-                let $m = 8;
-                $body
-            }
-            $m => $body,
-        }
-    };
-}
-use small_n;
 
 #[inline(always)]
 fn combine_body(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
@@ -242,7 +206,12 @@ fn combine_body(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &
 /// y += h Σ coef·k_j in place, fused for up to four terms.
 #[inline(always)]
 fn accumulate(y: &mut [f64], h: f64, terms: &[(usize, f64)], k: &[f64], n: usize) {
-    small_n!(n, |m| accumulate_body(y, h, terms, k, m))
+    const_dispatch!(
+        n,
+        dims,
+        |N| accumulate_body(y, h, terms, k, N),
+        _ => accumulate_body(y, h, terms, k, n)
+    )
 }
 
 #[inline(always)]
@@ -415,17 +384,12 @@ impl<P: Problem + ?Sized> Stepper<P> for ExplicitRk {
         if let (Some(fast), true, None) = (self.fast, self.specialised, &self.stage_states) {
             macro_rules! go {
                 ($c:ty) => {
-                    match self.n {
-                        1 => return Ok(self.const_step::<P, $c, 1>(problem, h)),
-                        2 => return Ok(self.const_step::<P, $c, 2>(problem, h)),
-                        3 => return Ok(self.const_step::<P, $c, 3>(problem, h)),
-                        4 => return Ok(self.const_step::<P, $c, 4>(problem, h)),
-                        5 => return Ok(self.const_step::<P, $c, 5>(problem, h)),
-                        6 => return Ok(self.const_step::<P, $c, 6>(problem, h)),
-                        7 => return Ok(self.const_step::<P, $c, 7>(problem, h)),
-                        8 => return Ok(self.const_step::<P, $c, 8>(problem, h)),
+                    const_dispatch!(
+                        self.n,
+                        dims,
+                        |N| return Ok(self.const_step::<P, $c, N>(problem, h)),
                         _ => {}
-                    }
+                    )
                 };
             }
             use crate::schemes::{euler, heun, midpoint, ralston, rk3, rk4, rk38};

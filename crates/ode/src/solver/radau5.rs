@@ -9,9 +9,10 @@
 
 use super::implicit::IterationMatrix;
 use super::{check_finite_state, check_start, check_step};
-use crate::controller::Tolerances;
+use crate::control::Tolerances;
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
+use crate::kernel::RmsNorm;
 use crate::linalg::DenseLu;
 use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::problem::check_dim;
@@ -417,13 +418,11 @@ impl Radau5 {
     }
 
     fn scaled_norm(&self) -> f64 {
-        let s: f64 = self
-            .cont
-            .iter()
-            .zip(&self.scal)
-            .map(|(c, s)| (c / s) * (c / s))
-            .sum();
-        (s / self.n.max(1) as f64).sqrt()
+        let mut sum = RmsNorm::new();
+        for (&c, &s) in self.cont.iter().zip(&self.scal) {
+            sum.add(c, s);
+        }
+        sum.rms(self.n.max(1))
     }
 
     /// Moves the state to the end of an accepted step of size h.
@@ -557,7 +556,7 @@ impl<P: Problem + ?Sized> Adaptive<P> for Radau5 {
             Radau5InitialStep::Hairer => {
                 // f(t, y) is current since reset/restart/accept; HINIT costs one more evaluation.
                 self.stats.rhs_evals += 1;
-                super::adaptive::hairer_initial_step(
+                crate::kernel::initial_step::hairer_initial_step(
                     problem,
                     tol,
                     h_max,

@@ -15,9 +15,10 @@
 
 use super::implicit::{AttemptFailure, IterationMatrix, failure_error};
 use super::{check_finite_state, check_start, check_step};
-use crate::controller::{Controller, ControllerParams, Tolerances};
+use crate::control::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
+use crate::kernel::RmsNorm;
 use crate::linalg::SparseShiftedLu;
 use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::problem::check_dim;
@@ -510,13 +511,11 @@ impl<P: Problem + ?Sized> Stepper<P> for Rosenbrock {
 /// The weighted RMS norm √(Σ (eᵢ/skᵢ)²/n) with skᵢ = atolᵢ + rtolᵢ max(|yᵢ|, |y₁ᵢ|).
 fn error_norm(tol: &Tolerances, y: &[f64], y1: &[f64], e: &[f64]) -> f64 {
     let n = y.len();
-    let sum: f64 = (0..n)
-        .map(|i| {
-            let q = e[i] / tol.scale(i, y[i], y1[i]);
-            q * q
-        })
-        .sum();
-    (sum / n.max(1) as f64).sqrt()
+    let mut sum = RmsNorm::new();
+    for i in 0..n {
+        sum.add(e[i], tol.scale(i, y[i], y1[i]));
+    }
+    sum.rms(n.max(1))
 }
 
 /// Adaptive use: the embedded estimate y₁ − ŷ₁ with [`RODAS_CONTROLLER`]. After a rejection the Jacobian at
@@ -544,7 +543,7 @@ impl<P: Problem + ?Sized> Adaptive<P> for Rosenbrock {
         // Hairer's HINIT, with the order of the embedded estimate: f(t, y) and one more evaluation.
         problem.rhs(self.t, &self.y, &mut self.f0);
         self.stats.rhs_evals += 2;
-        super::adaptive::hairer_initial_step(
+        crate::kernel::initial_step::hairer_initial_step(
             problem,
             tol,
             h_max,
