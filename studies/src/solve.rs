@@ -8,7 +8,7 @@ use std::cell::RefCell;
 use stepwise_ode::jacobian::JacobianMethod;
 use stepwise_ode::schemes::Family;
 use stepwise_ode::solver::{
-    ExplicitRk, Method, Solver, SolverOptions, Stepper, Stepping, build_solver,
+    Drive, ExplicitRk, Method, Solver, SolverOptions, Stepper, build_solver,
 };
 use stepwise_ode::{
     AdaptiveOptions, FixedOptions, Problem, Sample, Scheme, Stats, integrate_adaptive,
@@ -626,7 +626,7 @@ fn run_fixed<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         p,
         s.t0,
         s.y0,
-        Stepping::Fixed,
+        Drive::Fixed,
         &solver_options(s)?,
     )
     .map_err(|e| Error::from_ode(e, Some("--scheme")))?;
@@ -699,7 +699,7 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         p,
         s.t0,
         s.y0,
-        Stepping::Adaptive,
+        Drive::Adaptive,
         &solver_options(s)?,
     )
     .map_err(|e| Error::from_ode(e, None))?;

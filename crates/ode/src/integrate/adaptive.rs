@@ -3,10 +3,10 @@
 
 use super::events::{Event, EventWorkspace, StepEnd};
 use super::{Collector, Outcome, Sample, Solution, Status, add_stats};
-use crate::controller::{ControllerParams, Tolerance, Tolerances};
+use crate::control::{ControllerParams, StiffnessTest, Tolerance, Tolerances};
 use crate::method::{Adaptive, Attempt};
 use crate::schemes::Scheme;
-use crate::solver::AdaptiveRk;
+use crate::solver::{AdaptiveRk, Drive, ImplicitOptions, Solver, SolverOptions, build_solver};
 use crate::{Error, Problem, Result, Stats};
 
 /// Hairer's default step budget (NMAX).
@@ -204,10 +204,22 @@ where
     P: Problem + ?Sized,
     S: Adaptive<P> + ?Sized,
 {
-    // Without events or t_eval the workspace is never touched: dimension 0 allocates nothing.
-    let needs_ws = !events.is_empty() || !opts.t_eval.is_empty();
-    let mut ws = EventWorkspace::new(if needs_ws { solver.y().len() } else { 0 });
-    integrate_adaptive_in(problem, solver, t_end, opts, events, &mut ws, observer)
+    let mut ws = workspace(solver.y().len(), opts, false, events);
+    run(
+        problem, solver, t_end, opts, false, events, &mut ws, observer,
+    )
+}
+
+/// The event and output buffers a run needs: without events, `t_eval` or interpolants the workspace is never
+/// touched, and dimension 0 allocates nothing.
+fn workspace(
+    n: usize,
+    opts: &AdaptiveOptions,
+    interpolants: bool,
+    events: &[Event<'_>],
+) -> EventWorkspace {
+    let needs_ws = interpolants || !events.is_empty() || !opts.t_eval.is_empty();
+    EventWorkspace::new(if needs_ws { n } else { 0 })
 }
 
 /// [`integrate_adaptive_with_events`] with caller-owned buffers: the steps, the dense output and the event
@@ -218,6 +230,27 @@ pub fn integrate_adaptive_in<P, S>(
     solver: &mut S,
     t_end: f64,
     opts: &AdaptiveOptions,
+    events: &mut [Event<'_>],
+    ws: &mut EventWorkspace,
+    observer: impl FnMut(Sample<'_>),
+) -> Result<Outcome>
+where
+    P: Problem + ?Sized,
+    S: Adaptive<P> + ?Sized,
+{
+    run(problem, solver, t_end, opts, false, events, ws, observer)
+}
+
+/// The adaptive loop behind every adaptive entry ([`crate::solve`], the `integrate_adaptive*` and
+/// `solve_adaptive*` functions): see [`integrate_adaptive_with_events`]. With `interpolants` every accepted
+/// step's dense output is built and sent ([`Sample::Interpolant`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run<P, S>(
+    problem: &P,
+    solver: &mut S,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    interpolants: bool,
     events: &mut [Event<'_>],
     ws: &mut EventWorkspace,
     mut observer: impl FnMut(Sample<'_>),
@@ -231,7 +264,7 @@ where
     opts.validate(n, t0, t_end)?;
     let tol = opts.tolerances();
     let h_max = opts.h_max.unwrap_or(t_end - t0);
-    if !events.is_empty() || !opts.t_eval.is_empty() {
+    if interpolants || !events.is_empty() || !opts.t_eval.is_empty() {
         ws.fit(n);
     }
     let watcher = &mut ws.watcher;
@@ -258,13 +291,11 @@ where
         None => solver.initial_step(problem, &tol, h_max.max(f64::MIN_POSITIVE)),
     };
     let mut attempts: u64 = 0;
-    let watch_dense = !events.is_empty();
-    let stiff_every = opts
+    let watch_dense = interpolants || !events.is_empty();
+    let mut stiffness = opts
         .stiffness_check
-        .filter(|_| solver.stiffness_bound().is_some());
-    let (mut positive, mut negative) = (0u32, 0u32);
-    // Accepted steps until the next periodic stiffness test (a countdown instead of a division per step).
-    let mut until_test = stiff_every.unwrap_or(0);
+        .filter(|_| solver.stiffness_bound().is_some())
+        .map(StiffnessTest::new);
     loop {
         let t = solver.t();
         if attempts >= opts.max_steps {
@@ -290,36 +321,20 @@ where
                 h_next, h: h_done, ..
             } => {
                 let t_new = solver.t();
-                if let Some(every) = stiff_every {
-                    // Every `every`-th accepted step (dopri5.f's MOD(NACCPT, NSTIFF) = 0).
-                    until_test -= 1;
-                    let periodic = until_test == 0;
-                    if periodic {
-                        until_test = every;
-                    }
-                    // dopri5.f / dop853.f: IASTI positive tests, reset by NONSTI = 6 negative ones.
-                    if (periodic || positive > 0) && !last {
+                if let Some(test) = &mut stiffness {
+                    if test.due(last) {
                         if let (Some(hl), Some(bound)) =
                             (solver.h_lambda(), solver.stiffness_bound())
                         {
-                            if hl > bound {
-                                negative = 0;
-                                positive += 1;
-                                if positive == 15 {
-                                    return Err(Error::Stiff {
-                                        t: t_new,
-                                        h: h_done,
-                                        h_lambda: hl,
-                                        bound,
-                                        scheme: solver.name().to_string(),
-                                        steps: solver.stats().steps,
-                                    });
-                                }
-                            } else {
-                                negative += 1;
-                                if negative == 6 {
-                                    positive = 0;
-                                }
+                            if test.record(hl, bound) {
+                                return Err(Error::Stiff {
+                                    t: t_new,
+                                    h: h_done,
+                                    h_lambda: hl,
+                                    bound,
+                                    scheme: solver.name().to_string(),
+                                    steps: solver.stats().steps,
+                                });
                             }
                         }
                     }
@@ -329,6 +344,11 @@ where
                 let mut end = StepEnd::Continue;
                 if wants_dense {
                     solver.prepare_dense(problem)?;
+                    if interpolants {
+                        observer(Sample::Interpolant {
+                            dense: solver.dense(),
+                        });
+                    }
                     end = watcher.process_step(
                         events,
                         solver.dense(),
@@ -381,7 +401,7 @@ where
 }
 
 /// Convenience wrapper (allocates): builds the named scheme's adaptive solver at (t0, y0) and stores the
-/// solution (every step, or the `t_eval` times).
+/// solution (every step, or the `t_eval` times). Prefer [`crate::solve`].
 pub fn solve_adaptive<P: Problem + ?Sized>(
     problem: &P,
     scheme: &Scheme,
@@ -390,10 +410,10 @@ pub fn solve_adaptive<P: Problem + ?Sized>(
     t_end: f64,
     opts: &AdaptiveOptions,
 ) -> Result<Solution> {
-    solve_adaptive_with_events(problem, scheme, t0, y0, t_end, opts, &mut [])
+    solve_with(problem, scheme, t0, y0, t_end, opts, None, false, &mut [])
 }
 
-/// [`solve_adaptive`] with events.
+/// [`solve_adaptive`] with events. Prefer [`crate::solve`].
 pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
     problem: &P,
     scheme: &Scheme,
@@ -403,20 +423,42 @@ pub fn solve_adaptive_with_events<P: Problem + ?Sized>(
     opts: &AdaptiveOptions,
     events: &mut [Event<'_>],
 ) -> Result<Solution> {
+    solve_with(problem, scheme, t0, y0, t_end, opts, None, false, events)
+}
+
+/// Builds the scheme's adaptive solver at (t0, y0) and stores its run: every step (or the `t_eval` times),
+/// event points and restarts, and every step's interpolant when `interpolants`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_with<P: Problem + ?Sized>(
+    problem: &P,
+    scheme: &Scheme,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    implicit: Option<&ImplicitOptions>,
+    interpolants: bool,
+    events: &mut [Event<'_>],
+) -> Result<Solution> {
+    let options = SolverOptions {
+        implicit: implicit.copied().unwrap_or_default(),
+        controller: opts.controller,
+    };
+    let solver = build_solver(scheme, problem, t0, y0, Drive::Adaptive, &options)?;
     // An embedded pair runs on its concrete solver type, so the step loop calls `attempt` directly
     // (inlined) instead of through the trait object the implicit solvers need.
-    if scheme.embedded().is_some() {
-        let mut solver = adaptive_solver(scheme, problem, t0, y0, opts.controller)?;
+    if let Solver::Pair(mut solver) = solver {
         // A built-in pair on a small system runs a loop compiled for that pair and dimension.
         return solver.run_specialised(Collect {
             problem,
             t_end,
             opts,
+            interpolants,
             events,
         });
     }
-    let mut solver = adaptive_stepper(scheme, problem, t0, y0, opts.controller)?;
-    collect(problem, solver.as_mut(), t_end, opts, events)
+    let mut solver = solver.into_adaptive()?;
+    collect(problem, solver.as_mut(), t_end, opts, interpolants, events)
 }
 
 /// [`collect`] as a computation generic over the solver type ([`AdaptiveRk::run_specialised`]).
@@ -424,13 +466,21 @@ struct Collect<'a, 'e, P: ?Sized> {
     problem: &'a P,
     t_end: f64,
     opts: &'a AdaptiveOptions,
+    interpolants: bool,
     events: &'a mut [Event<'e>],
 }
 
 impl<P: Problem + ?Sized> crate::solver::RunOn<P> for Collect<'_, '_, P> {
     type Output = Result<Solution>;
     fn run<S: Adaptive<P>>(self, solver: &mut S) -> Result<Solution> {
-        collect(self.problem, solver, self.t_end, self.opts, self.events)
+        collect(
+            self.problem,
+            solver,
+            self.t_end,
+            self.opts,
+            self.interpolants,
+            self.events,
+        )
     }
 }
 
@@ -440,20 +490,27 @@ fn collect<P, S>(
     solver: &mut S,
     t_end: f64,
     opts: &AdaptiveOptions,
+    interpolants: bool,
     events: &mut [Event<'_>],
 ) -> Result<Solution>
 where
     P: Problem + ?Sized,
     S: Adaptive<P> + ?Sized,
 {
-    let mut c = Collector::new(solver.y().len(), !opts.t_eval.is_empty());
-    let out = integrate_adaptive_with_events(problem, solver, t_end, opts, events, |s| c.push(s))?;
-    c.tr.stats = out.stats;
-    Ok(Solution {
-        trajectory: c.tr,
-        events: c.events,
-        status: out.status,
-    })
+    let n = solver.y().len();
+    let mut c = Collector::new(n, !opts.t_eval.is_empty(), interpolants);
+    let mut ws = workspace(n, opts, interpolants, events);
+    let out = run(
+        problem,
+        solver,
+        t_end,
+        opts,
+        interpolants,
+        events,
+        &mut ws,
+        |s| c.push(s),
+    )?;
+    Ok(c.finish(out))
 }
 
 /// The adaptive solver of an embedded pair, started at (t0, y0), with its own controller or `controller`
@@ -491,10 +548,9 @@ fn adaptive_build<P: Problem + ?Sized>(
     y0: &[f64],
     controller: Option<ControllerParams>,
 ) -> Result<crate::solver::Solver> {
-    let options = crate::solver::SolverOptions {
+    let options = SolverOptions {
         controller,
         ..Default::default()
     };
-    let adaptive = crate::solver::Stepping::Adaptive;
-    crate::solver::build_solver(scheme, problem, t0, y0, adaptive, &options)
+    build_solver(scheme, problem, t0, y0, Drive::Adaptive, &options)
 }

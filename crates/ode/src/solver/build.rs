@@ -58,7 +58,7 @@ impl SolverOptions {
 
 /// How a solver will be driven: the one choice [`build_solver`] checks the scheme against.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stepping {
+pub enum Drive {
     /// Fixed steps ([`Stepper`]): every scheme; no controller.
     Fixed,
     /// Error-controlled steps ([`AdaptiveStepper`]): schemes with an error estimate only.
@@ -95,7 +95,7 @@ pub enum Solver {
 /// Builds the solver of `scheme` for `problem`, started at `(t0, y0)` (allocates its buffers once), to be
 /// driven as `stepping` says.
 ///
-/// `InvalidInput` naming the parameter: [`Param::Scheme`] for `Stepping::Adaptive` on a scheme without an
+/// `InvalidInput` naming the parameter: [`Param::Scheme`] for `Drive::Adaptive` on a scheme without an
 /// error estimate, or a scheme that does not fit the problem; [`Param::Jacobian`] for a Jacobian method
 /// other than `auto` on a scheme that uses none, or one the problem cannot provide; [`Param::Controller`]
 /// for controller constants with fixed steps or Radau5, or invalid ones; the start's own checks otherwise.
@@ -104,11 +104,11 @@ pub fn build_solver<P: Problem + ?Sized>(
     problem: &P,
     t0: f64,
     y0: &[f64],
-    stepping: Stepping,
+    stepping: Drive,
     options: &SolverOptions,
 ) -> Result<Solver> {
     let name = scheme.name();
-    if stepping == Stepping::Adaptive && !scheme.is_adaptive() {
+    if stepping == Drive::Adaptive && !scheme.is_adaptive() {
         return Err(Error::invalid_param(
             Param::Scheme,
             format!(
@@ -132,7 +132,7 @@ pub fn build_solver<P: Problem + ?Sized>(
         ));
     }
     let controller = match (stepping, options.controller, scheme) {
-        (Stepping::Fixed, Some(_), _) => {
+        (Drive::Fixed, Some(_), _) => {
             return Err(Error::invalid_param(
                 Param::Controller,
                 format!(
@@ -301,7 +301,7 @@ impl Scheme {
         options: &ImplicitOptions,
     ) -> Result<Box<dyn Stepper<P>>> {
         let options = SolverOptions::implicit(*options);
-        build_solver(self, problem, t0, y0, Stepping::Fixed, &options).map(Solver::into_stepper)
+        build_solver(self, problem, t0, y0, Drive::Fixed, &options).map(Solver::into_stepper)
     }
 }
 
@@ -320,11 +320,11 @@ mod tests {
         let auto = SolverOptions::default();
         for info in REGISTRY {
             let s = info.scheme();
-            let fixed = build(&s, Stepping::Fixed, &auto)
+            let fixed = build(&s, Drive::Fixed, &auto)
                 .unwrap()
                 .into_stepper::<dyn Problem>();
             assert_eq!((fixed.name(), fixed.order()), (info.name, info.order));
-            match build(&s, Stepping::Adaptive, &auto) {
+            match build(&s, Drive::Adaptive, &auto) {
                 Ok(a) => {
                     assert!(info.adaptive, "{} built adaptively", info.name);
                     let a = a.into_adaptive::<dyn Problem>().unwrap();
@@ -339,7 +339,7 @@ mod tests {
             }
             for m in [JacobianMethod::FiniteDifference, JacobianMethod::Dual] {
                 let o = auto.with_jacobian(m);
-                match build(&s, Stepping::Fixed, &o) {
+                match build(&s, Drive::Fixed, &o) {
                     Ok(b) => {
                         assert!(info.uses_jacobian(), "{} accepted {m:?}", info.name);
                         assert_eq!(b.jacobian_method(), Some(m), "{}", info.name);
@@ -350,14 +350,14 @@ mod tests {
                     }
                 }
                 if info.adaptive {
-                    let b = build(&s, Stepping::Adaptive, &o);
+                    let b = build(&s, Drive::Adaptive, &o);
                     assert_eq!(
                         b.ok().and_then(|b| b.jacobian_method()),
                         info.uses_jacobian().then_some(m)
                     );
                 }
             }
-            let resolved = build(&s, Stepping::Fixed, &auto).unwrap().jacobian_method();
+            let resolved = build(&s, Drive::Fixed, &auto).unwrap().jacobian_method();
             let want = JacobianMethod::FiniteDifference; // Kepler has no analytic Jacobian.
             assert_eq!(
                 resolved,
@@ -367,15 +367,15 @@ mod tests {
             );
             let c = auto.with_controller(ControllerParams::DOPRI5);
             assert_eq!(
-                build(&s, Stepping::Fixed, &c).unwrap_err().param(),
+                build(&s, Drive::Fixed, &c).unwrap_err().param(),
                 Some(Param::Controller)
             );
         }
         let radau5 = Scheme::Radau5;
         let c = auto.with_controller(ControllerParams::DOPRI5);
-        let err = build(&radau5, Stepping::Adaptive, &c).unwrap_err();
+        let err = build(&radau5, Drive::Adaptive, &c).unwrap_err();
         assert_eq!(err.param(), Some(Param::Controller));
-        let rk4 = build(&Scheme::by_name("rk4").unwrap(), Stepping::Fixed, &auto).unwrap();
+        let rk4 = build(&Scheme::by_name("rk4").unwrap(), Drive::Fixed, &auto).unwrap();
         assert_eq!(rk4.into_pair().unwrap_err().param(), Some(Param::Scheme));
     }
 }

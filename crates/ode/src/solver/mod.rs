@@ -14,7 +14,7 @@ mod second_order;
 pub use crate::method::{Adaptive, AdaptiveStepper, Attempt, Method, Stepper};
 pub use adaptive::AdaptiveRk;
 pub(crate) use adaptive::RunOn;
-pub use build::{Solver, SolverOptions, Stepping, build_solver};
+pub use build::{Drive, Solver, SolverOptions, build_solver};
 pub use explicit_rk::ExplicitRk;
 pub use implicit::{ImplicitOptions, ImplicitRk};
 pub use linear_implicit::LinearImplicitEuler;
