@@ -621,15 +621,8 @@ fn run_fixed<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
     // Building the solver checks that the scheme fits the problem (Verlet needs a second-order one, dual
     // numbers need a scalar-generic right-hand side) and the Jacobian method fits the scheme; the error
     // names the parameter, and so the flag.
-    let solver = build_solver(
-        s.scheme,
-        p,
-        s.t0,
-        s.y0,
-        Drive::Fixed,
-        &solver_options(s)?,
-    )
-    .map_err(|e| Error::from_ode(e, Some("--scheme")))?;
+    let solver = build_solver(s.scheme, p, s.t0, s.y0, Drive::Fixed, &solver_options(s)?)
+        .map_err(|e| Error::from_ode(e, Some("--scheme")))?;
     let jacobian = solver.jacobian_method().map(|m| m.name().to_string());
     let mut traj = Vec::new();
     let obs = |t: f64, y: &[f64]| traj.push(TrajectoryPoint { t, y: y.to_vec() });

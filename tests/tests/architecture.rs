@@ -7,6 +7,8 @@
 //! - no import circle between the top-level modules;
 //! - `schemes/` never refers to `solver`, `method`, `integrate` or `driver*`;
 //! - `method/` and `solver/` never refer to `integrate`, `driver*` or `events`;
+//! - `kernel/` and `control/` (shared arithmetic and step-size control) never refer to `schemes`, `method`,
+//!   `solver`, `integrate`, `driver*` or `events`;
 //! - only `schemes/` matches on `Scheme::` variants (a match arm or another pattern);
 //! - only `linalg/` names `faer`;
 //! - no file above 800 lines without a `// Long file: <reason>` line at its top.
@@ -894,6 +896,18 @@ fn solvers_below_drivers(k: &Crate) -> Vec<Violation> {
     )
 }
 
+fn kernels_below_methods(k: &Crate) -> Vec<Violation> {
+    forbidden(
+        k,
+        &["kernel", "control"],
+        &|t| {
+            matches!(t, "schemes" | "method" | "solver" | "integrate" | "events")
+                || t.starts_with("driver")
+        },
+        "kernel/ and control/ never refer to schemes, method, solver, integrate, driver* or events",
+    )
+}
+
 fn scheme_matches_outside_schemes(k: &Crate) -> Vec<Violation> {
     k.files
         .iter()
@@ -987,6 +1001,14 @@ fn no_import_circle_between_top_level_modules() {
 #[test]
 fn schemes_never_refer_to_solvers_or_drivers() {
     report("schemes/ imports", &schemes_below_solvers(&ode()));
+}
+
+#[test]
+fn kernels_never_refer_to_methods_or_drivers() {
+    report(
+        "kernel/ and control/ imports",
+        &kernels_below_methods(&ode()),
+    );
 }
 
 #[test]

@@ -1,5 +1,3 @@
-// Long file: the one generic embedded-pair loop with its specialised (const-generic) step, FSAL and lazy dense
-// output share private state and helpers; a split is planned with the kernel/ consolidation (issue 15).
 //! The one generic adaptive loop for embedded explicit Runge–Kutta pairs ([`EmbeddedTableau`]), with
 //! Hairer's error norm, controller and initial step, FSAL reuse and lazy dense output.
 
