@@ -424,3 +424,18 @@ pub mod alloc_counter {
         ALLOCATIONS.with(Cell::get) - before
     }
 }
+
+/// The proptest configuration of every property test in the workspace: `cases` cases, with failures saved in
+/// the workspace's one regressions folder, `tests/proptest-regressions/<file>` (committed), and replayed
+/// first on every run, whichever package the test belongs to.
+pub fn proptest_config(cases: u32, file: &str) -> proptest::test_runner::Config {
+    let path = format!("{}/proptest-regressions/{file}", env!("CARGO_MANIFEST_DIR"));
+    proptest::test_runner::Config {
+        cases,
+        // Proptest keeps the path for the whole run; one short string per test function.
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(Box::leak(path.into_boxed_str())),
+        )),
+        ..proptest::test_runner::Config::default()
+    }
+}

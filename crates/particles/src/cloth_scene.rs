@@ -195,7 +195,7 @@ pub enum SolverSpec {
 
 /// The refinement tolerance of `"solver": "mixed-cholesky"`, the one `docs/cloth.md` measures (about three
 /// refinement iterations a step): `scenes/cloth-corners.json` then ends 4.1e-11 m from `"cholesky"` after
-/// 0.5 s (`studies/tests/scene_cli.rs`), the 64×64 bench cloth 18 µm after 1 s.
+/// 0.5 s (`studies/tests/cli/scene.rs`), the 64×64 bench cloth 18 µm after 1 s.
 pub const MIXED_CHOLESKY_REL_TOL: f64 = 1e-10;
 
 fn first() -> RopePin {

@@ -6,7 +6,7 @@
 //! (subroutine ROCOE, METH = 1): stage variables uᵢ with a = αΓ⁻¹, C = diag(γ⁻¹) − Γ⁻¹, m = bᵀΓ⁻¹. The
 //! signs of the time-derivative coefficients dᵢ are those of `rodas.f`: d₄ = −0.0362…. Some copies print
 //! +0.0362, which is invisible on autonomous problems; measured here on the non-autonomous Riccati equation
-//! of the zoo, the observed order is 3.91 with −0.0362 and 1.03 with +0.0362 (`tests/tests/rosenbrock.rs`).
+//! of the zoo, the observed order is 3.91 with −0.0362 and 1.03 with +0.0362 (`tests/tests/it/rosenbrock.rs`).
 #![allow(clippy::excessive_precision)] // the constants are printed to the digits of the source
 
 use super::Scheme;

@@ -141,7 +141,7 @@ impl Rosenbrock {
     /// by the sparse LU, its symbolic analysis done once here. faer's
     /// numeric factorization keeps its storage and grows it to the largest fill partial pivoting has
     /// produced, so the first steps may allocate (measured: 32 allocations in the first 100 attempts on the
-    /// Brusselator with N = 30, none afterwards; `tests/tests/adaptive_alloc.rs`).
+    /// Brusselator with N = 30, none afterwards; `tests/tests/alloc/adaptive.rs`).
     pub fn new_sparse(tableau: RosenbrockTableau, pattern: Pattern) -> Result<Self> {
         let n = pattern.n();
         let mut s = Self::new(tableau, n, JacobianMethod::FiniteDifference)?;

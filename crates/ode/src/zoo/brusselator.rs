@@ -82,7 +82,7 @@ impl Brusselator {
 }
 
 /// The `brusselator` entry's state at t = 10, one value per line (interleaved u₁, v₁, …), written by the
-/// ignored test `brusselator_reference_recomputed` in `tests/tests/rosenbrock.rs`.
+/// ignored test `brusselator_reference_recomputed` in `tests/tests/it/rosenbrock.rs`.
 const BRUSSELATOR_REFERENCE_TEXT: &str = include_str!("brusselator_500.txt");
 
 /// Where the `brusselator` reference comes from.

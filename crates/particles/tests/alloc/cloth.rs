@@ -2,7 +2,6 @@
 //! do the sparse paths of `implicit-euler` (Newton) and `linear-implicit-euler` on a cloth once faer's sparse
 //! LU has grown its factor storage, with the analytic sparse Jacobian and with coloured finite differences.
 //! Counted per thread by this binary's own global allocator.
-#![allow(unsafe_code)]
 
 use stepwise_ode::Problem;
 use stepwise_ode::schemes::implicit_euler;
@@ -11,9 +10,7 @@ use stepwise_particles::baraff_witkin::{BaraffWitkin, BwOptions, ClothObstacle, 
 use stepwise_particles::cloth::{ClothParams, SpringSystem};
 use stepwise_particles::{Shape, Vec3};
 
-#[path = "common/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations_in;
+use stepwise_tests::alloc_counter::allocations_in;
 
 /// The 6×6 cloth both tests step: gravity and a little drag.
 fn cloth_6x6() -> SpringSystem {

@@ -7,10 +7,7 @@ use stepwise_ode::solver::ImplicitOptions;
 use stepwise_ode::zoo::{self, StiffLinear};
 use stepwise_ode::{FnProblem, Problem, Scheme};
 
-use stepwise_tests::alloc_counter::{Counting, allocations_in};
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use stepwise_tests::alloc_counter::allocations_in;
 
 /// (name, problem, initial state, step).
 type Case = (String, Box<dyn Problem>, Vec<f64>, f64);

@@ -32,7 +32,7 @@ fn spring_fd(s: &Spring, xi: Vec3, xj: Vec3, vi: Vec3, vj: Vec3) -> ([[f64; 3]; 
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #![proptest_config(stepwise_tests::proptest_config(200, "particles-cloth.txt"))]
 
     /// The exact spring blocks equal central differences at random states; `stretch` below 1 compresses
     /// the spring (down to a fifth of its rest length), above 1 stretches it.

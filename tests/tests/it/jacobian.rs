@@ -50,7 +50,7 @@ fn fd_excess(p: &dyn stepwise_ode::Problem, t: f64, y: &[f64], exact: &[f64], fd
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(stepwise_tests::proptest_config(256, "jacobian.txt"))]
 
     #[test]
     fn analytic_jacobians_agree_with_differences_and_dual_numbers(

@@ -4,10 +4,7 @@
 use stepwise_ode::schemes::{Family, NAMES};
 use stepwise_ode::{FixedOptions, Problem, Scheme, integrate_fixed, zoo};
 
-use stepwise_tests::alloc_counter::{Counting, allocations_in};
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use stepwise_tests::alloc_counter::allocations_in;
 
 /// The counter works: a Vec allocates, arithmetic does not.
 #[test]

@@ -87,7 +87,7 @@ fn world(capacity: usize, colliders: Vec<Collider>) -> World {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(stepwise_tests::proptest_config(64, "particles-emitters.txt"))]
 
     /// Through the World: after frames of any lengths in (0, 0.1], the births equal ⌊rate·t + 1e-9⌋, and a
     /// small pool never holds more than its capacity under either policy.

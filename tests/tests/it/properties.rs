@@ -3,23 +3,16 @@
 //! schemes, and the energy behaviour of velocity Verlet and explicit Euler on the harmonic oscillator.
 
 use proptest::prelude::*;
-use proptest::test_runner::FileFailurePersistence;
 use stepwise_ode::problem::{SecondOrder, second_order_rhs};
 use stepwise_ode::schemes::{Family, NAMES};
 use stepwise_ode::{FnProblem, Problem, Scheme, zoo};
 use stepwise_tests::strategies::{kepler_state, linear_system, pendulum_state};
 use stepwise_tests::{Pendulum, max_abs, max_diff, n_steps, one_step};
 
-/// Failures are saved where the workspace keeps them (`tests/proptest-regressions/`, committed) and replayed
-/// first on every run.
+/// Failures are saved in the workspace's one regressions folder (`tests/proptest-regressions/`, committed)
+/// and replayed first on every run.
 fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/properties.txt",
-        ))),
-        ..ProptestConfig::default()
-    }
+    stepwise_tests::proptest_config(cases, "properties.txt")
 }
 
 type M3 = [[f64; 3]; 3];

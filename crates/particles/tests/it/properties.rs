@@ -150,7 +150,7 @@ fn free_start() -> impl Strategy<Value = ParticleInit> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(stepwise_tests::proptest_config(48, "particles-properties.txt"))]
 
     #[test]
     fn no_particle_ends_a_step_inside_an_obstacle(
@@ -271,7 +271,7 @@ proptest! {
 
 proptest! {
     // Parsing is cheap: many more cases than the simulations above.
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(stepwise_tests::proptest_config(2000, "particles-properties.txt"))]
 
     /// Whatever the bytes, parsing returns a scene or an error that names the file and a line; never a panic.
     #[test]

@@ -1,8 +1,7 @@
 //! `World::step` (the flat path) never allocates once warmed up: with force fields, sphere, plane and capsule
 //! colliders, an emitter whose particles die (births and deaths every frame, so the number of living
 //! particles changes), impacts, resting contact with friction, and particle–particle collisions. Counted per
-//! thread by this binary's own global allocator.
-#![allow(unsafe_code)]
+//! thread by the alloc binary's global allocator.
 
 use stepwise_ode::Scheme;
 use stepwise_particles::emit::{Emitter, EmitterShape, Sample, Schedule};
@@ -10,9 +9,7 @@ use stepwise_particles::{
     Collider, Force, Material, ParticleInit, Shape, Vec3, WhenFull, World, WorldOptions,
 };
 
-#[path = "common/counting_alloc.rs"]
-mod counting_alloc;
-use counting_alloc::allocations_in;
+use stepwise_tests::alloc_counter::allocations_in;
 
 const DT: f64 = 1.0 / 60.0;
 const CAPACITY: usize = 120;

@@ -9,11 +9,8 @@ use stepwise_ode::schemes::radau5;
 use stepwise_ode::solver::{AdaptiveStepper, Attempt, Method, Radau5, Stepper};
 use stepwise_ode::stability::rk_stability_function;
 use stepwise_ode::{AdaptiveOptions, Problem, Stats, Status, integrate_adaptive, zoo};
-use stepwise_tests::alloc_counter::{Counting, allocations_in};
+use stepwise_tests::alloc_counter::allocations_in;
 use stepwise_tests::loglog_slope;
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 /// Adaptive radau5 from (0, y0) to t_end; returns the final state and the stats.
 fn adaptive(

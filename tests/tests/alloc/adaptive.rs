@@ -11,10 +11,7 @@ use stepwise_ode::{
     integrate_adaptive_in, integrate_fixed_with_events_in, zoo,
 };
 
-use stepwise_tests::alloc_counter::{Counting, allocations_in};
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use stepwise_tests::alloc_counter::allocations_in;
 
 /// The counter works: a Vec allocates, arithmetic does not.
 #[test]
