@@ -23,6 +23,7 @@
 #![deny(missing_docs)]
 
 pub mod cloth_view;
+pub mod expr;
 pub mod fmt;
 pub mod output;
 pub mod plot;
