@@ -39,18 +39,19 @@ pub mod baraff_witkin;
 pub mod cloth;
 mod cloth_ode;
 pub mod cloth_scene;
-pub mod collider;
 pub mod emit;
 pub mod error;
-pub mod force;
 pub mod frames;
-pub mod fused;
-pub mod impulse;
+pub mod physics;
 pub mod pool;
 pub mod scene;
 pub mod spring;
 pub mod visual;
 pub mod world;
+
+// The earlier paths of the modules that moved under `physics/` and `world/`.
+pub use physics::{collider, force, impulse};
+pub use world::fused;
 
 pub use collider::{Contact, Shape};
 pub use error::Error;

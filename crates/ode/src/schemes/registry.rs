@@ -260,6 +260,26 @@ pub(crate) fn tableau_fast_path(t: &ButcherTableau) -> Option<FastPath> {
     tableau_origin(t)?.fast
 }
 
+/// The coefficients of a scheme whose step is a fixed per-element map (see [`Scheme::step_coefficients`]):
+/// what a caller that runs the arithmetic itself (the particle crate's fused kernel) needs, without
+/// matching on [`Scheme`] variants.
+#[derive(Debug, Clone, Copy)]
+pub enum StepCoefficients<'a> {
+    /// A kick–drift splitting: `v += bᵢ h a(p)` for each kick bᵢ, `p += aᵢ h v` for each drift aᵢ,
+    /// interleaved kick first.
+    Splitting {
+        /// Kebab-case name.
+        name: &'a str,
+        /// Kick coefficients bᵢ.
+        kicks: &'a [f64],
+        /// Drift coefficients aᵢ.
+        drifts: &'a [f64],
+    },
+    /// A Runge–Kutta tableau run at fixed steps (its a, b, c; it may still be implicit: check
+    /// [`ButcherTableau::is_explicit`]).
+    RungeKutta(&'a ButcherTableau),
+}
+
 impl Scheme {
     /// A built-in scheme by its kebab-case name; `InvalidInput` (naming [`Param::Scheme`]) listing the
     /// known names otherwise.
@@ -392,6 +412,22 @@ impl Scheme {
             self,
             Scheme::ExplicitRk(_) | Scheme::Verlet | Scheme::VelocityVerlet | Scheme::Splitting(_)
         )
+    }
+
+    /// The coefficients of the scheme's step map, for the schemes whose step is one fixed map over each
+    /// element of the state ([`is_elementwise`](Scheme::is_elementwise)) given by coefficients alone: the
+    /// kick–drift splittings and the explicit Runge–Kutta tableaux. `None` for Störmer and velocity Verlet
+    /// (their solvers carry an acceleration between steps) and every other family.
+    pub fn step_coefficients(&self) -> Option<StepCoefficients<'_>> {
+        match self {
+            Scheme::Splitting(s) => Some(StepCoefficients::Splitting {
+                name: s.name,
+                kicks: s.kicks,
+                drifts: s.drifts,
+            }),
+            Scheme::ExplicitRk(t) => Some(StepCoefficients::RungeKutta(t)),
+            _ => None,
+        }
     }
 
     /// `true` when the scheme's step is a symplectic map (the Verlet family).

@@ -1,7 +1,7 @@
 //! Forces and attractors. Each is optional and composable; a scene pays only for the ones it declares.
 
 use crate::Vec3;
-use crate::collider::Shape;
+use crate::physics::collider::Shape;
 
 /// How a magnet's pull falls off with distance d (ε softens the centre so the force stays finite).
 #[derive(Debug, Clone, Copy, PartialEq)]

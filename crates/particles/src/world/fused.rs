@@ -43,19 +43,22 @@
 //! # Ok::<(), stepwise_particles::Error>(())
 //! ```
 
-use crate::collider::Shape;
-use crate::emit::{Emitter, SplitMix64};
-use crate::force::Force;
-use crate::impulse::obstacle_response;
-use crate::pool::{ParticleId, ParticleInit};
-use crate::world::{
-    Collider, CollisionRecord, HermitePath, Resting, WhenFull, WorldOptions, WorldStats,
-    clamp_inward, friction_kick,
+use super::{
+    Collider, CollisionRecord, ParticleView, Spawn, StepKernel, WhenFull, WorldOptions, WorldStats,
+    check_world_inputs, emit_into, frame_step,
 };
+use crate::emit::{Emitter, SplitMix64};
+use crate::physics::collider::Shape;
+use crate::physics::contact::{
+    self, Bodies, HermitePath, Resting, clamp_inward, resting_friction, update_resting,
+};
+use crate::physics::force::Force;
+use crate::pool::{ParticleId, ParticleInit};
 use crate::{Error, Vec3};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use stepwise_ode::Scheme;
+use stepwise_ode::schemes::registry::StepCoefficients;
 
 /// Particles integrated together in cache-resident buffers (a multiple of every SIMD width).
 const LANES: usize = 64;
@@ -133,39 +136,44 @@ impl Kernel {
     /// The kernel of `scheme`, or why the fused path cannot run it.
     fn of(scheme: &Scheme, forces: &[Force]) -> Result<Self, Error> {
         let velocity_dependent = forces.iter().position(Force::velocity_dependent);
-        match scheme {
-            Scheme::Splitting(s) => {
-                let m = s.drifts.len();
-                let sk: f64 = s.kicks.iter().sum();
-                let sd: f64 = s.drifts.iter().sum();
+        // The registry says which schemes are coefficient-given per-element maps; nothing here names a
+        // `Scheme` variant.
+        match scheme.step_coefficients() {
+            Some(StepCoefficients::Splitting {
+                name,
+                kicks,
+                drifts,
+            }) => {
+                let m = drifts.len();
+                let sk: f64 = kicks.iter().sum();
+                let sd: f64 = drifts.iter().sum();
                 if m == 0
-                    || !(s.kicks.len() == m || s.kicks.len() == m + 1)
+                    || !(kicks.len() == m || kicks.len() == m + 1)
                     || (sk - 1.0).abs() > 1e-14
                     || (sd - 1.0).abs() > 1e-14
                 {
                     return Err(Error::invalid(
                         "integrator.scheme",
-                        format!("splitting {} has inconsistent coefficients", s.name),
+                        format!("splitting {name} has inconsistent coefficients"),
                     ));
                 }
                 // Symplectic Euler's single kick reads v before it: explicit and well defined with drag.
-                let one_kick = s.kicks == [1.0] && s.drifts == [1.0];
+                let one_kick = kicks == [1.0] && drifts == [1.0];
                 if let (Some(i), false) = (velocity_dependent, one_kick) {
                     return Err(Error::invalid(
                         format!("forces[{i}]"),
                         format!(
-                            "depends on velocity, which scheme {} cannot integrate; use symplectic-euler or a \
-                             Runge-Kutta scheme such as rk4",
-                            s.name
+                            "depends on velocity, which scheme {name} cannot integrate; use symplectic-euler or a \
+                             Runge-Kutta scheme such as rk4"
                         ),
                     ));
                 }
                 Ok(Kernel::Splitting {
-                    kicks: s.kicks.to_vec(),
-                    drifts: s.drifts.to_vec(),
+                    kicks: kicks.to_vec(),
+                    drifts: drifts.to_vec(),
                 })
             }
-            Scheme::ExplicitRk(tab) => {
+            Some(StepCoefficients::RungeKutta(tab)) => {
                 tab.check()?;
                 if !tab.is_explicit() || tab.stages > MAX_STAGES {
                     return Err(Error::invalid(
@@ -199,12 +207,12 @@ impl Kernel {
                     weights,
                 })
             }
-            other => Err(Error::invalid(
+            None => Err(Error::invalid(
                 "integrator.scheme",
                 format!(
                     "scheme {} is not a one-step per-particle map (the fused path runs kick-drift splittings \
                      and explicit Runge-Kutta tableaux); use the flat path",
-                    other.name()
+                    scheme.name()
                 ),
             )),
         }
@@ -891,6 +899,10 @@ pub struct FusedWorld {
     task_slots: usize,
     /// The serial pass's buffers, allocated once.
     scratch: Box<Scratch>,
+    /// The frame step still to age the particles by (the step's first pass does it).
+    pending_age: Option<f64>,
+    /// A particle outlived its lifetime during the current frame step.
+    died: bool,
 }
 
 impl FusedWorld {
@@ -905,7 +917,7 @@ impl FusedWorld {
         colliders: Vec<Collider>,
         fused: FusedOptions,
     ) -> Result<Self, Error> {
-        crate::world::check_world_inputs(&options, &forces, &colliders)?;
+        check_world_inputs(&options, &forces, &colliders)?;
         if colliders.len() > MAX_COLLIDERS {
             return Err(Error::invalid(
                 "colliders",
@@ -966,6 +978,8 @@ impl FusedWorld {
             parallel_threshold: fused.parallel_threshold,
             task_slots: fused.task_slots.div_ceil(LANES) * LANES,
             scratch: Box::new(SCRATCH),
+            pending_age: None,
+            died: false,
         })
     }
 
@@ -1079,7 +1093,7 @@ impl FusedWorld {
         let mut emitters = std::mem::take(&mut self.emitters);
         let mut rng = std::mem::replace(&mut self.rng, SplitMix64::new(0));
         let when_full = self.when_full;
-        let result = crate::world::emit_into(self, &mut emitters, &mut rng, when_full);
+        let result = emit_into(self, &mut emitters, &mut rng, when_full);
         self.emitters = emitters;
         self.rng = rng;
         result
@@ -1152,7 +1166,7 @@ impl FusedWorld {
     }
 
     /// The unconstrained acceleration of slot `slot` at (p, v), summed as the hot loop sums it.
-    fn free_acceleration(&self, slot: usize, p: &Vec3, v: &Vec3) -> Vec3 {
+    fn free_acceleration_of(&self, slot: usize, p: &Vec3, v: &Vec3) -> Vec3 {
         let m = self.mass[slot];
         let mut f = Vec3::zeros();
         for force in &self.forces {
@@ -1164,68 +1178,7 @@ impl FusedWorld {
     /// Advances by one frame step of `h` (≤ dt), resolving every impact inside it in time order, then ages
     /// the particles: [`World::step`](crate::World::step) on the fused path.
     pub fn step(&mut self, h: f64) -> Result<(), Error> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(Error::invalid(
-                "step",
-                format!("the step must be positive and finite, got {h}"),
-            ));
-        }
-        if !self.emitters.is_empty() {
-            self.emit()?;
-        }
-        let t_start = self.t;
-        if self.resting_count > 0 {
-            self.resting_friction(|_| 0.5 * h);
-            for s in 0..self.end {
-                if self.rest_len[s] > 0 {
-                    self.rest_since[s] = t_start;
-                }
-            }
-        }
-        let t_end = self.t + h;
-        let mut impacts = 0;
-        // The first pass ages the particles (nothing in the step reads an age; deaths wait for its end).
-        let mut age_by = Some(h);
-        let mut died = false;
-        while self.t < t_end && !self.is_empty() {
-            let hh = t_end - self.t;
-            let hit = self.pass(hh, true, age_by.take());
-            died |= hit.died;
-            let Some((s, slot, k)) = hit.first else {
-                self.keep();
-                self.t = t_end;
-                break;
-            };
-            impacts += 1;
-            if impacts > self.options.max_impacts_per_step {
-                return Err(Error::TooManyImpacts {
-                    t: self.t,
-                    count: impacts - 1,
-                });
-            }
-            // The whole system to the contact time (the flat path's semantics), then the impulse there.
-            let hc = s * hh;
-            if hc > 0.0 {
-                self.pass(hc, false, None);
-                self.keep();
-            }
-            self.t += hc;
-            self.resolve_impact(slot, k, t_end);
-        }
-        self.t = t_end;
-        if self.resting_count > 0 {
-            self.update_resting();
-            self.resting_friction(|since| 0.5 * (t_end - since));
-        }
-        self.stats.steps += 1;
-        if let Some(h) = age_by {
-            // No pass ran (an empty pool, or a step below the time's resolution).
-            died = self.age_by(h);
-        }
-        if died {
-            self.bury();
-        }
-        Ok(())
+        frame_step(self, h)
     }
 
     /// Ages every slot by `h` outside a pass; whether a living particle outlived its lifetime.
@@ -1256,117 +1209,6 @@ impl FusedWorld {
         }
     }
 
-    /// The impulse of slot `slot` on collider `k` (the flat path's `resolve_impact`).
-    fn resolve_impact(&mut self, slot: usize, k: usize, t_end: f64) {
-        let radius = self.radius[slot];
-        let mut pi = self.position(slot);
-        let vi = self.velocity(slot);
-        let c = self.colliders[k].shape.contact(&pi);
-        let depth = c.distance - radius;
-        if depth < 0.0 {
-            pi -= depth * c.normal;
-            self.set_position(slot, &pi);
-        }
-        let un = c.normal.dot(&vi);
-        let dv = obstacle_response(
-            &vi,
-            &c.normal,
-            &self.colliders[k].material,
-            1.0 / self.mass[slot],
-        );
-        let mut after = vi + dv;
-        let mut out = c.normal.dot(&after);
-        if out < self.options.rest_speed {
-            after -= out * c.normal;
-            out = 0.0;
-            if self.resting[slot].len == 0 {
-                self.rest_since[slot] = self.t;
-            }
-            self.resting[slot].insert(k);
-            self.sync_rest_len(slot);
-            let an = self.free_acceleration(slot, &pi, &after).dot(&c.normal);
-            after -= friction_kick(
-                &after,
-                &c.normal,
-                an,
-                self.colliders[k].material.friction,
-                0.5 * (t_end - self.t),
-            );
-        }
-        let after = clamp_inward(after, &pi, self.resting[slot], &self.shapes);
-        self.set_velocity(slot, &after);
-        self.collisions.push(CollisionRecord {
-            t: self.t,
-            particle: self.id[slot],
-            collider: k,
-            normal_speed: -un,
-            rebound_speed: out,
-        });
-        self.stats.collisions += 1;
-    }
-
-    /// Resting contacts kept on the surface or released (the flat path's `update_resting`).
-    fn update_resting(&mut self) {
-        for s in 0..self.end {
-            if self.rest_len[s] == 0 || !self.alive[s] {
-                continue;
-            }
-            let rest = self.resting[s];
-            let r = self.radius[s];
-            for _ in 0..if rest.len > 1 { 16 } else { 1 } {
-                for k in rest.iter() {
-                    let (mut p, mut v) = (self.position(s), self.velocity(s));
-                    let c = self.colliders[k].shape.contact(&p);
-                    let gap = c.distance - r;
-                    if gap < 0.0 {
-                        p -= gap * c.normal;
-                        let vn = c.normal.dot(&v);
-                        if vn < 0.0 {
-                            v -= vn * c.normal;
-                        }
-                        self.set_position(s, &p);
-                        self.set_velocity(s, &v);
-                    }
-                }
-            }
-            for k in rest.iter() {
-                let (p, v) = (self.position(s), self.velocity(s));
-                let c = self.colliders[k].shape.contact(&p);
-                let gap = c.distance - r;
-                let a = self.free_acceleration(s, &p, &v);
-                let tol = 1e-9 * (1.0 + p.norm());
-                if a.dot(&c.normal) > 0.0 || gap > tol || c.normal.dot(&v) > self.options.rest_speed
-                {
-                    self.resting[s].remove(k);
-                    self.sync_rest_len(s);
-                }
-            }
-        }
-    }
-
-    /// Coulomb friction while resting, as a velocity kick over `dur(rest_since)` (the flat path's
-    /// `resting_friction`).
-    fn resting_friction(&mut self, dur: impl Fn(f64) -> f64) {
-        for s in 0..self.end {
-            if self.rest_len[s] == 0 || !self.alive[s] {
-                continue;
-            }
-            for k in self.resting[s].iter() {
-                let mu = self.colliders[k].material.friction;
-                if mu == 0.0 {
-                    continue;
-                }
-                let (p, v) = (self.position(s), self.velocity(s));
-                let n = self.colliders[k].shape.contact(&p).normal;
-                let an = self.free_acceleration(s, &p, &v).dot(&n);
-                let dv = friction_kick(&v, &n, an, mu, dur(self.rest_since[s]));
-                if dv != Vec3::zeros() {
-                    self.set_velocity(s, &(v - dv));
-                }
-            }
-        }
-    }
-
     /// The hash of [`World::state_hash`](crate::World::state_hash): equal hashes mean bit-identical ids,
     /// positions and velocities of the living particles.
     pub fn state_hash(&self) -> u64 {
@@ -1387,7 +1229,7 @@ impl FusedWorld {
     }
 }
 
-impl crate::world::Spawn for FusedWorld {
+impl Spawn for FusedWorld {
     fn now(&self) -> f64 {
         self.t
     }
@@ -1408,5 +1250,174 @@ impl crate::world::Spawn for FusedWorld {
     }
     fn counters(&mut self) -> &mut WorldStats {
         &mut self.stats
+    }
+}
+
+impl ParticleView for FusedWorld {
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn slot_count(&self) -> usize {
+        self.capacity()
+    }
+    fn living(&self) -> usize {
+        self.len()
+    }
+    fn is_alive(&self, slot: usize) -> bool {
+        FusedWorld::is_alive(self, slot)
+    }
+    fn id(&self, slot: usize) -> ParticleId {
+        FusedWorld::id(self, slot)
+    }
+    fn position(&self, slot: usize) -> Vec3 {
+        FusedWorld::position(self, slot)
+    }
+    fn velocity(&self, slot: usize) -> Vec3 {
+        FusedWorld::velocity(self, slot)
+    }
+    fn age(&self, slot: usize) -> f64 {
+        FusedWorld::age(self, slot)
+    }
+    fn radius(&self, slot: usize) -> f64 {
+        FusedWorld::radius(self, slot)
+    }
+    fn collisions(&self) -> &[CollisionRecord] {
+        &self.collisions
+    }
+    fn stats(&self) -> &WorldStats {
+        &self.stats
+    }
+    fn colliders(&self) -> &[Collider] {
+        FusedWorld::colliders(self)
+    }
+    fn state_hash(&self) -> u64 {
+        FusedWorld::state_hash(self)
+    }
+    fn alive_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        FusedWorld::alive_slots(self)
+    }
+}
+
+impl Bodies for FusedWorld {
+    fn colliders(&self) -> &[Collider] {
+        &self.colliders
+    }
+    fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+    fn position(&self, slot: usize) -> Vec3 {
+        FusedWorld::position(self, slot)
+    }
+    fn velocity(&self, slot: usize) -> Vec3 {
+        FusedWorld::velocity(self, slot)
+    }
+    fn set_position(&mut self, slot: usize, p: &Vec3) {
+        FusedWorld::set_position(self, slot, p);
+    }
+    fn set_velocity(&mut self, slot: usize, v: &Vec3) {
+        FusedWorld::set_velocity(self, slot, v);
+    }
+    fn radius(&self, slot: usize) -> f64 {
+        self.radius[slot]
+    }
+    fn mass(&self, slot: usize) -> f64 {
+        self.mass[slot]
+    }
+    fn id(&self, slot: usize) -> ParticleId {
+        self.id[slot]
+    }
+    fn resting_len(&self, slot: usize) -> usize {
+        usize::from(self.rest_len[slot])
+    }
+    fn resting(&self, slot: usize) -> Resting {
+        self.resting[slot]
+    }
+    fn set_resting(&mut self, slot: usize, rest: Resting) {
+        self.resting[slot] = rest;
+        self.sync_rest_len(slot);
+    }
+    fn rest_since(&self, slot: usize) -> f64 {
+        self.rest_since[slot]
+    }
+    fn set_rest_since(&mut self, slot: usize, t: f64) {
+        self.rest_since[slot] = t;
+    }
+    fn is_live(&self, slot: usize) -> bool {
+        self.alive[slot]
+    }
+    fn free_acceleration(&self, slot: usize, _t: f64, p: &Vec3, v: &Vec3) -> Vec3 {
+        self.free_acceleration_of(slot, p, v)
+    }
+}
+
+impl StepKernel for FusedWorld {
+    fn options(&self) -> &WorldOptions {
+        &self.options
+    }
+    fn set_time(&mut self, t: f64) {
+        self.t = t;
+    }
+    fn emit_due(&mut self) -> Result<(), Error> {
+        if !self.emitters.is_empty() {
+            self.emit()?;
+        }
+        Ok(())
+    }
+    fn begin_step(&mut self, h: f64) -> Result<bool, Error> {
+        let t_start = self.t;
+        if self.resting_count > 0 {
+            let end = self.end;
+            resting_friction(self, end, t_start, |_| 0.5 * h);
+            for s in 0..self.end {
+                if self.rest_len[s] > 0 {
+                    self.rest_since[s] = t_start;
+                }
+            }
+        }
+        // The first pass ages the particles (nothing in the step reads an age; deaths wait for its end).
+        self.pending_age = Some(h);
+        self.died = false;
+        Ok(!self.is_empty())
+    }
+    fn trial(&mut self, hh: f64) -> Result<Option<(f64, usize, usize)>, Error> {
+        let age_by = self.pending_age.take();
+        let hit = self.pass(hh, true, age_by);
+        self.died |= hit.died;
+        Ok(hit.first)
+    }
+    fn accept(&mut self) {
+        self.keep();
+    }
+    fn advance(&mut self, hc: f64) -> Result<(), Error> {
+        if hc > 0.0 {
+            self.pass(hc, false, None);
+            self.keep();
+        }
+        Ok(())
+    }
+    fn impact(&mut self, slot: usize, k: usize, t_end: f64) -> CollisionRecord {
+        let (t, rest_speed) = (self.t, self.options.rest_speed);
+        contact::resolve_impact(self, slot, k, t, t_end, rest_speed)
+    }
+    fn after_impact(&mut self) -> Result<(), Error> {
+        Ok(())
+    }
+    fn record(&mut self, record: CollisionRecord) {
+        self.collisions.push(record);
+    }
+    fn end_step(&mut self, _h: f64, t_end: f64) {
+        if self.resting_count > 0 {
+            let (t, end, rest_speed) = (self.t, self.end, self.options.rest_speed);
+            update_resting(self, end, t, rest_speed);
+            resting_friction(self, end, t, |since| 0.5 * (t_end - since));
+        }
+        let mut died = self.died;
+        if let Some(h) = self.pending_age.take() {
+            // No pass ran (an empty pool, or a step below the time's resolution).
+            died = self.age_by(h);
+        }
+        if died {
+            self.bury();
+        }
     }
 }

@@ -2,6 +2,16 @@
 //! when the point penetrates, and the normal n points out of the obstacle (into the free space).
 
 use crate::Vec3;
+use crate::physics::impulse::Material;
+
+/// An obstacle with its contact material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Collider {
+    /// Geometry.
+    pub shape: Shape,
+    /// Restitution and friction.
+    pub material: Material,
+}
 
 /// The seed's contact information: penetration depth (as a signed distance) and contact normal.
 #[derive(Debug, Clone, Copy, PartialEq)]
