@@ -1,5 +1,7 @@
 //! Structure-of-arrays particle storage with a fixed capacity: the seed's "array bag". A particle whose
-//! lifetime runs out is dead; its slot is reused by the next particle born, which gets a fresh id.
+//! lifetime runs out is dead; its slot is reused by the next particle born, which gets a fresh id. Both
+//! stepping paths keep their particles here: the flat kernel packs the living ones into its ODE state, the
+//! fused kernel runs its passes over the state arrays in place.
 
 use crate::Vec3;
 use std::cmp::Reverse;
@@ -38,10 +40,9 @@ impl Default for ParticleInit {
 /// Particle storage, one array per property. Slots `0..capacity`; `alive[i]` says whether slot i is used.
 #[derive(Debug, Clone, Default)]
 pub struct Pool {
-    /// Positions.
-    pub position: Vec<Vec3>,
-    /// Velocities.
-    pub velocity: Vec<Vec3>,
+    /// The state by component: x, y, z, vx, vy, vz, each indexed by slot (dead slots hold stale values).
+    /// [`position`](Pool::position) and [`velocity`](Pool::velocity) read a slot's vectors.
+    pub state: [Vec<f64>; 6],
     /// Masses.
     pub mass: Vec<f64>,
     /// Radii.
@@ -59,14 +60,16 @@ pub struct Pool {
     free: BinaryHeap<Reverse<usize>>,
     next_id: ParticleId,
     capacity: usize,
+    /// One past the highest slot used since the last [`trim_end`](Pool::trim_end): slots are reused lowest
+    /// first, so the living are packed at the front and a sweep covers `0..end`.
+    end: usize,
 }
 
 impl Pool {
     /// An empty pool with room for `capacity` particles (allocates all arrays once).
     pub fn with_capacity(capacity: usize) -> Self {
         Self {
-            position: vec![Vec3::zeros(); capacity],
-            velocity: vec![Vec3::zeros(); capacity],
+            state: std::array::from_fn(|_| vec![0.0; capacity]),
             mass: vec![1.0; capacity],
             radius: vec![0.0; capacity],
             age: vec![0.0; capacity],
@@ -76,6 +79,45 @@ impl Pool {
             free: (0..capacity).map(Reverse).collect(),
             next_id: 0,
             capacity,
+            end: 0,
+        }
+    }
+
+    /// Position of slot `slot` \[m\] (meaningful while it is alive).
+    pub fn position(&self, slot: usize) -> Vec3 {
+        Vec3::new(self.state[0][slot], self.state[1][slot], self.state[2][slot])
+    }
+
+    /// Velocity of slot `slot` \[m/s\].
+    pub fn velocity(&self, slot: usize) -> Vec3 {
+        Vec3::new(self.state[3][slot], self.state[4][slot], self.state[5][slot])
+    }
+
+    /// Sets the position of slot `slot`.
+    pub fn set_position(&mut self, slot: usize, p: &Vec3) {
+        self.state[0][slot] = p.x;
+        self.state[1][slot] = p.y;
+        self.state[2][slot] = p.z;
+    }
+
+    /// Sets the velocity of slot `slot`.
+    pub fn set_velocity(&mut self, slot: usize, v: &Vec3) {
+        self.state[3][slot] = v.x;
+        self.state[4][slot] = v.y;
+        self.state[5][slot] = v.z;
+    }
+
+    /// One past the highest slot in use since the last [`trim_end`](Pool::trim_end): every living
+    /// particle's slot is below it.
+    pub fn end(&self) -> usize {
+        self.end
+    }
+
+    /// Lowers [`end`](Pool::end) past the dead slots at the top (the fused kernel's passes cover
+    /// `0..end`, and it trims only where its pass layout allows).
+    pub fn trim_end(&mut self) {
+        while self.end > 0 && !self.alive[self.end - 1] {
+            self.end -= 1;
         }
     }
 
@@ -99,14 +141,15 @@ impl Pool {
         let Reverse(slot) = self.free.pop()?;
         let id = self.next_id;
         self.next_id += 1;
-        self.position[slot] = init.position;
-        self.velocity[slot] = init.velocity;
+        self.set_position(slot, &init.position);
+        self.set_velocity(slot, &init.velocity);
         self.mass[slot] = init.mass;
         self.radius[slot] = init.radius;
         self.age[slot] = 0.0;
         self.lifetime[slot] = init.lifetime;
         self.id[slot] = id;
         self.alive[slot] = true;
+        self.end = self.end.max(slot + 1);
         Some((slot, id))
     }
 
@@ -122,7 +165,7 @@ impl Pool {
     /// died.
     pub fn age_by(&mut self, dt: f64) -> usize {
         let mut died = 0;
-        for i in 0..self.capacity {
+        for i in 0..self.end {
             if self.alive[i] {
                 self.age[i] += dt;
                 if self.age[i] > self.lifetime[i] {
@@ -136,7 +179,7 @@ impl Pool {
 
     /// Slots of the living particles, in slot order.
     pub fn alive_slots(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.capacity).filter(|&i| self.alive[i])
+        (0..self.end).filter(|&i| self.alive[i])
     }
 }
 

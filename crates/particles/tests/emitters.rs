@@ -185,11 +185,11 @@ fn head_on_equal_elastic_spheres_exchange_velocities() {
     }
     assert_eq!(w.stats.pair_collisions, 1);
     // Slot 0 started on the left moving right; after the exchange it moves left at the same speed.
-    assert!((w.pool.velocity[0] - Vec3::new(-1.0, 0.0, 0.0)).norm() < 1e-14);
-    assert!((w.pool.velocity[1] - Vec3::new(1.0, 0.0, 0.0)).norm() < 1e-14);
+    assert!((w.pool.velocity(0) - Vec3::new(-1.0, 0.0, 0.0)).norm() < 1e-14);
+    assert!((w.pool.velocity(1) - Vec3::new(1.0, 0.0, 0.0)).norm() < 1e-14);
     // Symmetric about the origin, never overlapping after the contact.
-    assert!((w.pool.position[0].x + w.pool.position[1].x).abs() < 1e-12);
-    assert!(w.pool.position[1].x - w.pool.position[0].x >= 0.2 - 1e-12);
+    assert!((w.pool.position(0).x + w.pool.position(1).x).abs() < 1e-12);
+    assert!(w.pool.position(1).x - w.pool.position(0).x >= 0.2 - 1e-12);
 }
 
 #[test]
@@ -207,7 +207,7 @@ fn without_the_switch_particles_pass_through_each_other() {
         w.step(1.0 / 60.0).unwrap();
     }
     assert_eq!(w.stats.pair_collisions, 0);
-    assert!(w.pool.position[0].x > 0.4);
+    assert!(w.pool.position(0).x > 0.4);
 }
 
 #[test]
@@ -237,7 +237,7 @@ fn particles_born_inside_an_obstacle_are_resampled_or_dropped() {
     w.set_emitters(vec![emitter(1000.0, shape, 0.0)], 9, WhenFull::DropNewest);
     w.t = 1.0;
     w.emit().unwrap();
-    assert!(w.pool.alive_slots().all(|i| w.pool.position[i].y >= 0.0));
+    assert!(w.pool.alive_slots().all(|i| w.pool.position(i).y >= 0.0));
 }
 
 fn error_path(json: &str) -> (String, String) {

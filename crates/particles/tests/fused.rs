@@ -59,7 +59,7 @@ fn compare(flat: &mut World, fused: &mut FusedWorld, steps: usize) -> Agreement 
         for &s in &slots {
             assert_eq!(flat.pool.id[s], fused.id(s), "ids differ in slot {s}");
             assert_eq!(flat.pool.age[s], fused.age(s), "ages differ in slot {s}");
-            let p = flat.pool.position[s];
+            let p = flat.pool.position(s);
             let d = (fused.position(s) - p).norm() / p.norm().max(1.0);
             out.max_rel = out.max_rel.max(d);
         }

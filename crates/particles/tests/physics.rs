@@ -67,7 +67,7 @@ fn dropped_ball_apex_heights_and_impact_times() {
                 run_until(&mut w, t_tenth, |w| {
                     let k = w.collisions.len();
                     let s = w.pool.alive_slots().next().unwrap();
-                    let (y, vy) = (w.pool.position[s].y, w.pool.velocity[s].y);
+                    let (y, vy) = (w.pool.position(s).y, w.pool.velocity(s).y);
                     if k < apex.len() && y > 0.0 && apex[k].is_none() {
                         apex[k] = Some(y + vy * vy / (2.0 * G));
                     }
@@ -118,14 +118,14 @@ fn inelastic_ball_comes_to_rest_and_stays() {
         let n_at_rest = w.collisions.len();
         let s = w.pool.alive_slots().next().unwrap();
         assert!(
-            w.pool.position[s].y.abs() < 1e-12,
+            w.pool.position(s).y.abs() < 1e-12,
             "{scheme} dt={dt}: y = {}",
-            w.pool.position[s].y
+            w.pool.position(s).y
         );
-        assert_eq!(w.pool.velocity[s].y, 0.0, "{scheme} dt={dt}");
+        assert_eq!(w.pool.velocity(s).y, 0.0, "{scheme} dt={dt}");
         run_until(&mut w, 10.0, |w| {
             let s = w.pool.alive_slots().next().unwrap();
-            assert!(w.pool.position[s].y.abs() < 1e-12 && w.pool.velocity[s].y == 0.0);
+            assert!(w.pool.position(s).y.abs() < 1e-12 && w.pool.velocity(s).y == 0.0);
         });
         assert_eq!(
             w.collisions.len(),
@@ -145,7 +145,7 @@ fn elastic_bounces_conserve_energy() {
             if w.collisions.len() > seen {
                 seen = w.collisions.len();
                 let s = w.pool.alive_slots().next().unwrap();
-                let (p, v) = (w.pool.position[s], w.pool.velocity[s]);
+                let (p, v) = (w.pool.position(s), w.pool.velocity(s));
                 energies.push(G * p.y + 0.5 * v.norm_squared());
             }
         });
@@ -199,7 +199,7 @@ fn bullet(shape: Shape, contact_x: f64) {
             w.collisions[0].t
         );
         let s = w.pool.alive_slots().next().unwrap();
-        assert!(w.pool.velocity[s].x < 0.0 && w.pool.position[s].x < contact_x);
+        assert!(w.pool.velocity(s).x < 0.0 && w.pool.position(s).x < contact_x);
     }
 }
 
@@ -311,11 +311,11 @@ fn linear_drag_with_wind_matches_closed_form() {
     let p = p0 + vinf * t + (v0 - vinf) * (m / k) * (1.0 - decay);
     let s = w.pool.alive_slots().next().unwrap();
     assert!(
-        (w.pool.position[s] - p).norm() / p.norm() < 1e-8,
+        (w.pool.position(s) - p).norm() / p.norm() < 1e-8,
         "{} vs {p}",
-        w.pool.position[s]
+        w.pool.position(s)
     );
-    assert!((w.pool.velocity[s] - v).norm() / v.norm() < 1e-8);
+    assert!((w.pool.velocity(s) - v).norm() / v.norm() < 1e-8);
 }
 
 #[test]
@@ -366,7 +366,7 @@ fn vortex_drag_matches_a_fine_reference() {
     .unwrap();
     let r = reference.last();
     let s = w.pool.alive_slots().next().unwrap();
-    let err = (w.pool.position[s] - Vec3::new(r[0], r[1], r[2])).norm();
+    let err = (w.pool.position(s) - Vec3::new(r[0], r[1], r[2])).norm();
     assert!(err < 1e-8, "vortex position error {err:e}");
 }
 
@@ -505,7 +505,7 @@ fn particles_set_down_at_rest_stay_at_rest() {
             let mut w = resting_world(shape, &[start], dt);
             run_until(&mut w, 2.0, |w| {
                 let s = w.pool.alive_slots().next().unwrap();
-                let (p, v) = (w.pool.position[s], w.pool.velocity[s]);
+                let (p, v) = (w.pool.position(s), w.pool.velocity(s));
                 assert!(
                     (p - start).norm() < 1e-9,
                     "{shape:?} dt={dt}: moved to {p} at t = {}",
@@ -559,7 +559,7 @@ fn resting_in_a_bowl_stays_inside_and_settles() {
     });
     run_until(&mut w, 20.0, |w| {
         let s = w.pool.alive_slots().next().unwrap();
-        let d = bowl.contact(&w.pool.position[s]).distance - 0.05;
+        let d = bowl.contact(&w.pool.position(s)).distance - 0.05;
         assert!(d > -1e-9, "outside the bowl by {d} at t = {}", w.t);
     });
     let mut seen = std::collections::HashSet::new();
@@ -602,8 +602,8 @@ fn user_force_hook_acts_per_particle() {
     // x = (F/m) t²/2, integrated exactly by velocity Verlet.
     for s in w.pool.alive_slots() {
         let a = (w.pool.id[s] as f64 + 1.0) / 2.0;
-        assert!((w.pool.position[s].x - 0.5 * a * 1.5 * 1.5).abs() < 1e-12);
-        assert!((w.pool.velocity[s].x - a * 1.5).abs() < 1e-12);
+        assert!((w.pool.position(s).x - 0.5 * a * 1.5 * 1.5).abs() < 1e-12);
+        assert!((w.pool.velocity(s).x - a * 1.5).abs() < 1e-12);
     }
     // A damping hook reads v: refused by the Verlet family, accepted by RK4 and matched to its closed form.
     struct Damper;
@@ -634,9 +634,9 @@ fn user_force_hook_acts_per_particle() {
     let s = w.pool.alive_slots().next().unwrap();
     let expect = 2.0 / 0.5 * (1.0 - (-0.5f64 * 2.0).exp());
     assert!(
-        (w.pool.position[s].x - expect).abs() / expect < 1e-8,
+        (w.pool.position(s).x - expect).abs() / expect < 1e-8,
         "{} vs {expect}",
-        w.pool.position[s].x
+        w.pool.position(s).x
     );
 }
 
@@ -692,7 +692,7 @@ fn collider_magnet_pulls_along_the_contact_normal() {
     );
     // The pull is along −n only: x and z never change.
     let sl = w.pool.alive_slots().next().unwrap();
-    assert_eq!((w.pool.position[sl].x, w.pool.position[sl].z), (0.7, -0.3));
+    assert_eq!((w.pool.position(sl).x, w.pool.position(sl).z), (0.7, -0.3));
 }
 
 #[test]
@@ -815,15 +815,15 @@ fn friction_stops_a_resting_slide_after_v0_squared_over_2_mu_g() {
         run_until(&mut w, 2.0, |_| {});
         let s = w.pool.alive_slots().next().unwrap();
         let expect = v0 * v0 / (2.0 * mu * G);
-        let x = w.pool.position[s].x;
+        let x = w.pool.position(s).x;
         // Half a kick before and after each step is exact for the constant deceleration; only the step in
         // which the sliding stops is off, by at most the distance μg·dt² it would cover.
         assert!(
             (x - expect).abs() < mu * G * dt * dt,
             "dt={dt}: slid {x} m, expected {expect}"
         );
-        assert_eq!(w.pool.velocity[s], Vec3::zeros(), "dt={dt}: stopped");
-        assert_eq!(w.pool.position[s].y, 0.0);
+        assert_eq!(w.pool.velocity(s), Vec3::zeros(), "dt={dt}: stopped");
+        assert_eq!(w.pool.position(s).y, 0.0);
     }
 }
 
@@ -858,7 +858,7 @@ fn time_passes_in_an_empty_world_and_dead_particles_leave() {
     assert_eq!(alive, [long], "particle {short} outlived its 0.3 s");
     // The survivor kept integrating through the re-packing that the death caused.
     let s = w.pool.alive_slots().next().unwrap();
-    assert!((w.pool.position[s].x - 0.4).abs() < 1e-12);
+    assert!((w.pool.position(s).x - 0.4).abs() < 1e-12);
     // Its slot is reused by the next birth, with a fresh id.
     let again = w.spawn(&ParticleInit::default()).unwrap();
     assert_eq!(again, 2);

@@ -164,7 +164,7 @@ proptest! {
             prop_assert!(no_event_twice(&w.collisions), "{:?}", w.collisions);
             for s in w.pool.alive_slots() {
                 for (k, c) in w.colliders().iter().enumerate() {
-                    let d = c.shape.contact(&w.pool.position[s]).distance - w.pool.radius[s];
+                    let d = c.shape.contact(&w.pool.position(s)).distance - w.pool.radius[s];
                     prop_assert!(d > -1e-9, "particle {s} inside collider {k} by {d} at t = {}", w.t);
                 }
             }

@@ -291,7 +291,7 @@ impl World {
         let Some(i) = self.slots.iter().position(|&s| s == slot) else {
             return Ok(None);
         };
-        let (p, v) = (self.pool.position[slot], self.pool.velocity[slot]);
+        let (p, v) = (self.pool.position(slot), self.pool.velocity(slot));
         Ok(Some(
             self.pool.mass[slot] * self.problem.acceleration_of(i, self.t, &p, &v),
         ))
@@ -372,8 +372,8 @@ impl World {
         self.rest_since.resize(n, 0.0);
         let (p, v) = self.y_work.split_at_mut(3 * packed);
         for (i, &s) in self.slots.iter().enumerate() {
-            set3(p, i, &self.pool.position[s]);
-            set3(v, i, &self.pool.velocity[s]);
+            set3(p, i, &self.pool.position(s));
+            set3(v, i, &self.pool.velocity(s));
         }
         self.restart_from_work()?;
         self.dirty = false;
@@ -396,8 +396,8 @@ impl World {
         let y = st.y();
         let (p, v) = y.split_at(3 * self.packed);
         for (i, &s) in self.slots.iter().enumerate() {
-            self.pool.position[s] = v3(p, i);
-            self.pool.velocity[s] = v3(v, i);
+            self.pool.set_position(s, &v3(p, i));
+            self.pool.set_velocity(s, &v3(v, i));
         }
     }
 
@@ -450,14 +450,14 @@ impl World {
         self.cells.clear();
         for s in 0..pool.capacity() {
             if pool.alive[s] && pool.radius[s] > 0.0 {
-                self.cells.push((key(cell_of(&pool.position[s])), s));
+                self.cells.push((key(cell_of(&pool.position(s))), s));
             }
         }
         self.cells.sort_unstable();
         let mut hits = 0;
         for ia in 0..self.cells.len() {
             let a = self.cells[ia].1;
-            let ca = cell_of(&pool.position[a]);
+            let ca = cell_of(&pool.position(a));
             for off in 0..27 {
                 let c = [
                     ca[0] + off % 3 - 1,
@@ -474,7 +474,7 @@ impl World {
                     if b <= a {
                         continue;
                     }
-                    let d = pool.position[a] - pool.position[b];
+                    let d = pool.position(a) - pool.position(b);
                     let dist = d.norm();
                     let reach = pool.radius[a] + pool.radius[b];
                     if dist >= reach || dist == 0.0 {
@@ -483,13 +483,13 @@ impl World {
                     let n = d / dist;
                     let (wa, wb) = (1.0 / pool.mass[a], 1.0 / pool.mass[b]);
                     let push = (reach - dist) / (wa + wb);
-                    pool.position[a] += wa * push * n;
-                    pool.position[b] -= wb * push * n;
+                    pool.set_position(a, &(pool.position(a) + wa * push * n));
+                    pool.set_position(b, &(pool.position(b) - wb * push * n));
                     let (dva, dvb) =
-                        pair_response(&pool.velocity[a], &pool.velocity[b], &n, &mat, wa, wb);
+                        pair_response(&pool.velocity(a), &pool.velocity(b), &n, &mat, wa, wb);
                     if dva != Vec3::zeros() {
-                        pool.velocity[a] += dva;
-                        pool.velocity[b] += dvb;
+                        pool.set_velocity(a, &(pool.velocity(a) + dva));
+                        pool.set_velocity(b, &(pool.velocity(b) + dvb));
                         hits += 1;
                     }
                     self.dirty = true;
@@ -541,11 +541,8 @@ impl World {
         };
         for s in self.pool.alive_slots() {
             eat(self.pool.id[s]);
-            for x in self.pool.position[s]
-                .iter()
-                .chain(self.pool.velocity[s].iter())
-            {
-                eat(x.to_bits());
+            for c in 0..6 {
+                eat(self.pool.state[c][s].to_bits());
             }
         }
         h
@@ -600,10 +597,10 @@ impl ParticleView for World {
         self.pool.id[slot]
     }
     fn position(&self, slot: usize) -> Vec3 {
-        self.pool.position[slot]
+        self.pool.position(slot)
     }
     fn velocity(&self, slot: usize) -> Vec3 {
-        self.pool.velocity[slot]
+        self.pool.velocity(slot)
     }
     fn age(&self, slot: usize) -> f64 {
         self.pool.age[slot]
@@ -653,20 +650,20 @@ impl Bodies for FlatBodies<'_> {
     fn position(&self, i: usize) -> Vec3 {
         match &self.state {
             Some((y, _)) => v3(y, i),
-            None => self.pool.position[self.slots[i]],
+            None => self.pool.position(self.slots[i]),
         }
     }
     fn velocity(&self, i: usize) -> Vec3 {
         match &self.state {
             Some((y, packed)) => v3(y, packed + i),
-            None => self.pool.velocity[self.slots[i]],
+            None => self.pool.velocity(self.slots[i]),
         }
     }
     fn set_position(&mut self, i: usize, p: &Vec3) {
         match &mut self.state {
             Some((y, _)) => set3(y, i, p),
             None => {
-                self.pool.position[self.slots[i]] = *p;
+                self.pool.set_position(self.slots[i], p);
                 *self.dirty = true;
             }
         }
@@ -675,7 +672,7 @@ impl Bodies for FlatBodies<'_> {
         match &mut self.state {
             Some((y, packed)) => set3(y, *packed + i, v),
             None => {
-                self.pool.velocity[self.slots[i]] = *v;
+                self.pool.set_velocity(self.slots[i], v);
                 *self.dirty = true;
             }
         }

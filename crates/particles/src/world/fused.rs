@@ -53,10 +53,8 @@ use crate::physics::contact::{
     self, Bodies, HermitePath, Resting, clamp_inward, resting_friction, update_resting,
 };
 use crate::physics::force::Force;
-use crate::pool::{ParticleId, ParticleInit};
+use crate::pool::{ParticleId, ParticleInit, Pool};
 use crate::{Error, Vec3};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use stepwise_ode::Scheme;
 use stepwise_ode::schemes::registry::StepCoefficients;
 
@@ -865,16 +863,10 @@ pub struct FusedWorld {
     colliders: Vec<Collider>,
     shapes: Vec<Shape>,
     options: WorldOptions,
-    /// x, y, z, vx, vy, vz by slot.
-    cur: [Vec<f64>; 6],
-    /// The pass's target; swapped with `cur` when a pass is kept.
+    /// The particles: the pass reads `pool.state` (x, y, z, vx, vy, vz by slot) and writes `next`.
+    pool: Pool,
+    /// The pass's target; swapped with `pool.state` when a pass is kept.
     next: [Vec<f64>; 6],
-    mass: Vec<f64>,
-    radius: Vec<f64>,
-    age: Vec<f64>,
-    lifetime: Vec<f64>,
-    id: Vec<ParticleId>,
-    alive: Vec<bool>,
     /// Number of colliders each slot rests on (the hot loop reads this byte, not the set); written only
     /// through `sync_rest_len`, which keeps `resting_count`.
     rest_len: Vec<u8>,
@@ -885,11 +877,6 @@ pub struct FusedWorld {
     finite_lives: usize,
     resting: Vec<Resting>,
     rest_since: Vec<f64>,
-    free: BinaryHeap<Reverse<usize>>,
-    next_id: ParticleId,
-    /// One past the highest slot ever used: slots are reused lowest first, so the living are packed
-    /// at the front and a pass covers `0..end`.
-    end: usize,
     emitters: Vec<Emitter>,
     rng: SplitMix64,
     when_full: WhenFull,
@@ -955,22 +942,13 @@ impl FusedWorld {
             colliders,
             shapes,
             options,
-            cur: std::array::from_fn(|_| zeros()),
+            pool: Pool::with_capacity(capacity),
             next: std::array::from_fn(|_| zeros()),
-            mass: vec![1.0; capacity],
-            radius: zeros(),
-            age: zeros(),
-            lifetime: vec![f64::INFINITY; capacity],
-            id: vec![0; capacity],
-            alive: vec![false; capacity],
             rest_len: vec![0; capacity],
             resting_count: 0,
             finite_lives: 0,
             resting: vec![Resting::default(); capacity],
             rest_since: zeros(),
-            free: (0..capacity).map(Reverse).collect(),
-            next_id: 0,
-            end: 0,
             emitters: Vec::new(),
             rng: SplitMix64::new(0),
             when_full: WhenFull::default(),
@@ -993,12 +971,12 @@ impl FusedWorld {
 
     /// Capacity (number of slots).
     pub fn capacity(&self) -> usize {
-        self.alive.len()
+        self.pool.capacity()
     }
 
     /// Living particles.
     pub fn len(&self) -> usize {
-        self.capacity() - self.free.len()
+        self.pool.len()
     }
 
     /// `true` when no particle is alive.
@@ -1018,72 +996,57 @@ impl FusedWorld {
 
     /// Slots of the living particles, in slot order.
     pub fn alive_slots(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.end).filter(|&i| self.alive[i])
+        (0..self.pool.end()).filter(|&i| self.pool.alive[i])
     }
 
     /// Position of slot `slot` (meaningful while it is alive).
     pub fn position(&self, slot: usize) -> Vec3 {
-        Vec3::new(self.cur[0][slot], self.cur[1][slot], self.cur[2][slot])
+        Vec3::new(self.pool.state[0][slot], self.pool.state[1][slot], self.pool.state[2][slot])
     }
 
     /// Velocity of slot `slot`.
     pub fn velocity(&self, slot: usize) -> Vec3 {
-        Vec3::new(self.cur[3][slot], self.cur[4][slot], self.cur[5][slot])
+        Vec3::new(self.pool.state[3][slot], self.pool.state[4][slot], self.pool.state[5][slot])
     }
 
     /// The arrays x, y, z, vx, vy, vz, indexed by slot (dead slots hold stale values).
     pub fn state(&self) -> [&[f64]; 6] {
-        self.cur.each_ref().map(Vec::as_slice)
+        self.pool.state.each_ref().map(Vec::as_slice)
     }
 
     /// Unique id of slot `slot`.
     pub fn id(&self, slot: usize) -> ParticleId {
-        self.id[slot]
+        self.pool.id[slot]
     }
 
     /// Age of slot `slot` \[s\].
     pub fn age(&self, slot: usize) -> f64 {
-        self.age[slot]
+        self.pool.age[slot]
     }
 
     /// Radius of slot `slot` \[m\].
     pub fn radius(&self, slot: usize) -> f64 {
-        self.radius[slot]
+        self.pool.radius[slot]
     }
 
     /// Whether slot `slot` holds a living particle (`false` beyond the capacity).
     pub fn is_alive(&self, slot: usize) -> bool {
-        self.alive.get(slot).copied().unwrap_or(false)
+        self.pool.alive.get(slot).copied().unwrap_or(false)
     }
 
     /// Adds a particle in the lowest free slot; `None` when the pool is full.
     pub fn spawn(&mut self, init: &ParticleInit) -> Option<ParticleId> {
-        let Reverse(slot) = self.free.pop()?;
-        let id = self.next_id;
-        self.next_id += 1;
-        let p = init.position;
-        let v = init.velocity;
-        for (c, x) in [p.x, p.y, p.z, v.x, v.y, v.z].into_iter().enumerate() {
-            self.cur[c][slot] = x;
-        }
-        self.mass[slot] = init.mass;
-        self.radius[slot] = init.radius;
-        self.age[slot] = 0.0;
-        self.lifetime[slot] = init.lifetime;
+        let (slot, id) = self.pool.spawn(init)?;
         self.finite_lives += usize::from(init.lifetime < f64::INFINITY);
-        self.id[slot] = id;
-        self.alive[slot] = true;
         self.resting[slot] = Resting::default();
         self.sync_rest_len(slot);
-        self.end = self.end.max(slot + 1);
         Some(id)
     }
 
     fn kill(&mut self, slot: usize) {
-        if self.alive[slot] {
-            self.alive[slot] = false;
-            self.finite_lives -= usize::from(self.lifetime[slot] < f64::INFINITY);
-            self.free.push(Reverse(slot));
+        if self.pool.alive[slot] {
+            self.finite_lives -= usize::from(self.pool.lifetime[slot] < f64::INFINITY);
+            self.pool.kill(slot);
         }
     }
 
@@ -1110,7 +1073,7 @@ impl FusedWorld {
     /// One pass over slots `0..end` from `cur` into `next` over `h`, searching contacts if `search`, and
     /// ageing every slot by `age_by` if given.
     fn pass(&mut self, h: f64, search: bool, age_by: Option<f64>) -> Hit {
-        let end = self.end;
+        let end = self.pool.end();
         let ctx = Ctx {
             kernel: &self.kernel,
             forces: &self.forces,
@@ -1118,11 +1081,11 @@ impl FusedWorld {
             resting: &self.resting,
             rest_len: &self.rest_len,
             any_resting: self.resting_count > 0,
-            alive: &self.alive,
-            mass: &self.mass,
-            radius: &self.radius,
-            lifetime: &self.lifetime,
-            cur: self.cur.each_ref().map(Vec::as_slice),
+            alive: &self.pool.alive,
+            mass: &self.pool.mass,
+            radius: &self.pool.radius,
+            lifetime: &self.pool.lifetime,
+            cur: self.pool.state.each_ref().map(Vec::as_slice),
             h,
             search,
             age_by,
@@ -1130,7 +1093,7 @@ impl FusedWorld {
         };
         let out = Out {
             state: self.next.each_mut().map(|v| &mut v[..end]),
-            age: &mut self.age[..end],
+            age: &mut self.pool.age[..end],
         };
         // Tasks of a fixed size, whatever the thread count: many per thread, so that a slow core (the
         // machine is shared) does not hold up the rest, and the same split on every machine.
@@ -1150,24 +1113,24 @@ impl FusedWorld {
 
     /// Keeps the last pass: its target becomes the state.
     fn keep(&mut self) {
-        std::mem::swap(&mut self.cur, &mut self.next);
+        std::mem::swap(&mut self.pool.state, &mut self.next);
     }
 
     fn set_position(&mut self, slot: usize, p: &Vec3) {
-        self.cur[0][slot] = p.x;
-        self.cur[1][slot] = p.y;
-        self.cur[2][slot] = p.z;
+        self.pool.state[0][slot] = p.x;
+        self.pool.state[1][slot] = p.y;
+        self.pool.state[2][slot] = p.z;
     }
 
     fn set_velocity(&mut self, slot: usize, v: &Vec3) {
-        self.cur[3][slot] = v.x;
-        self.cur[4][slot] = v.y;
-        self.cur[5][slot] = v.z;
+        self.pool.state[3][slot] = v.x;
+        self.pool.state[4][slot] = v.y;
+        self.pool.state[5][slot] = v.z;
     }
 
     /// The unconstrained acceleration of slot `slot` at (p, v), summed as the hot loop sums it.
     fn free_acceleration_of(&self, slot: usize, p: &Vec3, v: &Vec3) -> Vec3 {
-        let m = self.mass[slot];
+        let m = self.pool.mass[slot];
         let mut f = Vec3::zeros();
         for force in &self.forces {
             f += force.force(p, v, m, &self.shapes);
@@ -1184,10 +1147,11 @@ impl FusedWorld {
     /// Ages every slot by `h` outside a pass; whether a living particle outlived its lifetime.
     fn age_by(&mut self, h: f64) -> bool {
         let mut died = false;
+        let end = self.pool.end();
         let (age, life, alive) = (
-            &mut self.age[..self.end],
-            &self.lifetime[..self.end],
-            &self.alive[..self.end],
+            &mut self.pool.age[..end],
+            &self.pool.lifetime[..end],
+            &self.pool.alive[..end],
         );
         // Dead slots age too (branch-free; `spawn` resets the age).
         for i in 0..age.len() {
@@ -1199,14 +1163,12 @@ impl FusedWorld {
 
     /// Kills the particles that outlived their lifetimes.
     fn bury(&mut self) {
-        for s in 0..self.end {
-            if self.alive[s] && self.age[s] > self.lifetime[s] {
+        for s in 0..self.pool.end() {
+            if self.pool.alive[s] && self.pool.age[s] > self.pool.lifetime[s] {
                 self.kill(s);
             }
         }
-        while self.end > 0 && !self.alive[self.end - 1] {
-            self.end -= 1;
-        }
+        self.pool.trim_end();
     }
 
     /// The hash of [`World::state_hash`](crate::World::state_hash): equal hashes mean bit-identical ids,
@@ -1220,9 +1182,9 @@ impl FusedWorld {
             }
         };
         for s in self.alive_slots() {
-            eat(self.id[s]);
+            eat(self.pool.id[s]);
             for c in 0..6 {
-                eat(self.cur[c][s].to_bits());
+                eat(self.pool.state[c][s].to_bits());
             }
         }
         h
@@ -1240,7 +1202,7 @@ impl Spawn for FusedWorld {
         (self.len(), self.capacity())
     }
     fn oldest(&self) -> Option<usize> {
-        self.alive_slots().min_by_key(|&s| self.id[s])
+        self.alive_slots().min_by_key(|&s| self.pool.id[s])
     }
     fn kill_slot(&mut self, slot: usize) {
         self.kill(slot);
@@ -1318,13 +1280,13 @@ impl Bodies for FusedWorld {
         FusedWorld::set_velocity(self, slot, v);
     }
     fn radius(&self, slot: usize) -> f64 {
-        self.radius[slot]
+        self.pool.radius[slot]
     }
     fn mass(&self, slot: usize) -> f64 {
-        self.mass[slot]
+        self.pool.mass[slot]
     }
     fn id(&self, slot: usize) -> ParticleId {
-        self.id[slot]
+        self.pool.id[slot]
     }
     fn resting_len(&self, slot: usize) -> usize {
         usize::from(self.rest_len[slot])
@@ -1343,7 +1305,7 @@ impl Bodies for FusedWorld {
         self.rest_since[slot] = t;
     }
     fn is_live(&self, slot: usize) -> bool {
-        self.alive[slot]
+        self.pool.alive[slot]
     }
     fn free_acceleration(&self, slot: usize, _t: f64, p: &Vec3, v: &Vec3) -> Vec3 {
         self.free_acceleration_of(slot, p, v)
@@ -1366,9 +1328,9 @@ impl StepKernel for FusedWorld {
     fn begin_step(&mut self, h: f64) -> Result<bool, Error> {
         let t_start = self.t;
         if self.resting_count > 0 {
-            let end = self.end;
+            let end = self.pool.end();
             resting_friction(self, end, t_start, |_| 0.5 * h);
-            for s in 0..self.end {
+            for s in 0..self.pool.end() {
                 if self.rest_len[s] > 0 {
                     self.rest_since[s] = t_start;
                 }
@@ -1407,7 +1369,7 @@ impl StepKernel for FusedWorld {
     }
     fn end_step(&mut self, _h: f64, t_end: f64) {
         if self.resting_count > 0 {
-            let (t, end, rest_speed) = (self.t, self.end, self.options.rest_speed);
+            let (t, end, rest_speed) = (self.t, self.pool.end(), self.options.rest_speed);
             update_resting(self, end, t, rest_speed);
             resting_friction(self, end, t, |since| 0.5 * (t_end - since));
         }

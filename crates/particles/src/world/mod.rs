@@ -328,8 +328,8 @@ impl World {
         // Before the first step no particle has died, so spawning in slot order reproduces slots and ids.
         for s in self.pool.alive_slots() {
             f.spawn(&ParticleInit {
-                position: self.pool.position[s],
-                velocity: self.pool.velocity[s],
+                position: self.pool.position(s),
+                velocity: self.pool.velocity(s),
                 mass: self.pool.mass[s],
                 radius: self.pool.radius[s],
                 lifetime: self.pool.lifetime[s],
