@@ -4,7 +4,10 @@
 //! unconstrained motion is d(p, v)/dt = (v, F/m); a whole system is one second-order ODE, so every scheme of
 //! the ODE crate applies, and collisions with obstacles are located in time inside each step.
 //!
-//! - [`Pool`]: structure-of-arrays storage with lifetimes and slot reuse; ids are never reused.
+//! - [`Pool`]: structure-of-arrays storage with lifetimes and slot reuse, shared by both stepping paths; ids
+//!   are never reused.
+//! - [`physics`]: forces, colliders, impulses and contact (impact location, resolution, resting, friction,
+//!   written once for both paths); [`world`]: the frame step over its two kernels, flat and fused.
 //! - [`Force`]: gravity, linear drag with wind, user drag, vortex drag, distance magnets.
 //! - [`Shape`]: plane, sphere (or spherical container), capsule, box, each with the seed's contact information
 //!   (signed distance, negative when penetrating; normal out of the obstacle).
@@ -15,7 +18,8 @@
 //!   force hook of the Rust API. [`World::set_emitters`] adds [`emit`] sources (born at the start of each
 //!   frame step from absolute time, one seeded generator); [`World::set_particle_collisions`] switches on
 //!   particle–particle impulses found through a uniform grid and resolved at step end.
-//! - [`fused::FusedWorld`] (from [`World::to_fused`]): the same world stepped by one pass per step over
+//! - [`fused::FusedWorld`] ([`FusedWorld::new`](fused::FusedWorld::new), or [`World::to_fused`]): the same
+//!   world stepped by one pass per step over
 //!   structure-of-arrays storage, chunked and split across threads, for worlds whose forces are all local; on
 //!   one thread it reproduces [`World::step`] bit for bit.
 //! - [`Scene`]: JSON scenes (schema and errors in `docs/scenes.md`), validated with errors that name the file,

@@ -85,12 +85,20 @@ impl Pool {
 
     /// Position of slot `slot` \[m\] (meaningful while it is alive).
     pub fn position(&self, slot: usize) -> Vec3 {
-        Vec3::new(self.state[0][slot], self.state[1][slot], self.state[2][slot])
+        Vec3::new(
+            self.state[0][slot],
+            self.state[1][slot],
+            self.state[2][slot],
+        )
     }
 
     /// Velocity of slot `slot` \[m/s\].
     pub fn velocity(&self, slot: usize) -> Vec3 {
-        Vec3::new(self.state[3][slot], self.state[4][slot], self.state[5][slot])
+        Vec3::new(
+            self.state[3][slot],
+            self.state[4][slot],
+            self.state[5][slot],
+        )
     }
 
     /// Sets the position of slot `slot`.

@@ -1,10 +1,10 @@
 //! Contact with the obstacles, written once over the particle store and used by both stepping paths:
 //! impact location (the swept [`HermitePath`] of a step and its first contact), impact resolution
-//! ([`resolve_impact`]: Newton's impact law, the push back onto the surface, the switch to resting contact),
-//! resting contact ([`update_resting`], [`clamp_inward`]) and Coulomb friction while resting
-//! ([`resting_friction`], [`friction_kick`]). Only this module resolves impacts; the flat and fused worlds
-//! reach their particles through [`Bodies`], so one body of arithmetic serves both and their results agree
-//! to the bit.
+//! (`resolve_impact`: Newton's impact law, the push back onto the surface, the switch to resting contact),
+//! resting contact (`update_resting`, `clamp_inward`) and Coulomb friction while resting
+//! (`resting_friction`, `friction_kick`). Only this module resolves impacts; the flat and fused worlds
+//! reach their particles through the crate-private `Bodies` trait, so one body of arithmetic serves both and
+//! their results agree to the bit.
 
 use crate::Vec3;
 use crate::physics::collider::{Collider, Shape};

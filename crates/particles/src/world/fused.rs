@@ -1001,12 +1001,20 @@ impl FusedWorld {
 
     /// Position of slot `slot` (meaningful while it is alive).
     pub fn position(&self, slot: usize) -> Vec3 {
-        Vec3::new(self.pool.state[0][slot], self.pool.state[1][slot], self.pool.state[2][slot])
+        Vec3::new(
+            self.pool.state[0][slot],
+            self.pool.state[1][slot],
+            self.pool.state[2][slot],
+        )
     }
 
     /// Velocity of slot `slot`.
     pub fn velocity(&self, slot: usize) -> Vec3 {
-        Vec3::new(self.pool.state[3][slot], self.pool.state[4][slot], self.pool.state[5][slot])
+        Vec3::new(
+            self.pool.state[3][slot],
+            self.pool.state[4][slot],
+            self.pool.state[5][slot],
+        )
     }
 
     /// The arrays x, y, z, vx, vy, vz, indexed by slot (dead slots hold stale values).

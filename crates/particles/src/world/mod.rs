@@ -1,4 +1,4 @@
-//! A particle world: the frame step, written once over a [`StepKernel`], and its two kernels — [`flat`]
+//! A particle world: the frame step, written once over a crate-private step kernel trait, and its two kernels — [`flat`]
 //! (the whole system as one ODE through `stepwise-ode`'s steppers, for everything coupled) and [`fused`]
 //! (one chunked structure-of-arrays pass per step, for worlds whose forces are all local).
 //!
@@ -10,7 +10,7 @@
 //! speed turns distance into a safe advance in time. Nothing tunnels, at any speed. The earliest contact
 //! splits the step: the system is re-integrated to the contact time, the impulse is applied with the
 //! pre-impact velocity ([`crate::physics::contact`]), and the rest of the step is integrated (and searched)
-//! again. The kernels only integrate, search and store; [`frame_step`] owns the split.
+//! again. The kernels only integrate, search and store; the one frame step owns the split.
 
 pub mod flat;
 pub mod fused;
