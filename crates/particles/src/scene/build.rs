@@ -1,0 +1,786 @@
+//! Validation and building, in one place: every rule a scene must satisfy is checked here, by building its
+//! parts (errors name the JSON path), and the same builders make the worlds a run steps.
+
+use super::schema::*;
+use super::system::{Sim, System};
+use crate::collider::Shape;
+use crate::emit::Schedule;
+use crate::emit::{Emitter, EmitterShape};
+use crate::force::{Falloff, Force, MagnetSource};
+use crate::fused::{FusedOptions, FusedWorld};
+use crate::impulse::Material;
+use crate::pool::ParticleInit;
+use crate::visual::{Rgb, VisualKey, VisualMaterial};
+use crate::world::{Collider, WhenFull, World, WorldOptions};
+use crate::{Error, Vec3};
+use stepwise_ode::Scheme;
+
+/// The validated `view`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// Number of frames ≥ 1.
+    pub frames: usize,
+    /// Trail length \[s\].
+    pub trail: f64,
+    /// Index of the vertical axis (0 x, 1 y, 2 z).
+    pub up: usize,
+    /// The box shown, if the scene fixes it.
+    pub bounds: Option<(Vec3, Vec3)>,
+}
+
+/// Colours of systems without a `material`, in system order (Okabe–Ito, colour-blind safe).
+pub const SYSTEM_COLORS: [Rgb; 6] = [
+    Rgb(0, 114, 178),
+    Rgb(213, 94, 0),
+    Rgb(0, 158, 115),
+    Rgb(204, 121, 167),
+    Rgb(230, 159, 0),
+    Rgb(86, 180, 233),
+];
+
+/// One system's view of the scene's top-level keys or of a `systems` entry.
+struct SystemRef<'a> {
+    /// JSON path prefix of its fields: `""` or `"systems[i]."`.
+    prefix: String,
+    name: &'a str,
+    seed: u64,
+    particles: &'a [ParticleSpec],
+    forces: &'a [ForceSpec],
+    emitters: &'a [EmitterSpec],
+    pool: &'a PoolSpec,
+    particle_collisions: bool,
+    particle_material: Option<MaterialSpec>,
+    material: Option<&'a VisualSpec>,
+}
+
+impl EmitterSpec {
+    /// The validated emitter; `path` is its JSON path.
+    fn build(&self, path: &str) -> Result<Emitter, Error> {
+        let shape = match self.shape {
+            EmitterShapeSpec::Point { at } => EmitterShape::Point { at: vec(at) },
+            EmitterShapeSpec::Sphere {
+                center,
+                radius,
+                surface,
+            } => EmitterShape::Sphere {
+                center: vec(center),
+                radius,
+                surface,
+            },
+            EmitterShapeSpec::Box { min, max } => EmitterShape::Box {
+                min: vec(min),
+                max: vec(max),
+            },
+            EmitterShapeSpec::Cone {
+                apex,
+                axis,
+                half_angle,
+            } => EmitterShape::Cone {
+                apex: vec(apex),
+                axis: vec(axis),
+                half_angle,
+            },
+            EmitterShapeSpec::Disc {
+                center,
+                normal,
+                radius,
+            } => EmitterShape::Disc {
+                center: vec(center),
+                normal: vec(normal),
+                radius,
+            },
+        };
+        Emitter {
+            shape,
+            direction: vec(self.direction),
+            spread: self.spread,
+            speed: self.speed,
+            mass: self.mass,
+            radius: self.radius,
+            lifetime: self.lifetime,
+            schedule: Schedule::new(self.rate, self.bursts.clone(), path)?,
+            max_tries: self.max_tries,
+        }
+        .validated(path)
+    }
+}
+
+fn vec(a: [f64; 3]) -> Vec3 {
+    Vec3::new(a[0], a[1], a[2])
+}
+
+fn finite3(field: &str, a: [f64; 3]) -> Result<Vec3, Error> {
+    if a.iter().all(|x| x.is_finite()) {
+        Ok(vec(a))
+    } else {
+        Err(Error::invalid(
+            field,
+            format!("must be three finite numbers, got {a:?}"),
+        ))
+    }
+}
+
+fn positive(field: &str, x: f64, unit: &str) -> Result<f64, Error> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::invalid(
+            field,
+            format!("must be a positive number of {unit}, got {x}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<f64, Error> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::invalid(
+            field,
+            format!("must be a finite number ≥ 0, got {x}"),
+        ))
+    }
+}
+
+fn unit(field: &str, a: [f64; 3]) -> Result<Vec3, Error> {
+    let v = finite3(field, a)?;
+    let n = v.norm();
+    if n > 0.0 {
+        Ok(v / n)
+    } else {
+        Err(Error::invalid(field, "must be a non-zero vector"))
+    }
+}
+
+fn material(path: &str, restitution: f64, friction: f64) -> Result<Material, Error> {
+    if !(0.0..=1.0).contains(&restitution) {
+        return Err(Error::invalid(
+            format!("{path}.restitution"),
+            format!("must lie in [0, 1] (0 plastic, 1 elastic), got {restitution}"),
+        ));
+    }
+    Ok(Material {
+        restitution,
+        friction: non_negative(&format!("{path}.friction"), friction)?,
+    })
+}
+
+impl Scene {
+    /// Validates every field; with `check_path`, a `"fused"` `integrator.path` must be one every system can
+    /// take (off when the path came from an override instead of the file: see
+    /// [`Scene::from_json_with_path`]).
+    pub(super) fn validate(&self, check_path: bool) -> Result<(), Error> {
+        if self.format_version != FORMAT_VERSION {
+            return Err(Error::invalid(
+                "format_version",
+                format!(
+                    "this version reads format {FORMAT_VERSION}, got {}",
+                    self.format_version
+                ),
+            ));
+        }
+        non_negative("duration", self.duration)?;
+        self.view()?;
+        let (scheme, _, forces, colliders) = self.common_parts()?;
+        crate::cloth_scene::validate(self)?;
+        for r in self.system_refs()? {
+            self.system_parts(&r, &scheme, &forces, &colliders)?;
+        }
+        if check_path && self.path() == PathSpec::Fused {
+            // A scene that asks for the fused path must be able to take it (this builds every system).
+            self.build_systems_on(PathSpec::Fused)?;
+        }
+        Ok(())
+    }
+
+    /// The validated `view` settings.
+    pub fn view(&self) -> Result<View, Error> {
+        let v = &self.view;
+        let frames = match v.frames {
+            Some(0) => return Err(Error::invalid("view.frames", "must be at least 1")),
+            Some(n) => n,
+            None => DEFAULT_FRAMES,
+        };
+        let trail = match v.trail {
+            Some(t) => non_negative("view.trail", t)?,
+            None => DEFAULT_TRAIL,
+        };
+        let up = match v.up {
+            Some(AxisSpec::X) => 0,
+            Some(AxisSpec::Y) => 1,
+            Some(AxisSpec::Z) => 2,
+            // Up is against the strongest gravity component.
+            None => self
+                .forces
+                .iter()
+                .find_map(|f| match f {
+                    ForceSpec::Gravity { g } => (0..3)
+                        .filter(|&k| g[k] != 0.0)
+                        .max_by(|&a, &b| g[a].abs().total_cmp(&g[b].abs())),
+                    _ => None,
+                })
+                .unwrap_or(1),
+        };
+        let bounds = match (v.min, v.max) {
+            (None, None) => None,
+            (Some(lo), Some(hi)) => {
+                let (lo, hi) = (finite3("view.min", lo)?, finite3("view.max", hi)?);
+                if (0..3).any(|k| hi[k] <= lo[k]) {
+                    return Err(Error::invalid(
+                        "view.max",
+                        "must exceed view.min in every coordinate",
+                    ));
+                }
+                Some((lo, hi))
+            }
+            (Some(_), None) => {
+                return Err(Error::invalid("view", "`min` needs `max`"));
+            }
+            (None, Some(_)) => {
+                return Err(Error::invalid("view", "`max` needs `min`"));
+            }
+        };
+        Ok(View {
+            frames,
+            trail,
+            up,
+            bounds,
+        })
+    }
+
+    /// The systems as written: the `systems` entries, or the top-level keys as one system `"default"`.
+    fn system_refs(&self) -> Result<Vec<SystemRef<'_>>, Error> {
+        if self.systems.is_empty() {
+            return Ok(vec![SystemRef {
+                prefix: String::new(),
+                name: "default",
+                seed: self.seed,
+                particles: &self.particles,
+                forces: &[],
+                emitters: &self.emitters,
+                pool: &self.pool,
+                particle_collisions: self.particle_collisions,
+                particle_material: self.particle_material,
+                material: self.material.as_ref(),
+            }]);
+        }
+        let stray = [
+            ("particles", !self.particles.is_empty()),
+            ("emitters", !self.emitters.is_empty()),
+            (
+                "pool",
+                self.pool.capacity.is_some() || self.pool.when_full != WhenFullSpec::default(),
+            ),
+            ("particle_collisions", self.particle_collisions),
+            ("particle_material", self.particle_material.is_some()),
+            ("material", self.material.is_some()),
+        ];
+        if let Some((key, _)) = stray.iter().find(|(_, present)| *present) {
+            return Err(Error::invalid(
+                *key,
+                format!(
+                    "a scene with `systems` takes `{key}` inside each system, not at the top level"
+                ),
+            ));
+        }
+        let mut refs = Vec::with_capacity(self.systems.len());
+        for (i, sys) in self.systems.iter().enumerate() {
+            let path = format!("systems[{i}].name");
+            if sys.name.trim().is_empty() {
+                return Err(Error::invalid(path, "must be a non-empty name"));
+            }
+            if let Some(j) = self.systems[..i].iter().position(|o| o.name == sys.name) {
+                return Err(Error::invalid(
+                    path,
+                    format!("'{}' is already the name of systems[{j}]", sys.name),
+                ));
+            }
+            refs.push(SystemRef {
+                prefix: format!("systems[{i}]."),
+                name: &sys.name,
+                seed: sys.seed.unwrap_or(self.seed.wrapping_add(i as u64)),
+                particles: &sys.particles,
+                forces: &sys.forces,
+                emitters: &sys.emitters,
+                pool: &sys.pool,
+                particle_collisions: sys.particle_collisions,
+                particle_material: sys.particle_material,
+                material: sys.material.as_ref(),
+            });
+        }
+        Ok(refs)
+    }
+
+    /// The validated parts of one system: particles, its forces (the scene's then its own), emitters,
+    /// capacity, policy, particle material (if its particles collide) and look.
+    #[allow(clippy::type_complexity)]
+    fn system_parts(
+        &self,
+        r: &SystemRef<'_>,
+        scheme: &Scheme,
+        scene_forces: &[Force],
+        colliders: &[Collider],
+    ) -> Result<
+        (
+            Vec<ParticleInit>,
+            Vec<Force>,
+            Vec<Emitter>,
+            usize,
+            WhenFull,
+            Option<Material>,
+            VisualMaterial,
+        ),
+        Error,
+    > {
+        let pre = &r.prefix;
+        let mut particles = Vec::with_capacity(r.particles.len());
+        for (i, p) in r.particles.iter().enumerate() {
+            let at = |f: &str| format!("{pre}particles[{i}].{f}");
+            particles.push(ParticleInit {
+                position: finite3(&at("position"), p.position)?,
+                velocity: finite3(&at("velocity"), p.velocity)?,
+                mass: positive(&at("mass"), p.mass, "kilograms")?,
+                radius: non_negative(&at("radius"), p.radius)?,
+                lifetime: match p.lifetime {
+                    Some(l) => positive(&at("lifetime"), l, "seconds")?,
+                    None => f64::INFINITY,
+                },
+            });
+        }
+        for (i, p) in particles.iter().enumerate() {
+            for (k, c) in colliders.iter().enumerate() {
+                let d = c.shape.contact(&p.position).distance - p.radius;
+                // Touching is fine (a ball set down on the floor); starting inside cannot be resolved by an
+                // impact, because no approach was ever seen.
+                if d < -1e-9 * (1.0 + p.position.norm()) {
+                    return Err(Error::invalid(
+                        format!("{pre}particles[{i}].position"),
+                        format!(
+                            "starts inside colliders[{k}] (signed distance {d:e} m, radius included)"
+                        ),
+                    ));
+                }
+            }
+        }
+        let own = build_forces(r.forces, pre, colliders.len())?;
+        if scheme.family() == stepwise_ode::schemes::Family::Verlet {
+            let bad = scene_forces
+                .iter()
+                .position(Force::velocity_dependent)
+                .map(|i| format!("forces[{i}]"))
+                .or_else(|| {
+                    own.iter()
+                        .position(Force::velocity_dependent)
+                        .map(|i| format!("{pre}forces[{i}]"))
+                });
+            if let Some(path) = bad {
+                return Err(Error::invalid(
+                    path,
+                    format!(
+                        "depends on velocity, which integrator.scheme {} cannot integrate (the Verlet family needs \
+                         a(t, p)); use a Runge-Kutta scheme such as rk4",
+                        scheme.name()
+                    ),
+                ));
+            }
+        }
+        let mut forces = scene_forces.to_vec();
+        forces.extend(own);
+        let emitters = r
+            .emitters
+            .iter()
+            .enumerate()
+            .map(|(i, e)| e.build(&format!("{pre}emitters[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let capacity = match r.pool.capacity {
+            Some(c) if c < r.particles.len() => {
+                return Err(Error::invalid(
+                    format!("{pre}pool.capacity"),
+                    format!(
+                        "must hold the {} initial particles, got {c}",
+                        r.particles.len()
+                    ),
+                ));
+            }
+            Some(c) => c,
+            None if emitters.is_empty() => r.particles.len(),
+            None => r.particles.len() + DEFAULT_CAPACITY,
+        };
+        let when_full = match r.pool.when_full {
+            WhenFullSpec::DropNewest => WhenFull::DropNewest,
+            WhenFullSpec::ReplaceOldest => WhenFull::ReplaceOldest,
+        };
+        let m = r.particle_material.unwrap_or(MaterialSpec {
+            restitution: 0.5,
+            friction: 0.0,
+        });
+        let pair = material(
+            &format!("{pre}particle_material"),
+            m.restitution,
+            m.friction,
+        )?;
+        let index = self
+            .systems
+            .iter()
+            .position(|s| s.name == r.name)
+            .unwrap_or(0);
+        let look = visual(r.material, &format!("{pre}material"), index)?;
+        Ok((
+            particles,
+            forces,
+            emitters,
+            capacity,
+            when_full,
+            r.particle_collisions.then_some(pair),
+            look,
+        ))
+    }
+
+    /// The scheme, options, the scene's forces and the colliders, validated.
+    fn common_parts(&self) -> Result<(Scheme, WorldOptions, Vec<Force>, Vec<Collider>), Error> {
+        let scheme = Scheme::by_name(&self.integrator.scheme).map_err(|e| match e {
+            stepwise_ode::Error::InvalidInput { what, .. } => {
+                Error::invalid("integrator.scheme", what)
+            }
+            other => Error::Ode(other),
+        })?;
+        let dt = positive("integrator.dt", self.integrator.dt, "seconds")?;
+        if let Some(o) = self.integrator.output_dt {
+            positive("integrator.output_dt", o, "seconds")?;
+        }
+        let options = WorldOptions {
+            dt,
+            rest_speed: non_negative("rest_speed", self.rest_speed)?,
+            ..WorldOptions::default()
+        };
+        let mut colliders = Vec::with_capacity(self.colliders.len());
+        for (i, c) in self.colliders.iter().enumerate() {
+            let path = format!("colliders[{i}]");
+            let at = |f: &str| format!("{path}.{f}");
+            colliders.push(match *c {
+                ColliderSpec::Plane {
+                    origin,
+                    normal,
+                    restitution,
+                    friction,
+                } => Collider {
+                    shape: Shape::Plane {
+                        origin: finite3(&at("origin"), origin)?,
+                        normal: unit(&at("normal"), normal)?,
+                    },
+                    material: material(&path, restitution, friction)?,
+                },
+                ColliderSpec::Sphere {
+                    center,
+                    radius,
+                    inside,
+                    restitution,
+                    friction,
+                } => {
+                    let center = finite3(&at("center"), center)?;
+                    let radius = positive(&at("radius"), radius, "metres")?;
+                    Collider {
+                        shape: if inside {
+                            Shape::SphereInside { center, radius }
+                        } else {
+                            Shape::Sphere { center, radius }
+                        },
+                        material: material(&path, restitution, friction)?,
+                    }
+                }
+                ColliderSpec::Capsule {
+                    c1,
+                    c2,
+                    radius,
+                    restitution,
+                    friction,
+                } => Collider {
+                    shape: Shape::Capsule {
+                        c1: finite3(&at("c1"), c1)?,
+                        c2: finite3(&at("c2"), c2)?,
+                        radius: positive(&at("radius"), radius, "metres")?,
+                    },
+                    material: material(&path, restitution, friction)?,
+                },
+                ColliderSpec::Box {
+                    min,
+                    max,
+                    restitution,
+                    friction,
+                } => {
+                    let (lo, hi) = (finite3(&at("min"), min)?, finite3(&at("max"), max)?);
+                    if (0..3).any(|k| hi[k] <= lo[k]) {
+                        return Err(Error::invalid(
+                            at("max"),
+                            format!(
+                                "must exceed min in every coordinate, got min {min:?}, max {max:?}"
+                            ),
+                        ));
+                    }
+                    Collider {
+                        shape: Shape::Box { min: lo, max: hi },
+                        material: material(&path, restitution, friction)?,
+                    }
+                }
+            });
+        }
+        let forces = build_forces(&self.forces, "", colliders.len())?;
+        Ok((scheme, options, forces, colliders))
+    }
+
+    /// Every system's flat world at t = 0 with its particles and emitters, its JSON path prefix, name and
+    /// look (allocates).
+    fn flat_systems(&self) -> Result<Vec<(String, String, World, VisualMaterial)>, Error> {
+        let (scheme, options, forces, colliders) = self.common_parts()?;
+        let mut systems = Vec::new();
+        for r in self.system_refs()? {
+            let (particles, forces, emitters, capacity, when_full, pair, look) =
+                self.system_parts(&r, &scheme, &forces, &colliders)?;
+            let mut world =
+                World::new(scheme.clone(), options, capacity, forces, colliders.clone())?;
+            for p in &particles {
+                world.spawn(p);
+            }
+            world.set_emitters(emitters, r.seed, when_full);
+            world.set_particle_collisions(pair);
+            systems.push((r.prefix, r.name.to_string(), world, look));
+        }
+        Ok(systems)
+    }
+
+    /// The path `integrator.path` asks for (default auto).
+    pub fn path(&self) -> PathSpec {
+        self.integrator.path.unwrap_or_default()
+    }
+
+    /// Builds every system at t = 0 with its particles and emitters, on the path `integrator.path` asks for
+    /// (allocates).
+    pub fn build_systems(&self) -> Result<Vec<System>, Error> {
+        self.build_systems_on(self.path())
+    }
+
+    /// Builds every system at t = 0 on `path`: with auto, each system whose world the fused path takes (no
+    /// particle collisions, a kick–drift splitting or explicit Runge–Kutta scheme, at most
+    /// [`crate::fused::MAX_COLLIDERS`] colliders) runs fused and the others flat; with fused, a system it
+    /// cannot take is an error at `integrator.path` saying why.
+    pub fn build_systems_on(&self, path: PathSpec) -> Result<Vec<System>, Error> {
+        let flat = self.flat_systems()?;
+        let named = !self.systems.is_empty();
+        let mut systems = Vec::with_capacity(flat.len());
+        for (prefix, name, world, look) in flat {
+            let (sim, flat_reason) = match path {
+                PathSpec::Flat => (
+                    Sim::Flat(Box::new(world)),
+                    Some("the flat path was asked for".into()),
+                ),
+                PathSpec::Auto | PathSpec::Fused => match fused_of(&world, &prefix) {
+                    Ok(f) => (Sim::Fused(Box::new(f)), None),
+                    Err(why) if path == PathSpec::Auto => (Sim::Flat(Box::new(world)), Some(why)),
+                    Err(why) => {
+                        let who = if named {
+                            format!("system '{name}' ({})", prefix.trim_end_matches('.'))
+                        } else {
+                            "this scene".to_string()
+                        };
+                        return Err(Error::invalid(
+                            "integrator.path",
+                            format!(
+                                "\"fused\" cannot run {who}: {why}; use \"auto\" (fused where it can, flat \
+                                 elsewhere) or \"flat\""
+                            ),
+                        ));
+                    }
+                },
+            };
+            systems.push(System {
+                name,
+                sim,
+                flat_reason,
+                material: look,
+            });
+        }
+        Ok(systems)
+    }
+
+    /// Builds the flat world of the first system at t = 0 (all of a scene without `systems`) (allocates).
+    pub fn build(&self) -> Result<World, Error> {
+        let mut systems = self.flat_systems()?;
+        Ok(systems.swap_remove(0).2)
+    }
+}
+
+/// Threads of a fused world with `capacity` slots: one below the size where a pass forks (a pool of idle
+/// threads would cost without helping), else the machine's.
+fn fused_options(capacity: usize) -> FusedOptions {
+    let o = FusedOptions::default();
+    if capacity < o.parallel_threshold {
+        FusedOptions::serial()
+    } else {
+        o
+    }
+}
+
+/// `world` (before its first step) on the fused path, or why it must stay flat; `prefix` is its JSON path
+/// prefix (`""` or `"systems[i]."`).
+fn fused_of(world: &World, prefix: &str) -> Result<FusedWorld, String> {
+    if world.particle_material().is_some() {
+        return Err(format!(
+            "{prefix}particle_collisions is on, which couples its particles (only the flat path integrates \
+             particle-particle impacts)"
+        ));
+    }
+    world
+        .to_fused(fused_options(world.pool.capacity()))
+        .map_err(|e| match e {
+            // The caller says what to use instead.
+            Error::InvalidInput { field, what } => {
+                format!("{field}: {}", what.trim_end_matches("; use the flat path"))
+            }
+            other => other.to_string(),
+        })
+}
+
+/// The forces of `specs`, validated; `prefix` is their JSON path prefix (`""` or `"systems[i]."`).
+fn build_forces(
+    specs: &[ForceSpec],
+    prefix: &str,
+    n_colliders: usize,
+) -> Result<Vec<Force>, Error> {
+    let mut forces = Vec::with_capacity(specs.len());
+    for (i, f) in specs.iter().enumerate() {
+        let at = |x: &str| format!("{prefix}forces[{i}].{x}");
+        forces.push(match *f {
+            ForceSpec::Gravity { g } => Force::Gravity {
+                g: finite3(&at("g"), g)?,
+            },
+            ForceSpec::Drag { k, wind } => Force::LinearDrag {
+                k: non_negative(&at("k"), k)?,
+                wind: finite3(&at("wind"), wind)?,
+            },
+            ForceSpec::UserDrag {
+                point,
+                stiffness,
+                damping,
+            } => Force::UserDrag {
+                point: finite3(&at("point"), point)?,
+                stiffness: non_negative(&at("stiffness"), stiffness)?,
+                damping: non_negative(&at("damping"), damping)?,
+            },
+            ForceSpec::Vortex {
+                center,
+                axis,
+                omega,
+                radius,
+                k,
+            } => Force::Vortex {
+                center: finite3(&at("center"), center)?,
+                axis: unit(&at("axis"), axis)?,
+                omega: if omega.is_finite() {
+                    omega
+                } else {
+                    return Err(Error::invalid(at("omega"), "must be finite"));
+                },
+                radius: positive(&at("radius"), radius, "metres")?,
+                k: non_negative(&at("k"), k)?,
+            },
+            ForceSpec::Magnet {
+                center,
+                collider,
+                strength,
+                falloff,
+                range,
+                softening,
+            } => {
+                let source = match (center, collider) {
+                    (Some(c), None) => MagnetSource::Point(finite3(&at("center"), c)?),
+                    (None, Some(k)) if k < n_colliders => MagnetSource::Collider(k),
+                    (None, Some(k)) => {
+                        return Err(Error::invalid(
+                            at("collider"),
+                            format!("no collider with index {k} (the scene has {n_colliders})"),
+                        ));
+                    }
+                    _ => {
+                        return Err(Error::invalid(
+                            format!("{prefix}forces[{i}]"),
+                            "a magnet needs exactly one of `center` and `collider`",
+                        ));
+                    }
+                };
+                let falloff = match falloff {
+                    FalloffSpec::Inverse => Falloff::Inverse,
+                    FalloffSpec::InverseSquare => Falloff::InverseSquare,
+                    FalloffSpec::Linear => Falloff::Linear {
+                        range: positive(&at("range"), range.unwrap_or(f64::NAN), "metres")?,
+                    },
+                };
+                if !strength.is_finite() {
+                    return Err(Error::invalid(at("strength"), "must be finite"));
+                }
+                Force::Magnet {
+                    source,
+                    strength,
+                    falloff,
+                    softening: non_negative(&at("softening"), softening)?,
+                }
+            }
+        });
+    }
+    Ok(forces)
+}
+
+/// A system's look from its `material` (at `path`), or the palette colour of system `index` at the
+/// particles' own radius.
+fn visual(spec: Option<&VisualSpec>, path: &str, index: usize) -> Result<VisualMaterial, Error> {
+    let Some(v) = spec else {
+        return Ok(VisualMaterial::constant(
+            SYSTEM_COLORS[index % SYSTEM_COLORS.len()],
+            None,
+        ));
+    };
+    let color = |field: String, c: &str| {
+        Rgb::parse(c).ok_or_else(|| {
+            Error::invalid(field, format!("must be a colour \"#rrggbb\", got \"{c}\""))
+        })
+    };
+    match (&v.keys, &v.color) {
+        (Some(_), _) if v.color.is_some() || v.size.is_some() => Err(Error::invalid(
+            path,
+            "give either `keys` or `color` and `size`, not both",
+        )),
+        (Some(keys), _) => {
+            let keys = keys
+                .iter()
+                .enumerate()
+                .map(|(i, k)| {
+                    Ok(VisualKey {
+                        age: k.age,
+                        color: color(format!("{path}.keys[{i}].color"), &k.color)?,
+                        size: k.size,
+                    })
+                })
+                .collect::<Result<Vec<_>, Error>>()?;
+            VisualMaterial::new(keys, &format!("{path}.keys"))
+        }
+        (None, Some(c)) => {
+            let c = color(format!("{path}.color"), c)?;
+            VisualMaterial::new(
+                vec![VisualKey {
+                    age: 0.0,
+                    color: c,
+                    size: v.size,
+                }],
+                path,
+            )
+            .map_err(|e| match e {
+                // A constant look has one key: name its own field.
+                Error::InvalidInput { what, .. } => Error::invalid(format!("{path}.size"), what),
+                other => other,
+            })
+        }
+        (None, None) => Err(Error::invalid(
+            path,
+            "needs `color` (and optionally `size`) or `keys`",
+        )),
+    }
+}

@@ -1,0 +1,177 @@
+//! The frame loop: every system (and every spring body) stepped in step on the ODE crate's fixed time grid
+//! ([`stepwise_ode::FixedOptions::grid`]), the last step shortened to land on `duration`.
+
+use super::result::SceneResult;
+use super::schema::{PathSpec, Scene};
+use super::system::System;
+use crate::Error;
+use crate::world::{ParticleView, World};
+
+impl Scene {
+    /// Runs the scene on the flat path to `duration` (the last step shortened to land on it), calling
+    /// `sample(world)` at t = 0 and at every output instant, once per system in scene order. The results
+    /// are those of [`Scene::run_systems`] on either path (to the bit for fused pools below 16 384 slots,
+    /// whose passes are not split into tasks; to rounding above).
+    pub fn run(&self, mut sample: impl FnMut(&World)) -> Result<SceneResult, Error> {
+        self.run_systems_on(PathSpec::Flat, |systems, output| {
+            if output {
+                for w in systems.iter().filter_map(System::world) {
+                    sample(w);
+                }
+            }
+        })
+    }
+
+    /// Runs the scene to `duration` on the path `integrator.path` asks for, every system in step, calling
+    /// `observe(systems, output)` at t = 0 and after every frame step; `output` says whether this is an
+    /// output instant (`integrator.output_dt`).
+    pub fn run_systems(&self, observe: impl FnMut(&[System], bool)) -> Result<SceneResult, Error> {
+        self.run_systems_on(self.path(), observe)
+    }
+
+    /// [`Scene::run_systems`] on `path` (see [`Scene::build_systems_on`]).
+    pub fn run_systems_on(
+        &self,
+        path: PathSpec,
+        mut observe: impl FnMut(&[System], bool),
+    ) -> Result<SceneResult, Error> {
+        let mut systems = self.build_systems_on(path)?;
+        let dt = systems[0].sim.dt();
+        let out_dt = self.integrator.output_dt.unwrap_or(dt);
+        let grid = stepwise_ode::FixedOptions::new(dt, self.duration)
+            .map_err(Error::Ode)?
+            .grid(0.0);
+        let n = grid.steps();
+        observe(&systems, true);
+        let mut next_out = out_dt;
+        for i in 1..=n {
+            let t_next = grid.time(i);
+            for s in &mut systems {
+                s.sim.step(t_next - s.sim.time())?;
+                s.sim.set_time(t_next);
+            }
+            // Output at the first frame at or after each output instant (to rounding).
+            let output = t_next >= next_out * (1.0 - 1e-9) || i == n;
+            if output {
+                while next_out <= t_next * (1.0 + 1e-9) {
+                    next_out += out_dt;
+                }
+            }
+            observe(&systems, output);
+        }
+        Ok(SceneResult::of(&systems))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{PathSpec, Scene, SimPath};
+    use crate::Error;
+
+    /// Two systems over a ground and a ball: `free` (local forces only) and `grains` (particle collisions
+    /// when `coupled`).
+    fn two_systems(coupled: bool) -> Scene {
+        let json = format!(
+            r#"{{"format_version": 1, "seed": 9, "duration": 0.6,
+            "integrator": {{"scheme": "rk4", "dt": 0.01}},
+            "forces": [{{"type": "gravity", "g": [0, -9.81, 0]}}, {{"type": "drag", "k": 0.01}}],
+            "colliders": [{{"type": "plane", "origin": [0, 0, 0], "normal": [0, 1, 0], "restitution": 0.6}},
+                          {{"type": "sphere", "center": [0.2, 0.4, 0], "radius": 0.2}}],
+            "systems": [
+              {{"name": "free", "emitters": [{{"shape": {{"type": "cone", "apex": [0, 0.05, 0],
+                "axis": [0, 1, 0], "half_angle": 0.4}}, "speed": {{"min": 2, "max": 3}}, "radius": 0.01,
+                "lifetime": 0.4, "rate": 200}}], "pool": {{"capacity": 60, "when_full": "replace-oldest"}}}},
+              {{"name": "grains", "particle_collisions": {coupled},
+                "emitters": [{{"shape": {{"type": "box", "min": [-0.3, 0.6, -0.1], "max": [0.3, 0.9, 0.1]}},
+                "radius": 0.02, "rate": 100}}]}}]}}"#
+        );
+        Scene::from_json(&json, "two_systems").unwrap()
+    }
+
+    /// Auto runs the local systems fused and the coupled one flat, with the flat path's results to the bit;
+    /// forced fused on the coupled one is an error at `integrator.path`.
+    #[test]
+    fn auto_dispatches_per_system_and_matches_the_flat_path() {
+        for coupled in [false, true] {
+            let sc = two_systems(coupled);
+            let auto = sc.run_systems(|_, _| {}).unwrap();
+            let flat = sc.run(|_| {}).unwrap();
+            let want = if coupled {
+                [SimPath::Fused, SimPath::Flat]
+            } else {
+                [SimPath::Fused, SimPath::Fused]
+            };
+            assert_eq!(
+                auto.systems.iter().map(|s| s.path).collect::<Vec<_>>(),
+                want
+            );
+            assert!(flat.systems.iter().all(|s| s.path == SimPath::Flat));
+            assert_eq!(auto.hash, flat.hash);
+            assert_eq!(auto.particles, flat.particles);
+            assert_eq!(auto.collisions, flat.collisions);
+            // `pair_tests` counts the exact path searches, which the fused path's hull bound mostly skips.
+            let work = |mut s: crate::WorldStats| {
+                s.pair_tests = 0;
+                s
+            };
+            assert_eq!(work(auto.stats), work(flat.stats));
+            // Births, impacts and replacements all happened, so the comparison saw them.
+            assert!(
+                auto.stats.replaced > 0 && auto.collisions.len() > 20,
+                "{:?}",
+                auto.stats
+            );
+            let fused = sc.run_systems_on(PathSpec::Fused, |_, _| {});
+            match (coupled, fused) {
+                (false, Ok(r)) => assert_eq!(r.hash, flat.hash),
+                (true, Err(Error::InvalidInput { field, what })) => {
+                    assert_eq!(field, "integrator.path");
+                    assert!(what.contains("systems[1].particle_collisions"), "{what}");
+                }
+                (_, other) => panic!("coupled {coupled}: {:?}", other.map(|r| r.hash)),
+            }
+        }
+    }
+
+    /// A file asking for `"fused"` where a system cannot take it is refused at load, unless an override
+    /// replaces its `integrator.path` first; the override is then what the systems are built on.
+    #[test]
+    fn a_path_override_replaces_the_files_fused_before_it_is_checked() {
+        let text = r#"{"format_version": 1, "duration": 0.1,
+            "integrator": {"scheme": "rk4", "dt": 0.01, "path": "fused"},
+            "forces": [{"type": "gravity", "g": [0, -9.81, 0]}],
+            "systems": [{"name": "a", "particles": [{"position": [0, 1, 0]}]},
+                        {"name": "b", "particle_collisions": true,
+                         "particles": [{"position": [0, 1, 0], "radius": 0.1}]}]}"#;
+        match Scene::from_json(text, "forced.json") {
+            Err(Error::Parse {
+                line, path, what, ..
+            }) => {
+                assert_eq!((line, path.as_str()), (2, "integrator.path"));
+                assert!(
+                    what.contains("'b'") && what.contains("particle_collisions"),
+                    "{what}"
+                );
+            }
+            other => panic!("{:?}", other.map(|s| s.path())),
+        }
+        for (over, want) in [
+            (PathSpec::Flat, [SimPath::Flat, SimPath::Flat]),
+            (PathSpec::Auto, [SimPath::Fused, SimPath::Flat]),
+        ] {
+            let s = Scene::from_json_with_path(text, "forced.json", Some(over)).unwrap();
+            assert_eq!(s.path(), over);
+            let r = s.run_systems(|_, _| {}).unwrap();
+            assert_eq!(r.systems.iter().map(|s| s.path).collect::<Vec<_>>(), want);
+            assert_eq!(r.steps, 10);
+        }
+        // A fused override is not checked at load but where the systems are built.
+        let s = Scene::from_json_with_path(text, "forced.json", Some(PathSpec::Fused)).unwrap();
+        assert!(matches!(
+            s.build_systems(),
+            Err(Error::InvalidInput { field, .. }) if field == "integrator.path"
+        ));
+        // No override is the plain loader.
+        assert!(Scene::from_json_with_path(text, "forced.json", None).is_err());
+    }
+}
