@@ -398,9 +398,10 @@ struct SpringBodyOut {
 }
 
 /// `scene run` for a scene with `springs`: its ropes and cloths are stepped by Baraff–Witkin's implicit step
-/// (`stepwise_particles::cloth_scene`), reported by body, and with `--out` drawn as lines.
+/// ([`Scene::run_springs`]), reported by body, and with `--out` drawn as lines. Every scene rule is the
+/// library's (it refuses particles beside the bodies at load, and the fused path where the bodies run);
+/// the checks here only name this command's flags first.
 fn run_springs(a: &RunArgs, file: &str, scene: &Scene) -> Result<()> {
-    use stepwise_particles::cloth_scene::SpringBodies;
     if let Some(PathArg::Fused) = a.path {
         anyhow::bail!(
             "--path fused: {file} has spring bodies (`springs`), which Baraff–Witkin's implicit step integrates, not the fused particle path"
@@ -411,20 +412,16 @@ fn run_springs(a: &RunArgs, file: &str, scene: &Scene) -> Result<()> {
             "--trajectory: {file} has spring bodies (`springs`), which write no trajectory CSV; use --json or --out"
         );
     }
-    if !scene.particles.is_empty() || !scene.emitters.is_empty() || !scene.systems.is_empty() {
-        anyhow::bail!(
-            "{file}: a scene with `springs` runs its spring bodies only; move its particles, emitters or systems to a separate scene"
-        );
-    }
     let mut steps = 0u64;
     let mut t_end = 0.0;
-    let bodies = SpringBodies::run(scene, |t, _| {
-        if t > 0.0 {
-            steps += 1;
-        }
-        t_end = t;
-    })
-    .with_context(|| format!("{file}: the run failed"))?;
+    let bodies = scene
+        .run_springs(|t, _| {
+            if t > 0.0 {
+                steps += 1;
+            }
+            t_end = t;
+        })
+        .with_context(|| format!("{file}: the run failed"))?;
     let views = match &a.out {
         None => None,
         Some(dir) => {

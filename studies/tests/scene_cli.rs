@@ -727,6 +727,41 @@ fn spring_scenes_refuse_other_schemes_and_trajectories() {
     assert!(!csv.exists());
 }
 
+/// A spring scene with particles, emitters or systems beside its bodies is refused by the library at load
+/// (the CLI adds no rule of its own): exit 1, the key named with its line, the CLI's former words.
+#[test]
+fn spring_scenes_refuse_particles_beside_the_bodies() {
+    let dir = tempfile::tempdir().unwrap();
+    for (key, value) in [
+        ("particles", r#"[{"position":[0,1,0]}]"#),
+        (
+            "emitters",
+            r#"[{"shape":{"type":"point","at":[0,1,0]},"rate":10}]"#,
+        ),
+        (
+            "systems",
+            r#"[{"name":"a","particles":[{"position":[0,1,0]}]}]"#,
+        ),
+    ] {
+        let text = ROPE.replacen(
+            "\"springs\"",
+            &format!("\"{key}\":{value},\n  \"springs\""),
+            1,
+        );
+        let file = write(dir.path(), &format!("{key}.json"), &text);
+        let o = stepwise(&["scene", "run", &file, "--json"]);
+        assert_eq!(o.status.code(), Some(1), "{key}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        let words = "a scene with `springs` runs its spring bodies only; move its particles, emitters or \
+                     systems to a separate scene";
+        assert!(
+            err.contains("line 4, column ") && err.contains(&format!("{key}: {words}")),
+            "{key}: {err}"
+        );
+        assert!(o.stdout.is_empty());
+    }
+}
+
 /// `scene run --json` output without the keys that say which path ran (what must not depend on it).
 fn without_path(mut d: Value) -> Value {
     for s in d["systems"].as_array_mut().unwrap() {

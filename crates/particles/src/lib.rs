@@ -35,10 +35,6 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod baraff_witkin;
-pub mod cloth;
-mod cloth_ode;
-pub mod cloth_scene;
 pub mod collider;
 pub mod emit;
 pub mod error;
@@ -48,7 +44,7 @@ pub mod fused;
 pub mod impulse;
 pub mod pool;
 pub mod scene;
-pub mod spring;
+pub mod springs;
 pub mod visual;
 pub mod world;
 
@@ -58,7 +54,24 @@ pub use force::{Falloff, Force, MagnetSource};
 pub use impulse::Material;
 pub use pool::{ParticleId, ParticleInit, Pool};
 pub use scene::{Scene, SceneResult};
+pub use springs::{baraff_witkin, cloth, spring};
 pub use world::{Collider, CollisionRecord, UserForce, WhenFull, World, WorldOptions, WorldStats};
+
+/// Spring bodies in JSON scenes: the old home of the `springs` schema (now in [`scene`]) and of the
+/// bodies (now in [`springs`]). Prefer those paths.
+pub mod cloth_scene {
+    pub use crate::scene::{
+        CommonSpec, CornerSpec, EdgeSpec, KindSpec, MIXED_CHOLESKY_REL_TOL, PinMotionSpec, RopePin,
+        SolverSpec, SpringBodySpec,
+    };
+    pub use crate::springs::{SpringBodies, SpringBody};
+
+    /// Checks a scene's `springs` rules and builds its bodies. Prefer [`crate::Scene::from_json`], which
+    /// checks every rule of the scene.
+    pub fn validate(scene: &crate::Scene) -> Result<(), crate::Error> {
+        scene.validate_springs()
+    }
+}
 
 /// The 3-vector of positions, velocities and forces.
 pub type Vec3 = nalgebra::Vector3<f64>;

@@ -15,6 +15,10 @@ use crate::world::{Collider, WhenFull, World, WorldOptions};
 use crate::{Error, Vec3};
 use stepwise_ode::Scheme;
 
+mod springs;
+
+pub use springs::SPRINGS_ONLY;
+
 /// The validated `view`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct View {
@@ -182,10 +186,11 @@ impl Scene {
         non_negative("duration", self.duration)?;
         self.view()?;
         let (scheme, _, forces, colliders) = self.common_parts()?;
-        crate::cloth_scene::validate(self)?;
+        self.validate_springs()?;
         for r in self.system_refs()? {
             self.system_parts(&r, &scheme, &forces, &colliders)?;
         }
+        self.springs_apart(check_path)?;
         if check_path && self.path() == PathSpec::Fused {
             // A scene that asks for the fused path must be able to take it (this builds every system).
             self.build_systems_on(PathSpec::Fused)?;

@@ -15,7 +15,7 @@ mod run;
 mod schema;
 mod system;
 
-pub use build::{SYSTEM_COLORS, View};
+pub use build::{SPRINGS_ONLY, SYSTEM_COLORS, View};
 pub use locate::locate;
 pub use result::{ParticleState, SceneResult, SystemSummary};
 pub use schema::*;
@@ -98,5 +98,124 @@ impl Scene {
             )
         })?;
         Scene::from_json_with_path(&text, &path.display().to_string(), stepping)
+    }
+}
+
+/// The layout rules of `scene/` and `springs/`, checked from the sources (comment lines skipped).
+#[cfg(test)]
+mod layout {
+    use std::path::{Path, PathBuf};
+
+    fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                sources(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+
+    /// A source file: path relative to `src/`, code lines with their numbers, total lines, first line.
+    type Source = (String, Vec<(usize, String)>, usize, String);
+
+    fn files() -> Vec<Source> {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut paths = Vec::new();
+        sources(&src, &mut paths);
+        paths
+            .into_iter()
+            .map(|p| {
+                let text = std::fs::read_to_string(&p).unwrap();
+                let rel = p.strip_prefix(&src).unwrap().display().to_string();
+                let code = text
+                    .lines()
+                    .enumerate()
+                    .filter(|(_, l)| !l.trim_start().starts_with("//"))
+                    .map(|(i, l)| (i + 1, l.to_string()))
+                    .collect();
+                let first = text.lines().next().unwrap_or("").to_string();
+                (rel, code, text.lines().count(), first)
+            })
+            .collect()
+    }
+
+    /// Only `scene/build.rs` (with its child `scene/build/`) validates a scene: the schema's value types are
+    /// read nowhere else (`schema.rs` defines them, `mod.rs` and `lib.rs` re-export them), so no other file
+    /// can check one.
+    #[test]
+    fn only_the_build_reads_the_schema() {
+        const SPECS: &[&str] = &[
+            "ColliderSpec",
+            "ForceSpec",
+            "FalloffSpec",
+            "EmitterSpec",
+            "EmitterShapeSpec",
+            "ParticleSpec",
+            "SystemSpec",
+            "VisualSpec",
+            "VisualKeySpec",
+            "ViewSpec",
+            "AxisSpec",
+            "PoolSpec",
+            "WhenFullSpec",
+            "MaterialSpec",
+            "IntegratorSpec",
+            "SpringBodySpec",
+            "CommonSpec",
+            "KindSpec",
+            "PinMotionSpec",
+            "CornerSpec",
+            "EdgeSpec",
+            "SolverSpec",
+            "RopePin",
+        ];
+        let allowed = |f: &str| {
+            f == "scene/schema.rs"
+                || f == "scene/build.rs"
+                || f.starts_with("scene/build/")
+                || f == "scene/mod.rs"
+                || f == "lib.rs"
+        };
+        let mut bad = Vec::new();
+        for (f, code, _, _) in files().iter().filter(|(f, ..)| !allowed(f)) {
+            for (n, l) in code {
+                if let Some(s) = SPECS.iter().find(|s| l.contains(*s)) {
+                    bad.push(format!("{f}:{n}: names {s}"));
+                }
+            }
+        }
+        assert!(bad.is_empty(), "{bad:#?}");
+    }
+
+    /// No import circle between `scene` and `springs`: `springs/` never refers to the scene module.
+    #[test]
+    fn springs_never_refer_to_the_scene() {
+        let bad: Vec<String> = files()
+            .iter()
+            .filter(|(f, ..)| f.starts_with("springs/"))
+            .flat_map(|(f, code, ..)| {
+                code.iter()
+                    .filter(|(_, l)| l.contains("crate::scene") || l.contains("Scene"))
+                    .map(move |(n, _)| format!("{f}:{n}"))
+            })
+            .collect();
+        assert!(bad.is_empty(), "{bad:#?}");
+    }
+
+    /// No file of `scene/` or `springs/` above 800 lines without a `// Long file: <reason>` line at its top.
+    #[test]
+    fn long_files_state_a_reason() {
+        let bad: Vec<String> = files()
+            .iter()
+            .filter(|(f, _, lines, first)| {
+                (f.starts_with("scene/") || f.starts_with("springs/"))
+                    && *lines > 800
+                    && !first.starts_with("// Long file:")
+            })
+            .map(|(f, _, lines, _)| format!("{f}: {lines} lines"))
+            .collect();
+        assert!(bad.is_empty(), "{bad:#?}");
     }
 }

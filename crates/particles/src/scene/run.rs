@@ -5,6 +5,7 @@ use super::result::SceneResult;
 use super::schema::{PathSpec, Scene};
 use super::system::System;
 use crate::Error;
+use crate::springs::SpringBodies;
 use crate::world::{ParticleView, World};
 
 impl Scene {
@@ -29,23 +30,28 @@ impl Scene {
         self.run_systems_on(self.path(), observe)
     }
 
-    /// [`Scene::run_systems`] on `path` (see [`Scene::build_systems_on`]).
+    /// [`Scene::run_systems`] on `path` (see [`Scene::build_systems_on`]). A scene with `springs` is refused
+    /// at `springs` (its bodies run with [`Scene::run_springs`]; the particle systems' run would ignore
+    /// them).
     pub fn run_systems_on(
         &self,
         path: PathSpec,
         mut observe: impl FnMut(&[System], bool),
     ) -> Result<SceneResult, Error> {
+        if !self.springs.is_empty() {
+            return Err(Error::invalid(
+                "springs",
+                "a scene with spring bodies runs them with Scene::run_springs (Baraff–Witkin's implicit \
+                 step), not with the particle systems' run",
+            ));
+        }
         let mut systems = self.build_systems_on(path)?;
         let dt = systems[0].sim.dt();
         let out_dt = self.integrator.output_dt.unwrap_or(dt);
-        let grid = stepwise_ode::FixedOptions::new(dt, self.duration)
-            .map_err(Error::Ode)?
-            .grid(0.0);
-        let n = grid.steps();
+        let frames = Frames::new(dt, self.duration)?;
         observe(&systems, true);
         let mut next_out = out_dt;
-        for i in 1..=n {
-            let t_next = grid.time(i);
+        frames.run(|i, n, _, t_next| {
             for s in &mut systems {
                 s.sim.step(t_next - s.sim.time())?;
                 s.sim.set_time(t_next);
@@ -58,8 +64,65 @@ impl Scene {
                 }
             }
             observe(&systems, output);
-        }
+            Ok(())
+        })?;
         Ok(SceneResult::of(&systems))
+    }
+
+    /// Runs the scene's spring bodies (`springs`) to `duration` at `integrator.dt` (the last step shortened
+    /// to land on it), calling `observe(t, bodies)` at t = 0 and after every step. A scene without springs
+    /// runs no bodies; `integrator.path` `"fused"` (from the file or an override) is refused.
+    pub fn run_springs(
+        &self,
+        mut observe: impl FnMut(f64, &SpringBodies),
+    ) -> Result<SpringBodies, Error> {
+        self.springs_path()?;
+        let mut bodies = SpringBodies::from_scene(self)?;
+        let frames = Frames::new(self.integrator.dt, self.duration)?;
+        observe(0.0, &bodies);
+        frames.run(|_, _, t, t_next| {
+            bodies.step(t_next - t)?;
+            observe(t_next, &bodies);
+            Ok(())
+        })?;
+        Ok(bodies)
+    }
+}
+
+impl SpringBodies {
+    /// Runs the bodies of `scene` to its `duration`: [`Scene::run_springs`] (prefer it).
+    pub fn run(scene: &Scene, observe: impl FnMut(f64, &SpringBodies)) -> Result<Self, Error> {
+        scene.run_springs(observe)
+    }
+}
+
+/// The one frame loop of a scene, for particle systems and spring bodies alike: the ODE crate's fixed grid
+/// over [0, duration] with the frame step (its times are exact multiples, the last one `duration`).
+struct Frames {
+    grid: stepwise_ode::kernel::Grid,
+}
+
+impl Frames {
+    fn new(dt: f64, duration: f64) -> Result<Self, Error> {
+        let grid = stepwise_ode::FixedOptions::new(dt, duration)
+            .map_err(Error::Ode)?
+            .grid(0.0);
+        Ok(Frames { grid })
+    }
+
+    /// Calls `frame(i, n, t, t_next)` for the steps i = 1..=n from grid time t to t_next.
+    fn run(
+        &self,
+        mut frame: impl FnMut(u64, u64, f64, f64) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        let n = self.grid.steps();
+        let mut t = 0.0;
+        for i in 1..=n {
+            let t_next = self.grid.time(i);
+            frame(i, n, t, t_next)?;
+            t = t_next;
+        }
+        Ok(())
     }
 }
 
@@ -173,5 +236,75 @@ mod tests {
         ));
         // No override is the plain loader.
         assert!(Scene::from_json_with_path(text, "forced.json", None).is_err());
+    }
+
+    /// A short pinned rope, as the CLI tests' `ROPE`.
+    const ROPE: &str = r#"{"format_version":1,"duration":0.1,
+      "integrator":{"scheme":"linear-implicit-euler","dt":0.01},
+      "forces":[{"type":"gravity","g":[0,-9.81,0]}],
+      "springs":[{"type":"rope","n":5,"length":1.0,"mass":0.1,"start":[0,2,0],
+        "direction":[1,0,0],"stiffness":2000,"pin":"first"}]}"#;
+
+    /// The rule the CLI alone used to hold is the library's: a scene with `springs` that also holds
+    /// particles, emitters or systems is refused at load, at that key, in the CLI's words; the particle
+    /// systems' run refuses spring scenes at `springs` instead of ignoring the bodies; and the fused path
+    /// is refused for spring bodies, from the file at load and from an override where they run.
+    #[test]
+    fn spring_scenes_hold_only_spring_bodies() {
+        let with = |key: &str, value: &str| {
+            ROPE.replacen(
+                "\"springs\"",
+                &format!("\"{key}\":{value},\n\"springs\""),
+                1,
+            )
+        };
+        for (key, value) in [
+            ("particles", r#"[{"position":[0,1,0]}]"#),
+            (
+                "emitters",
+                r#"[{"shape":{"type":"point","at":[0,1,0]},"rate":10}]"#,
+            ),
+            (
+                "systems",
+                r#"[{"name":"a","particles":[{"position":[0,1,0]}]}]"#,
+            ),
+        ] {
+            match Scene::from_json(&with(key, value), "rope.json") {
+                Err(Error::Parse {
+                    path, what, line, ..
+                }) => {
+                    assert_eq!(
+                        (path.as_str(), what.as_str()),
+                        (key, super::super::SPRINGS_ONLY)
+                    );
+                    assert_eq!(line, 4, "{key}");
+                }
+                other => panic!("{key}: {:?}", other.map(|s| s.springs.len())),
+            }
+        }
+        assert!(super::super::SPRINGS_ONLY.contains(
+            "a scene with `springs` runs its spring bodies only; move its particles, emitters or systems \
+             to a separate scene"
+        ));
+        let rope = Scene::from_json(ROPE, "rope.json").unwrap();
+        assert!(matches!(
+            rope.run_systems(|_, _| {}),
+            Err(Error::InvalidInput { field, .. }) if field == "springs"
+        ));
+        let mut steps = 0;
+        let bodies = rope
+            .run_springs(|t, _| steps += usize::from(t > 0.0))
+            .unwrap();
+        assert_eq!((steps, bodies.bodies.len()), (10, 1));
+        let fused = ROPE.replace("\"dt\":0.01", "\"dt\":0.01,\"path\":\"fused\"");
+        assert!(matches!(
+            Scene::from_json(&fused, "rope.json"),
+            Err(Error::Parse { path, .. }) if path == "integrator.path"
+        ));
+        let over = Scene::from_json_with_path(ROPE, "rope.json", Some(PathSpec::Fused)).unwrap();
+        assert!(matches!(
+            over.run_springs(|_, _| {}),
+            Err(Error::InvalidInput { field, .. }) if field == "integrator.path"
+        ));
     }
 }

@@ -56,9 +56,9 @@ pub struct Scene {
     /// How views show the scene (frames, trails, up axis, bounds).
     #[serde(default)]
     pub view: ViewSpec,
-    /// Ropes and cloths integrated by Baraff–Witkin's implicit step (`crate::cloth_scene`, `docs/cloth.md`).
+    /// Ropes and cloths integrated by Baraff–Witkin's implicit step (`crate::springs`, `docs/cloth.md`).
     #[serde(default)]
-    pub springs: Vec<crate::cloth_scene::SpringBodySpec>,
+    pub springs: Vec<SpringBodySpec>,
 }
 
 /// One entry of `systems`: a named set of similar particles sharing the scene's integrator, forces and
@@ -517,4 +517,194 @@ pub enum ColliderSpec {
 
 fn half() -> f64 {
     0.5
+}
+
+// Spring bodies (`springs`, schema in `docs/cloth.md`).
+
+/// One entry of `springs`, tagged by `type`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SpringBodySpec {
+    /// A rope: `n` particles over `length` metres from `start` along `direction`, unstretched.
+    Rope {
+        /// Name shown in outputs (default `rope`).
+        #[serde(default)]
+        name: Option<String>,
+        /// Particles (≥ 2).
+        n: usize,
+        /// Length at rest \[m\].
+        length: f64,
+        /// Total mass \[kg\].
+        mass: f64,
+        /// Position of the first particle \[m\].
+        start: [f64; 3],
+        /// Direction along the rope (normalised).
+        direction: [f64; 3],
+        /// \[N/m\] per segment.
+        stiffness: f64,
+        /// \[N·s/m\] per segment (default 0).
+        #[serde(default)]
+        damping: f64,
+        /// `"first"`, `"last"`, `"both"` or `"none"` (default `"first"`).
+        #[serde(default = "first")]
+        pin: RopePin,
+        /// Shared options.
+        #[serde(flatten)]
+        common: CommonSpec,
+    },
+    /// A rectangular cloth.
+    Cloth {
+        /// Name shown in outputs (default `cloth`).
+        #[serde(default)]
+        name: Option<String>,
+        /// \[m\].
+        width: f64,
+        /// \[m\].
+        height: f64,
+        /// Particles along the width and the height (each ≥ 2).
+        resolution: [usize; 2],
+        /// Total mass \[kg\].
+        mass: f64,
+        /// Corner (0, 0) \[m\].
+        origin: [f64; 3],
+        /// Direction of the width (default +x).
+        #[serde(default = "x_axis")]
+        u_axis: [f64; 3],
+        /// Direction of the height (default −y: hanging).
+        #[serde(default = "down")]
+        v_axis: [f64; 3],
+        /// Grid-neighbour springs.
+        structural: KindSpec,
+        /// Diagonal springs (default none).
+        #[serde(default)]
+        shear: KindSpec,
+        /// Every-second-neighbour springs (default none).
+        #[serde(default)]
+        bending: KindSpec,
+        /// Pinned corners: `"top-left"`, `"top-right"`, `"bottom-left"`, `"bottom-right"` (row 0 is the
+        /// top).
+        #[serde(default)]
+        pinned_corners: Vec<CornerSpec>,
+        /// A pinned edge: `"top"`, `"bottom"`, `"left"` or `"right"`.
+        #[serde(default)]
+        pinned_edge: Option<EdgeSpec>,
+        /// Shared options.
+        #[serde(flatten)]
+        common: CommonSpec,
+    },
+}
+
+/// Options every spring body takes.
+#[derive(Debug, Clone, Deserialize)]
+pub struct CommonSpec {
+    /// `"cholesky"` (default), `"mixed-cholesky"`, `"cg"` or `"lu"`.
+    #[serde(default)]
+    pub solver: SolverSpec,
+    /// Distance kept from the colliders \[m\] (default 0.005).
+    #[serde(default = "default_margin")]
+    pub margin: f64,
+    /// Extra air drag per particle \[N·s/m\] (default 0), added to the scene's `drag` forces.
+    #[serde(default)]
+    pub drag: f64,
+    /// Horizontal swing of the pins: x(t) = x₀ + amplitude·sin(2π·frequency·t) (default none).
+    #[serde(default)]
+    pub pin_motion: Option<PinMotionSpec>,
+}
+
+/// A sinusoidal motion applied to every pin of a body.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PinMotionSpec {
+    /// \[m\].
+    pub amplitude: [f64; 3],
+    /// \[Hz\] > 0.
+    pub frequency: f64,
+}
+
+/// Stiffness and damping of a spring family as written.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KindSpec {
+    /// \[N/m\] ≥ 0.
+    #[serde(default)]
+    pub stiffness: f64,
+    /// \[N·s/m\] ≥ 0.
+    #[serde(default)]
+    pub damping: f64,
+}
+
+/// Which rope ends are pinned.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum RopePin {
+    /// The first particle.
+    First,
+    /// The last particle.
+    Last,
+    /// Both ends.
+    Both,
+    /// Neither.
+    None,
+}
+
+/// A corner as written.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CornerSpec {
+    /// Row 0, column 0.
+    TopLeft,
+    /// Row 0, last column.
+    TopRight,
+    /// Last row, column 0.
+    BottomLeft,
+    /// Last row, last column.
+    BottomRight,
+}
+
+/// An edge as written.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum EdgeSpec {
+    /// Row 0.
+    Top,
+    /// Last row.
+    Bottom,
+    /// Column 0.
+    Left,
+    /// Last column.
+    Right,
+}
+
+/// The linear solver as written.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverSpec {
+    /// Sparse Cholesky.
+    #[default]
+    Cholesky,
+    /// Block-Jacobi CG to a relative residual of 1e-6.
+    Cg,
+    /// Sparse LU.
+    Lu,
+    /// Sparse Cholesky factored in single precision, refined in double precision by CG preconditioned
+    /// with that factor to a relative residual of [`MIXED_CHOLESKY_REL_TOL`](crate::scene::MIXED_CHOLESKY_REL_TOL).
+    MixedCholesky,
+}
+
+/// The refinement tolerance of `"solver": "mixed-cholesky"`, the one `docs/cloth.md` measures (about three
+/// refinement iterations a step): `scenes/cloth-corners.json` then ends 4.1e-11 m from `"cholesky"` after
+/// 0.5 s (`studies/tests/scene_cli.rs`), the 64×64 bench cloth 18 µm after 1 s.
+pub const MIXED_CHOLESKY_REL_TOL: f64 = 1e-10;
+
+fn first() -> RopePin {
+    RopePin::First
+}
+fn x_axis() -> [f64; 3] {
+    [1.0, 0.0, 0.0]
+}
+fn down() -> [f64; 3] {
+    [0.0, -1.0, 0.0]
+}
+fn default_margin() -> f64 {
+    0.005
 }

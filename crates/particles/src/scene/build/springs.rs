@@ -1,248 +1,19 @@
-//! Spring bodies in JSON scenes: the top-level `"springs"` key, a list of ropes and cloths integrated by
-//! Baraff and Witkin's implicit step ([`crate::baraff_witkin`]) at the scene's `integrator.dt`, under the
-//! scene's gravity (and the `k` of its `drag` forces, without wind), in contact with the scene's colliders
-//! (each collider's `friction` is the Coulomb coefficient of the velocity filter; restitution does not
-//! apply: contact is inelastic). Schema and defaults in `docs/cloth.md`.
-//!
-//! ```json
-//! "springs": [
-//!   {"type": "rope", "n": 30, "length": 1.5, "mass": 0.3, "start": [0, 2, 0], "direction": [1, 0, 0],
-//!    "stiffness": 2000, "damping": 0.5, "pin": "first"},
-//!   {"type": "cloth", "width": 1, "height": 1, "resolution": [24, 24], "mass": 0.5,
-//!    "origin": [0, 1.5, 0], "u_axis": [1, 0, 0], "v_axis": [0, -1, 0],
-//!    "structural": {"stiffness": 1000, "damping": 0.5}, "pinned_corners": ["top-left", "top-right"]}
-//! ]
-//! ```
-//!
-//! [`SpringBodies::from_scene`] builds the bodies (validated with errors naming the JSON path, e.g.
-//! `springs[1].resolution`); [`SpringBodies::step`] advances them all by one frame.
+//! Spring bodies from a scene's `springs` (`docs/cloth.md`): built with errors naming the JSON path
+//! (`springs[1].resolution`), and the rules a scene with springs obeys — Baraff–Witkin's scheme (asked of
+//! the ODE crate's registry), only gravity and windless drag, no particles, emitters or systems beside the
+//! bodies, not the fused path.
 
-use crate::baraff_witkin::{BaraffWitkin, BwOptions, ClothObstacle, LinearSolver};
-use crate::cloth::{AnchorPath, ChainParams, ClothParams, Corner, Edge, SpringKind, SpringSystem};
-use crate::scene::{ColliderSpec, ForceSpec, Scene};
+use crate::scene::schema::*;
+use crate::springs::baraff_witkin::{BaraffWitkin, BwOptions, ClothObstacle, LinearSolver};
+use crate::springs::cloth::{
+    AnchorPath, ChainParams, ClothParams, Corner, Edge, SpringKind, SpringSystem,
+};
+use crate::springs::{SpringBodies, SpringBody};
 use crate::{Error, Shape, Vec3};
-use serde::Deserialize;
-
-/// One entry of `springs`, tagged by `type`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum SpringBodySpec {
-    /// A rope: `n` particles over `length` metres from `start` along `direction`, unstretched.
-    Rope {
-        /// Name shown in outputs (default `rope`).
-        #[serde(default)]
-        name: Option<String>,
-        /// Particles (≥ 2).
-        n: usize,
-        /// Length at rest \[m\].
-        length: f64,
-        /// Total mass \[kg\].
-        mass: f64,
-        /// Position of the first particle \[m\].
-        start: [f64; 3],
-        /// Direction along the rope (normalised).
-        direction: [f64; 3],
-        /// \[N/m\] per segment.
-        stiffness: f64,
-        /// \[N·s/m\] per segment (default 0).
-        #[serde(default)]
-        damping: f64,
-        /// `"first"`, `"last"`, `"both"` or `"none"` (default `"first"`).
-        #[serde(default = "first")]
-        pin: RopePin,
-        /// Shared options.
-        #[serde(flatten)]
-        common: CommonSpec,
-    },
-    /// A rectangular cloth.
-    Cloth {
-        /// Name shown in outputs (default `cloth`).
-        #[serde(default)]
-        name: Option<String>,
-        /// \[m\].
-        width: f64,
-        /// \[m\].
-        height: f64,
-        /// Particles along the width and the height (each ≥ 2).
-        resolution: [usize; 2],
-        /// Total mass \[kg\].
-        mass: f64,
-        /// Corner (0, 0) \[m\].
-        origin: [f64; 3],
-        /// Direction of the width (default +x).
-        #[serde(default = "x_axis")]
-        u_axis: [f64; 3],
-        /// Direction of the height (default −y: hanging).
-        #[serde(default = "down")]
-        v_axis: [f64; 3],
-        /// Grid-neighbour springs.
-        structural: KindSpec,
-        /// Diagonal springs (default none).
-        #[serde(default)]
-        shear: KindSpec,
-        /// Every-second-neighbour springs (default none).
-        #[serde(default)]
-        bending: KindSpec,
-        /// Pinned corners: `"top-left"`, `"top-right"`, `"bottom-left"`, `"bottom-right"` (row 0 is the
-        /// top).
-        #[serde(default)]
-        pinned_corners: Vec<CornerSpec>,
-        /// A pinned edge: `"top"`, `"bottom"`, `"left"` or `"right"`.
-        #[serde(default)]
-        pinned_edge: Option<EdgeSpec>,
-        /// Shared options.
-        #[serde(flatten)]
-        common: CommonSpec,
-    },
-}
-
-/// Options every spring body takes.
-#[derive(Debug, Clone, Deserialize)]
-pub struct CommonSpec {
-    /// `"cholesky"` (default), `"mixed-cholesky"`, `"cg"` or `"lu"`.
-    #[serde(default)]
-    pub solver: SolverSpec,
-    /// Distance kept from the colliders \[m\] (default 0.005).
-    #[serde(default = "default_margin")]
-    pub margin: f64,
-    /// Extra air drag per particle \[N·s/m\] (default 0), added to the scene's `drag` forces.
-    #[serde(default)]
-    pub drag: f64,
-    /// Horizontal swing of the pins: x(t) = x₀ + amplitude·sin(2π·frequency·t) (default none).
-    #[serde(default)]
-    pub pin_motion: Option<PinMotionSpec>,
-}
-
-/// A sinusoidal motion applied to every pin of a body.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PinMotionSpec {
-    /// \[m\].
-    pub amplitude: [f64; 3],
-    /// \[Hz\] > 0.
-    pub frequency: f64,
-}
-
-/// Stiffness and damping of a spring family as written.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct KindSpec {
-    /// \[N/m\] ≥ 0.
-    #[serde(default)]
-    pub stiffness: f64,
-    /// \[N·s/m\] ≥ 0.
-    #[serde(default)]
-    pub damping: f64,
-}
-
-/// Which rope ends are pinned.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum RopePin {
-    /// The first particle.
-    First,
-    /// The last particle.
-    Last,
-    /// Both ends.
-    Both,
-    /// Neither.
-    None,
-}
-
-/// A corner as written.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum CornerSpec {
-    /// Row 0, column 0.
-    TopLeft,
-    /// Row 0, last column.
-    TopRight,
-    /// Last row, column 0.
-    BottomLeft,
-    /// Last row, last column.
-    BottomRight,
-}
-
-/// An edge as written.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum EdgeSpec {
-    /// Row 0.
-    Top,
-    /// Last row.
-    Bottom,
-    /// Column 0.
-    Left,
-    /// Last column.
-    Right,
-}
-
-/// The linear solver as written.
-#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum SolverSpec {
-    /// Sparse Cholesky.
-    #[default]
-    Cholesky,
-    /// Block-Jacobi CG to a relative residual of 1e-6.
-    Cg,
-    /// Sparse LU.
-    Lu,
-    /// Sparse Cholesky factored in single precision, refined in double precision by CG preconditioned
-    /// with that factor to a relative residual of [`MIXED_CHOLESKY_REL_TOL`].
-    MixedCholesky,
-}
-
-/// The refinement tolerance of `"solver": "mixed-cholesky"`, the one `docs/cloth.md` measures (about three
-/// refinement iterations a step): `scenes/cloth-corners.json` then ends 4.1e-11 m from `"cholesky"` after
-/// 0.5 s (`studies/tests/scene_cli.rs`), the 64×64 bench cloth 18 µm after 1 s.
-pub const MIXED_CHOLESKY_REL_TOL: f64 = 1e-10;
-
-fn first() -> RopePin {
-    RopePin::First
-}
-fn x_axis() -> [f64; 3] {
-    [1.0, 0.0, 0.0]
-}
-fn down() -> [f64; 3] {
-    [0.0, -1.0, 0.0]
-}
-fn default_margin() -> f64 {
-    0.005
-}
+use stepwise_ode::schemes::Family;
 
 fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::new(a[0], a[1], a[2])
-}
-
-/// One built spring body: its system, its stepper and the springs to draw.
-#[derive(Debug)]
-pub struct SpringBody {
-    /// Its name.
-    pub name: String,
-    /// The spring system.
-    pub system: SpringSystem,
-    /// Its Baraff–Witkin stepper (the state).
-    pub stepper: BaraffWitkin,
-    /// The particle pairs worth drawing (a rope's segments, a cloth's structural springs).
-    pub segments: Vec<(usize, usize)>,
-}
-
-impl SpringBody {
-    /// Every particle's position at the stepper's time.
-    pub fn positions(&self) -> Vec<Vec3> {
-        let mut out = vec![Vec3::zeros(); self.system.n_particles()];
-        self.system
-            .positions_at(self.stepper.time(), self.stepper.positions(), &mut out);
-        out
-    }
-}
-
-/// The spring bodies of a scene, stepped together.
-#[derive(Debug)]
-pub struct SpringBodies {
-    /// In scene order.
-    pub bodies: Vec<SpringBody>,
 }
 
 /// The scene's gravity (sum of its `gravity` forces) and drag coefficient (sum of its `drag` forces' `k`);
@@ -527,46 +298,64 @@ impl SpringBodies {
         }
         Ok(Self { bodies })
     }
+}
 
-    /// Advances every body by h.
-    pub fn step(&mut self, h: f64) -> Result<(), Error> {
-        for b in &mut self.bodies {
-            b.stepper.step(&b.system, h)?;
+impl Scene {
+    /// The scheme of a scene with `springs` is Baraff and Witkin's linear-implicit Euler (the registry's
+    /// first-order, fixed-step Rosenbrock method); then its bodies are built, which validates them.
+    pub(crate) fn validate_springs(&self) -> Result<(), Error> {
+        if self.springs.is_empty() {
+            return Ok(());
+        }
+        // Spring bodies have one integrator; another name would be silently ignored.
+        let baraff_witkin = stepwise_ode::schemes::registry::find(&self.integrator.scheme)
+            .is_some_and(|s| s.family == Family::Rosenbrock && s.order == 1 && !s.adaptive);
+        if !baraff_witkin {
+            return Err(Error::invalid(
+                "integrator.scheme",
+                format!(
+                    "spring bodies are stepped by Baraff–Witkin's linear-implicit-euler, got '{}'",
+                    self.integrator.scheme
+                ),
+            ));
+        }
+        SpringBodies::from_scene(self).map(|_| ())
+    }
+
+    /// A scene with `springs` runs its bodies only: it holds no particles, emitters or systems, and (with
+    /// `check_path`, the file's own `integrator.path`) does not ask for the fused particle path.
+    pub(in crate::scene) fn springs_apart(&self, check_path: bool) -> Result<(), Error> {
+        if self.springs.is_empty() {
+            return Ok(());
+        }
+        if check_path {
+            self.springs_path()?;
+        }
+        let others = [
+            ("particles", !self.particles.is_empty()),
+            ("emitters", !self.emitters.is_empty()),
+            ("systems", !self.systems.is_empty()),
+        ];
+        match others.iter().find(|(_, present)| *present) {
+            Some((key, _)) => Err(Error::invalid(*key, SPRINGS_ONLY)),
+            None => Ok(()),
+        }
+    }
+
+    /// A scene with `springs` cannot take the fused particle path (checked at load for the file's
+    /// `integrator.path`, and where the bodies run for an override).
+    pub(in crate::scene) fn springs_path(&self) -> Result<(), Error> {
+        if !self.springs.is_empty() && self.path() == PathSpec::Fused {
+            return Err(Error::invalid(
+                "integrator.path",
+                "spring bodies (`springs`) are integrated by Baraff–Witkin's implicit step, not the fused \
+                 particle path",
+            ));
         }
         Ok(())
     }
-
-    /// Runs the bodies of `scene` to its `duration` at its `integrator.dt` (the last step shortened to land
-    /// on it), calling `observe(t, bodies)` at t = 0 and after every step.
-    pub fn run(scene: &Scene, mut observe: impl FnMut(f64, &SpringBodies)) -> Result<Self, Error> {
-        let mut bodies = Self::from_scene(scene)?;
-        let dt = scene.integrator.dt;
-        let grid = stepwise_ode::FixedOptions::new(dt, scene.duration)
-            .map_err(Error::Ode)?
-            .grid(0.0);
-        observe(0.0, &bodies);
-        let mut t = 0.0;
-        for i in 1..=grid.steps() {
-            let t_next = grid.time(i);
-            bodies.step(t_next - t)?;
-            t = t_next;
-            observe(t, &bodies);
-        }
-        Ok(bodies)
-    }
 }
 
-/// The scene hook: validates `springs` by building it (cheap next to a run).
-pub fn validate(scene: &Scene) -> Result<(), Error> {
-    // Spring bodies have one integrator; another name would be silently ignored.
-    if !scene.springs.is_empty() && scene.integrator.scheme != "linear-implicit-euler" {
-        return Err(Error::invalid(
-            "integrator.scheme",
-            format!(
-                "spring bodies are stepped by Baraff–Witkin's linear-implicit-euler, got '{}'",
-                scene.integrator.scheme
-            ),
-        ));
-    }
-    SpringBodies::from_scene(scene).map(|_| ())
-}
+/// Why a scene with `springs` refuses particles, emitters and systems (the words the CLI used to print).
+pub const SPRINGS_ONLY: &str = "a scene with `springs` runs its spring bodies only; move its particles, \
+                                emitters or systems to a separate scene";

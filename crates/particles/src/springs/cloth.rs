@@ -1,3 +1,5 @@
+// Long file: one type, SpringSystem, whose builders, accessors, forces, dense Jacobian assembly and ODE impls
+// share its private layout (free/pinned particle indexing); the sparse Jacobian is apart in cloth_ode.rs.
 //! Spring systems — ropes, chains and cloth — as one ODE over their free particles, with the analytic force
 //! Jacobian that implicit integration needs.
 //!
@@ -31,7 +33,7 @@
 //! With f(x, v) the force on the free particles (springs, gravity, drag; anchors at time t),
 //! [`forces_into`](SpringSystem::forces_into) evaluates f, and
 //! [`jacobian_blocks`](SpringSystem::jacobian_blocks) the per-spring 3×3 blocks of ∂f/∂x and ∂f/∂v
-//! (see [`crate::spring`] for the formulas); [`dense_jacobians`](SpringSystem::dense_jacobians) assembles
+//! (see [`crate::springs::spring`] for the formulas); [`dense_jacobians`](SpringSystem::dense_jacobians) assembles
 //! them into dense 3m×3m matrices (small systems, analysis), and
 //! [`normal_modes`](SpringSystem::normal_modes) gives the angular frequencies ωᵢ and damping ratios ζᵢ of
 //! the linearisation (for stability bounds such as 2/ω_max).
@@ -62,9 +64,9 @@
 //! ```
 //!
 //! Baraff and Witkin's one-solve implicit step on the sparse block system, with obstacles, is
-//! `crate::baraff_witkin` (see `docs/cloth.md`).
+//! `crate::springs::baraff_witkin` (see `docs/cloth.md`).
 
-use crate::spring::{Definiteness, Spring, SpringJacobian};
+use crate::springs::spring::{Definiteness, Spring, SpringJacobian};
 use crate::{Error, Vec3};
 use nalgebra::{DMatrix, Matrix3};
 use stepwise_ode::Problem;
@@ -1027,7 +1029,7 @@ impl Problem for SpringSystem {
 
     /// J = [[0, I], [M⁻¹∂f/∂x, M⁻¹∂f/∂v]] in the system's [`Definiteness`], dense (6m)². The dense form
     /// allocates nothing but costs O(m²) memory: use it for small systems; large ones go through
-    /// `crate::baraff_witkin` or a sparse solver with [`SpringSystem::sparsity_pattern`].
+    /// `crate::springs::baraff_witkin` or a sparse solver with [`SpringSystem::sparsity_pattern`].
     fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) -> bool {
         let m = self.free.len();
         let n = 6 * m;

@@ -40,8 +40,8 @@
 //! # Ok::<(), stepwise_particles::Error>(())
 //! ```
 
-use crate::cloth::{End, SpringSystem};
-use crate::spring::Definiteness;
+use crate::springs::cloth::{End, SpringSystem};
+use crate::springs::spring::Definiteness;
 use crate::{Error, Shape, Vec3};
 use std::time::Instant;
 use stepwise_ode::linalg::{BlockJacobiCg, BlockSparse3, DenseLu, SparseCholesky, SparseLu};
@@ -546,7 +546,7 @@ fn end_vec(v: &[f64], k: usize) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cloth::ClothParams;
+    use crate::springs::cloth::ClothParams;
 
     fn swinging_cloth(n: usize) -> SpringSystem {
         SpringSystem::cloth(&ClothParams {

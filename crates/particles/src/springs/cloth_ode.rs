@@ -4,7 +4,7 @@
 //! Kept apart from `cloth.rs` (which owns the dense assembly): this file only reads the system through its
 //! public accessors and the per-spring blocks of [`SpringSystem::jacobian_blocks`].
 
-use crate::cloth::{End, SpringSystem};
+use crate::springs::cloth::{End, SpringSystem};
 use nalgebra::Matrix3;
 use stepwise_ode::sparsity::Pattern;
 
@@ -12,7 +12,7 @@ impl SpringSystem {
     /// Writes J = [[0, I], [M⁻¹∂f/∂x, M⁻¹∂f/∂v]] at time t and state `y = [p; v]` on `pattern` (6m × 6m,
     /// e.g. [`sparsity_pattern`](SpringSystem::sparsity_pattern)) into `values`, in the pattern's CSC order,
     /// and returns `true`: the same entries, added in the same order, as the dense [`Problem::jacobian`]
-    /// (so equal to it bit for bit), in the system's [`Definiteness`](crate::spring::Definiteness).
+    /// (so equal to it bit for bit), in the system's [`Definiteness`](crate::springs::spring::Definiteness).
     /// Returns `false` when the dimensions do not match or the pattern lacks a non-zero block (an undamped
     /// spring's ∂f/∂v block is zero and may be left out). Never allocates: O(nnz) plus one binary search
     /// per column of each 3×3 block.

@@ -1,0 +1,12 @@
+//! Springs and cloth: the spring force law and its Jacobian ([`spring`]), ropes and cloths as one ODE over
+//! their free particles ([`cloth`], with the sparse Jacobian in `cloth_ode.rs`), Baraff and Witkin's
+//! linear-implicit step with obstacle contact ([`baraff_witkin`]), and the bodies a scene steps together
+//! ([`SpringBodies`]). Nothing here reads a scene: `crate::scene` builds these from its `springs` key.
+
+pub mod baraff_witkin;
+mod bodies;
+pub mod cloth;
+mod cloth_ode;
+pub mod spring;
+
+pub use bodies::{SpringBodies, SpringBody};
