@@ -19,7 +19,9 @@
 //!   structure-of-arrays storage, chunked and split across threads, for worlds whose forces are all local; on
 //!   one thread it reproduces [`World::step`] bit for bit.
 //! - [`Scene`]: JSON scenes (schema and errors in `docs/scenes.md`), validated with errors that name the file,
-//!   line, column and JSON path.
+//!   line, column and JSON path; [`scene`] holds the schema, the one validating build and the frame loop.
+//! - [`springs`]: ropes and cloth (spring systems, Baraff–Witkin's implicit step), which scenes hold under
+//!   `springs` and run with [`Scene::run_springs`].
 //!
 //! ```
 //! use stepwise_particles::Scene;

@@ -31,7 +31,7 @@ pub struct SystemSummary {
     pub flat_reason: Option<String>,
     /// Its world's counters.
     pub stats: WorldStats,
-    /// Its world's [`World::state_hash`].
+    /// Its world's [`World::state_hash`](crate::World::state_hash).
     pub hash: u64,
     /// Living particles at the end.
     pub living: usize,
@@ -50,7 +50,7 @@ pub struct SceneResult {
     pub collision_systems: Vec<usize>,
     /// The living particles at the end, system by system.
     pub particles: Vec<ParticleState>,
-    /// With one system its [`World::state_hash`]; with several, FNV-1a over their hashes in order.
+    /// With one system its [`World::state_hash`](crate::World::state_hash); with several, FNV-1a over their hashes in order.
     pub hash: u64,
     /// The work and emission counters summed over the systems (`steps` is the common frame count).
     pub stats: WorldStats,
