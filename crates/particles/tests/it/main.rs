@@ -4,6 +4,7 @@
 mod cloth;
 mod emitters;
 mod fused;
+mod layout;
 mod newton_cloth;
 mod physics;
 mod properties;

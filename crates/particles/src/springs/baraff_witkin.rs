@@ -13,7 +13,7 @@
 //! springs that join them to free ones (K_p, D_p those springs' off-diagonal blocks): pinned particles are
 //! not unknowns at all, so no penalty springs and no constraint filter are needed. This is the scheme
 //! `linear-implicit-euler` of the ODE crate on this system, written for its block structure: it agrees
-//! with `stepwise_ode`'s solver to rounding (see `tests/cloth.rs`).
+//! with `stepwise_ode`'s solver to rounding (see `tests/it/cloth.rs`).
 //!
 //! **Definiteness.** With [`Definiteness::ClampCompressed`] (the default) every spring's blocks are
 //! symmetric positive semi-definite, so A = M − hD − h²K is symmetric positive definite for every h > 0 and
@@ -40,8 +40,8 @@
 //! # Ok::<(), stepwise_particles::Error>(())
 //! ```
 
-use crate::cloth::{End, SpringSystem};
-use crate::spring::Definiteness;
+use crate::springs::cloth::{End, SpringSystem};
+use crate::springs::spring::Definiteness;
 use crate::{Error, Shape, Vec3};
 use std::time::Instant;
 use stepwise_ode::linalg::{BlockJacobiCg, BlockSparse3, DenseLu, SparseCholesky, SparseLu};
@@ -546,7 +546,7 @@ fn end_vec(v: &[f64], k: usize) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cloth::ClothParams;
+    use crate::springs::cloth::ClothParams;
 
     fn swinging_cloth(n: usize) -> SpringSystem {
         SpringSystem::cloth(&ClothParams {
