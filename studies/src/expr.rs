@@ -4,8 +4,47 @@
 
 use crate::{Error, Result};
 use exmex::prelude::*;
+use exmex::{FloatOpsFactory, MatchLiteral};
 use std::cell::RefCell;
 use stepwise_ode::Problem;
+
+/// A parsed expression: exmex's flat expression over `f64`, with our own number syntax.
+type Expr = FlatEx<f64, FloatOpsFactory<f64>, Number>;
+
+/// Numeric literals as the literature writes them: `2`, `2.`, `.5`, `1e6`, `1.5e-3`, `3E+7` (exmex's own
+/// matcher takes no exponent, so `1e6` would read as 1·e·6). An `e` not followed by digits (after an
+/// optional sign) is not an exponent: `2e` stays the number 2 followed by the constant e, which the syntax
+/// check refuses as two operands in a row.
+#[derive(Clone, Debug)]
+struct Number;
+
+impl MatchLiteral for Number {
+    fn is_literal(text: &str) -> Option<&str> {
+        number_len(text.as_bytes()).map(|n| &text[..n])
+    }
+}
+
+/// The length of the numeric literal at the start of `b`, if there is one (the grammar above; one dot at
+/// most, so `1.2.3` is a literal `1.2` followed by `.3`, which the syntax check reports).
+fn number_len(b: &[u8]) -> Option<usize> {
+    let digits = |from: usize| b[from..].iter().take_while(|c| c.is_ascii_digit()).count();
+    let mut i = digits(0);
+    if b.get(i) == Some(&b'.') {
+        i += 1 + digits(i + 1);
+    }
+    // A lone "." is no number.
+    if i == 0 || (i == 1 && b[0] == b'.') {
+        return None;
+    }
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        let sign = usize::from(matches!(b.get(i + 1), Some(b'+' | b'-')));
+        let exp = digits(i + 1 + sign);
+        if exp > 0 {
+            i += 1 + sign + exp;
+        }
+    }
+    Some(i)
+}
 
 /// exmex's unary functions.
 const FUNCTIONS: &[&str] = &[
@@ -65,6 +104,15 @@ pub fn check_syntax(src: &str) -> std::result::Result<(), (usize, String)> {
             }
             if src[s..i].matches('.').count() > 1 {
                 return Err((s, format!("malformed number '{}'", &src[s..i])));
+            }
+            if !src[s..i].parse::<f64>().is_ok_and(f64::is_finite) {
+                return Err((
+                    s,
+                    format!(
+                        "the number '{}' is outside the range of a double (about ±1.8e308)",
+                        &src[s..i]
+                    ),
+                ));
             }
             toks.push((s, Tok::Num, &src[s..i]));
         } else if c.is_alphabetic() || c == '_' {
@@ -163,12 +211,12 @@ pub fn check_syntax(src: &str) -> std::result::Result<(), (usize, String)> {
 /// The right-hand side f(t, y) given as one expression per component.
 pub struct ExprProblem {
     names: Vec<String>,
-    exprs: Vec<FlatEx<f64>>,
+    exprs: Vec<Expr>,
     /// For each expression, where each of its variables comes from: 0 is t, k + 1 is y[k].
     slots: Vec<Vec<usize>>,
     /// ∂fᵢ/∂y_k by exmex's symbolic differentiation, as (i, k, derivative) for every variable fᵢ names;
     /// `None` when an operator has no derivative in exmex (then solvers fall back to finite differences).
-    jacobian: Option<Vec<(usize, usize, FlatEx<f64>)>>,
+    jacobian: Option<Vec<(usize, usize, Expr)>>,
     scratch: RefCell<Vec<f64>>,
 }
 
@@ -237,7 +285,7 @@ impl ExprProblem {
             if let Err((at, what)) = check_syntax(src) {
                 return Err(Error::arg(which, located(src, at, &what)));
             }
-            let e = exmex::parse::<f64>(src)
+            let e = Expr::parse(src)
                 .map_err(|e| Error::arg(which.clone(), located(src, src.len(), e.msg())))?;
             let mut s = Vec::new();
             let mut unknown = Vec::new();
@@ -295,10 +343,7 @@ impl ExprProblem {
 }
 
 /// The partial derivatives of every expression with respect to every state variable it names.
-fn symbolic_jacobian(
-    exprs: &[FlatEx<f64>],
-    slots: &[Vec<usize>],
-) -> Option<Vec<(usize, usize, FlatEx<f64>)>> {
+fn symbolic_jacobian(exprs: &[Expr], slots: &[Vec<usize>]) -> Option<Vec<(usize, usize, Expr)>> {
     let mut out = Vec::new();
     for (i, (e, s)) in exprs.iter().zip(slots).enumerate() {
         for (j, &slot) in s.iter().enumerate() {
@@ -370,6 +415,53 @@ mod tests {
             what.contains("unknown function 'foo'") && what.contains("sin"),
             "{what}"
         );
+    }
+
+    /// Every usual spelling of a number parses to the value Rust's own parser gives it, in the syntax check
+    /// and in the expression; an exponent needs digits.
+    #[test]
+    fn numbers_in_every_usual_spelling() {
+        for (text, value) in [
+            ("2", 2.0f64),
+            ("2.", 2.0),
+            (".5", 0.5),
+            ("1e6", 1e6),
+            ("1.5e-3", 1.5e-3),
+            ("3E+7", 3e7),
+            ("2.5E3", 2.5e3),
+            ("1e-6", 1e-6),
+        ] {
+            assert_eq!(check_syntax(text), Ok(()), "{text}");
+            let p = ExprProblem::new(&[format!("{text}*y")], &["y".into()]).unwrap();
+            let mut d = [0.0];
+            p.rhs(0.0, &[1.0], &mut d);
+            assert_eq!(d[0].to_bits(), value.to_bits(), "{text}");
+        }
+        assert_eq!(number_len(b"1e"), Some(1));
+        assert_eq!(number_len(b"1e+"), Some(1));
+        assert_eq!(number_len(b"1.5e-3*y"), Some(6));
+        assert_eq!(number_len(b"."), None);
+        assert_eq!(number_len(b"e5"), None);
+        // "2e" is 2 and the constant e: two operands in a row, refused with a position.
+        assert_eq!(check_syntax("2e").unwrap_err().0, 1);
+        let (at, what) = check_syntax("1e400*y").unwrap_err();
+        assert!(at == 0 && what.contains("range"), "{at} {what}");
+    }
+
+    /// `-1e6*y` and `-1000000*y` are the same problem, bit for bit, with the same symbolic Jacobian.
+    #[test]
+    fn scientific_notation_is_the_same_number() {
+        let a = ExprProblem::new(&["-1e6*y + 3E-2*t".into()], &["y".into()]).unwrap();
+        let b = ExprProblem::new(&["-1000000*y + 0.03*t".into()], &["y".into()]).unwrap();
+        for (t, y) in [(0.3, 1.7), (2.0, -0.25)] {
+            let (mut da, mut db) = ([0.0], [0.0]);
+            a.rhs(t, &[y], &mut da);
+            b.rhs(t, &[y], &mut db);
+            assert_eq!(da[0].to_bits(), db[0].to_bits());
+            let (mut ja, mut jb) = ([0.0], [0.0]);
+            assert!(a.jacobian(t, &[y], &mut ja) && b.jacobian(t, &[y], &mut jb));
+            assert_eq!((ja[0], jb[0]), (-1e6, -1e6));
+        }
     }
 
     #[test]

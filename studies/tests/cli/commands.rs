@@ -187,6 +187,58 @@ fn solve_trace_table_shows_every_stage() {
     }
 }
 
+/// Numbers in scientific notation: `-1e-6*y` gives the same output as `-0.000001*y` (all but the echoed
+/// expression); a stiff problem typed with `1e4` runs under radau5 with its symbolic Jacobian.
+#[test]
+fn solve_reads_scientific_notation() {
+    let run = |rhs: &str| {
+        let o = stepwise(&[
+            "solve", "--rhs", rhs, "--y0", "1", "--t-end", "1", "--h", "0.1", "--scheme", "rk4",
+            "--json",
+        ]);
+        assert!(
+            o.status.success(),
+            "{rhs}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        o.stdout
+    };
+    // Everything but the echoed expression is the same, to the last digit.
+    let without_rhs = |bytes: Vec<u8>| {
+        let mut v: Value = serde_json::from_slice(&bytes).unwrap();
+        v.as_object_mut().unwrap().remove("rhs");
+        v
+    };
+    let v = without_rhs(run("-1e-6*y"));
+    assert_eq!(v, without_rhs(run("-0.000001*y")));
+    let y = v["y"][0].as_f64().unwrap();
+    assert!((y - (-1e-6f64).exp()).abs() < 1e-15, "{y}");
+    let v = ok_json(&[
+        "solve",
+        "--rhs",
+        "-1E4*(y - cos(t))",
+        "--y0",
+        "0",
+        "--t-end",
+        "2",
+        "--scheme",
+        "radau5",
+        "--rtol",
+        "1e-8",
+        "--json",
+    ]);
+    // y follows cos(t) within about 1e-4 (the lag of a relaxation time of 1e-4).
+    let y = v["y"][0].as_f64().unwrap();
+    assert!((y - 2f64.cos()).abs() < 2e-4, "{y}");
+    let msg = failure(
+        &[
+            "solve", "--rhs", "1e400*y", "--y0", "1", "--t-end", "1", "--h", "0.1",
+        ],
+        1,
+    );
+    assert!(msg.contains("--rhs") && msg.contains("range"), "{msg}");
+}
+
 #[test]
 fn solve_system_with_named_variables_and_csv() {
     let o = stepwise(&[
