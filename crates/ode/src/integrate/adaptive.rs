@@ -515,7 +515,7 @@ where
 
 /// The adaptive solver of an embedded pair, started at (t0, y0), with its own controller or `controller`
 /// (allocates); `InvalidInput` for schemes without an error estimate. Prefer
-/// [`build_solver`](crate::solver::build_solver), of which this is a wrapper.
+/// [`build_solver`], of which this is a wrapper.
 pub fn adaptive_solver<P: Problem + ?Sized>(
     scheme: &Scheme,
     problem: &P,
@@ -529,7 +529,7 @@ pub fn adaptive_solver<P: Problem + ?Sized>(
 /// The adaptive solver of any scheme with an error estimate — an embedded pair or a Rosenbrock method —
 /// started at (t0, y0), with its own controller or `controller` (allocates); `InvalidInput` for schemes
 /// without an estimate. Rosenbrock methods use the problem's analytic Jacobian when it has one, else finite
-/// differences. Prefer [`build_solver`](crate::solver::build_solver), of which this is a wrapper.
+/// differences. Prefer [`build_solver`], of which this is a wrapper.
 pub fn adaptive_stepper<P: Problem + ?Sized>(
     scheme: &Scheme,
     problem: &P,
