@@ -76,7 +76,7 @@ pub mod cloth_scene {
     /// Checks a scene's `springs` rules and builds its bodies. Prefer [`crate::Scene::from_json`], which
     /// checks every rule of the scene.
     pub fn validate(scene: &crate::Scene) -> Result<(), crate::Error> {
-        scene.validate_springs()
+        scene.validate_springs().map(|_| ())
     }
 }
 

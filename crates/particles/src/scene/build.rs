@@ -5,11 +5,12 @@ use super::schema::*;
 use super::system::{Sim, System};
 use crate::collider::Shape;
 use crate::emit::Schedule;
-use crate::emit::{Emitter, EmitterShape};
+use crate::emit::{Emitter, EmitterShape, SplitMix64};
 use crate::force::{Falloff, Force, MagnetSource};
 use crate::fused::{FusedOptions, FusedWorld};
 use crate::impulse::Material;
 use crate::pool::ParticleInit;
+use crate::springs::SpringBodies;
 use crate::visual::{Rgb, VisualKey, VisualMaterial};
 use crate::world::{Collider, WhenFull, World, WorldOptions};
 use crate::{Error, Vec3};
@@ -174,6 +175,14 @@ impl Scene {
     /// take (off when the path came from an override instead of the file: see
     /// [`Scene::from_json_with_path`]).
     pub(super) fn validate(&self, check_path: bool) -> Result<(), Error> {
+        let plan = self.plan(check_path)?;
+        let source = Box::new(self.clone());
+        *self.prebuilt.lock() = Some(Box::new(Built { source, plan }));
+        Ok(())
+    }
+
+    /// Every rule, checked once: the scene's validated parts (see [`Scene::validate`]).
+    fn plan(&self, check_path: bool) -> Result<Plan, Error> {
         if self.format_version != FORMAT_VERSION {
             return Err(Error::invalid(
                 "format_version",
@@ -185,17 +194,44 @@ impl Scene {
         }
         non_negative("duration", self.duration)?;
         self.view()?;
-        let (scheme, _, forces, colliders) = self.common_parts()?;
-        self.validate_springs()?;
+        let (scheme, options, forces, colliders) = self.common_parts()?;
+        let springs = self.validate_springs()?;
+        let mut systems = Vec::new();
         for r in self.system_refs()? {
-            self.system_parts(&r, &scheme, &forces, &colliders)?;
+            let s = self.system_parts(&r, &scheme, &forces, &colliders)?;
+            World::check(&scheme, &options, &s.forces, &colliders)?;
+            systems.push(s);
         }
         self.springs_apart(check_path)?;
+        let plan = Plan {
+            scheme,
+            options,
+            colliders,
+            systems,
+            springs,
+        };
         if check_path && self.path() == PathSpec::Fused {
-            // A scene that asks for the fused path must be able to take it (this builds every system).
-            self.build_systems_on(PathSpec::Fused)?;
+            // A scene that asks for the fused path must be able to take it.
+            let named = !self.systems.is_empty();
+            for s in &plan.systems {
+                plan.fused_refusal(s)
+                    .map_err(|why| fused_error(named, s, &why))?;
+            }
         }
-        Ok(())
+        Ok(plan)
+    }
+
+    /// The scene's plan: the one its loading validated (taken, so the first run builds from it), or, if
+    /// the scene was changed since (any field but `duration`, which only the run reads) or has run
+    /// before, a new one validated now.
+    fn take_plan(&self) -> Result<Plan, Error> {
+        if let Some(mut built) = self.prebuilt.lock().take() {
+            built.source.duration = self.duration;
+            if *built.source == *self {
+                return Ok(built.plan);
+            }
+        }
+        self.plan(false)
     }
 
     /// The validated `view` settings.
@@ -318,25 +354,13 @@ impl Scene {
 
     /// The validated parts of one system: particles, its forces (the scene's then its own), emitters,
     /// capacity, policy, particle material (if its particles collide) and look.
-    #[allow(clippy::type_complexity)]
     fn system_parts(
         &self,
         r: &SystemRef<'_>,
         scheme: &Scheme,
         scene_forces: &[Force],
         colliders: &[Collider],
-    ) -> Result<
-        (
-            Vec<ParticleInit>,
-            Vec<Force>,
-            Vec<Emitter>,
-            usize,
-            WhenFull,
-            Option<Material>,
-            VisualMaterial,
-        ),
-        Error,
-    > {
+    ) -> Result<SystemPlan, Error> {
         let pre = &r.prefix;
         let mut particles = Vec::with_capacity(r.particles.len());
         for (i, p) in r.particles.iter().enumerate() {
@@ -430,15 +454,18 @@ impl Scene {
             .position(|s| s.name == r.name)
             .unwrap_or(0);
         let look = visual(r.material, &format!("{pre}material"), index)?;
-        Ok((
+        Ok(SystemPlan {
+            prefix: r.prefix.clone(),
+            name: r.name.to_string(),
+            seed: r.seed,
             particles,
             forces,
             emitters,
             capacity,
             when_full,
-            r.particle_collisions.then_some(pair),
+            pair: r.particle_collisions.then_some(pair),
             look,
-        ))
+        })
     }
 
     /// The scheme, options, the scene's forces and the colliders, validated.
@@ -533,26 +560,6 @@ impl Scene {
         Ok((scheme, options, forces, colliders))
     }
 
-    /// Every system's flat world at t = 0 with its particles and emitters, its JSON path prefix, name and
-    /// look (allocates).
-    fn flat_systems(&self) -> Result<Vec<(String, String, World, VisualMaterial)>, Error> {
-        let (scheme, options, forces, colliders) = self.common_parts()?;
-        let mut systems = Vec::new();
-        for r in self.system_refs()? {
-            let (particles, forces, emitters, capacity, when_full, pair, look) =
-                self.system_parts(&r, &scheme, &forces, &colliders)?;
-            let mut world =
-                World::new(scheme.clone(), options, capacity, forces, colliders.clone())?;
-            for p in &particles {
-                world.spawn(p);
-            }
-            world.set_emitters(emitters, r.seed, when_full);
-            world.set_particle_collisions(pair);
-            systems.push((r.prefix, r.name.to_string(), world, look));
-        }
-        Ok(systems)
-    }
-
     /// The path `integrator.path` asks for (default auto).
     pub fn path(&self) -> PathSpec {
         self.integrator.path.unwrap_or_default()
@@ -567,41 +574,35 @@ impl Scene {
     /// Builds every system at t = 0 on `path`: with auto, each system whose world the fused path takes (no
     /// particle collisions, a kick–drift splitting or explicit Runge–Kutta scheme, at most
     /// [`crate::fused::MAX_COLLIDERS`] colliders) runs fused and the others flat; with fused, a system it
-    /// cannot take is an error at `integrator.path` saying why.
+    /// cannot take is an error at `integrator.path` saying why. The first build after loading builds
+    /// from the parts loading validated; a scene with `springs` is refused at `springs` (its bodies run with
+    /// [`Scene::run_springs`]).
     pub fn build_systems_on(&self, path: PathSpec) -> Result<Vec<System>, Error> {
-        let flat = self.flat_systems()?;
+        if !self.springs.is_empty() {
+            return Err(Error::invalid(
+                "springs",
+                "a scene with spring bodies runs them with Scene::run_springs (Baraff–Witkin's implicit \
+                 step), not with the particle systems' run",
+            ));
+        }
+        let plan = self.take_plan()?;
         let named = !self.systems.is_empty();
-        let mut systems = Vec::with_capacity(flat.len());
-        for (prefix, name, world, look) in flat {
-            let (sim, flat_reason) = match path {
-                PathSpec::Flat => (
-                    Sim::Flat(Box::new(world)),
-                    Some("the flat path was asked for".into()),
-                ),
-                PathSpec::Auto | PathSpec::Fused => match fused_of(&world, &prefix) {
-                    Ok(f) => (Sim::Fused(Box::new(f)), None),
-                    Err(why) if path == PathSpec::Auto => (Sim::Flat(Box::new(world)), Some(why)),
-                    Err(why) => {
-                        let who = if named {
-                            format!("system '{name}' ({})", prefix.trim_end_matches('.'))
-                        } else {
-                            "this scene".to_string()
-                        };
-                        return Err(Error::invalid(
-                            "integrator.path",
-                            format!(
-                                "\"fused\" cannot run {who}: {why}; use \"auto\" (fused where it can, flat \
-                                 elsewhere) or \"flat\""
-                            ),
-                        ));
-                    }
-                },
+        let mut systems = Vec::with_capacity(plan.systems.len());
+        for s in &plan.systems {
+            let refusal = match path {
+                PathSpec::Flat => Some("the flat path was asked for".to_string()),
+                PathSpec::Auto | PathSpec::Fused => plan.fused_refusal(s).err(),
+            };
+            let sim = match refusal {
+                None => Sim::Fused(Box::new(plan.fused(s)?)),
+                Some(why) if path == PathSpec::Fused => return Err(fused_error(named, s, &why)),
+                Some(_) => Sim::Flat(Box::new(plan.flat(s)?)),
             };
             systems.push(System {
-                name,
+                name: s.name.clone(),
                 sim,
-                flat_reason,
-                material: look,
+                flat_reason: refusal,
+                material: s.look.clone(),
             });
         }
         Ok(systems)
@@ -609,9 +610,151 @@ impl Scene {
 
     /// Builds the flat world of the first system at t = 0 (all of a scene without `systems`) (allocates).
     pub fn build(&self) -> Result<World, Error> {
-        let mut systems = self.flat_systems()?;
-        Ok(systems.swap_remove(0).2)
+        let plan = self.take_plan()?;
+        plan.flat(&plan.systems[0])
     }
+
+    /// The scene's spring bodies at t = 0 (none for a scene without `springs`): the ones loading built to
+    /// validate them, the first time (allocates).
+    pub(super) fn build_springs(&self) -> Result<SpringBodies, Error> {
+        Ok(self.take_plan()?.springs)
+    }
+}
+
+/// What loading validated, kept for the scene's first run so that a scene is validated once and built once.
+#[derive(Default)]
+pub(crate) struct Prebuilt(std::sync::Mutex<Option<Box<Built>>>);
+
+/// A scene as loaded and its plan.
+struct Built {
+    /// The scene the plan was made from: a scene changed since is planned again.
+    source: Box<Scene>,
+    plan: Plan,
+}
+
+impl Prebuilt {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<Box<Built>>> {
+        // A panic elsewhere while holding the lock leaves nothing half-written: the value is replaced whole.
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl Clone for Prebuilt {
+    /// A copy of a scene plans again at its first run (spring bodies cannot be copied).
+    fn clone(&self) -> Self {
+        Prebuilt::default()
+    }
+}
+
+impl PartialEq for Prebuilt {
+    /// Scenes are equal when their files say the same.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Prebuilt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Prebuilt")
+    }
+}
+
+/// A validated scene: the parts every world is built from, on either path, and the built spring bodies.
+struct Plan {
+    scheme: Scheme,
+    options: WorldOptions,
+    colliders: Vec<Collider>,
+    systems: Vec<SystemPlan>,
+    springs: SpringBodies,
+}
+
+/// One system's validated parts.
+struct SystemPlan {
+    /// JSON path prefix of its fields: `""` or `"systems[i]."`.
+    prefix: String,
+    name: String,
+    seed: u64,
+    particles: Vec<ParticleInit>,
+    /// The scene's forces, then its own.
+    forces: Vec<Force>,
+    emitters: Vec<Emitter>,
+    capacity: usize,
+    when_full: WhenFull,
+    /// The material between its particles if they collide.
+    pair: Option<Material>,
+    look: VisualMaterial,
+}
+
+impl Plan {
+    /// Why the fused path cannot take system `s`, if it cannot.
+    fn fused_refusal(&self, s: &SystemPlan) -> Result<(), String> {
+        if s.pair.is_some() {
+            return Err(format!(
+                "{}particle_collisions is on, which couples its particles (only the flat path integrates \
+                 particle-particle impacts)",
+                s.prefix
+            ));
+        }
+        FusedWorld::check(&self.scheme, &self.options, &s.forces, &self.colliders).map_err(|e| {
+            match e {
+                // The caller says what to use instead.
+                Error::InvalidInput { field, what } => {
+                    format!("{field}: {}", what.trim_end_matches("; use the flat path"))
+                }
+                other => other.to_string(),
+            }
+        })
+    }
+
+    /// System `s`'s flat world at t = 0 with its particles and emitters (allocates).
+    fn flat(&self, s: &SystemPlan) -> Result<World, Error> {
+        let mut world = World::new(
+            self.scheme.clone(),
+            self.options,
+            s.capacity,
+            s.forces.clone(),
+            self.colliders.clone(),
+        )?;
+        for p in &s.particles {
+            world.spawn(p);
+        }
+        world.set_emitters(s.emitters.clone(), s.seed, s.when_full);
+        world.set_particle_collisions(s.pair);
+        Ok(world)
+    }
+
+    /// System `s`'s fused world at t = 0 with its particles and emitters, built directly (allocates); the
+    /// same slots, ids and random stream as its flat world.
+    fn fused(&self, s: &SystemPlan) -> Result<FusedWorld, Error> {
+        let mut world = FusedWorld::new(
+            self.scheme.clone(),
+            self.options,
+            s.capacity,
+            s.forces.clone(),
+            self.colliders.clone(),
+            fused_options(s.capacity),
+        )?;
+        for p in &s.particles {
+            world.spawn(p);
+        }
+        world.set_emitters(s.emitters.clone(), SplitMix64::new(s.seed), s.when_full);
+        Ok(world)
+    }
+}
+
+/// The error of a fused `integrator.path` that cannot run system `s`, saying `why`.
+fn fused_error(named: bool, s: &SystemPlan, why: &str) -> Error {
+    let who = if named {
+        format!("system '{}' ({})", s.name, s.prefix.trim_end_matches('.'))
+    } else {
+        "this scene".to_string()
+    };
+    Error::invalid(
+        "integrator.path",
+        format!(
+            "\"fused\" cannot run {who}: {why}; use \"auto\" (fused where it can, flat elsewhere) or \"flat\""
+        ),
+    )
 }
 
 /// Threads of a fused world with `capacity` slots: one below the size where a pass forks (a pool of idle
@@ -623,26 +766,6 @@ fn fused_options(capacity: usize) -> FusedOptions {
     } else {
         o
     }
-}
-
-/// `world` (before its first step) on the fused path, or why it must stay flat; `prefix` is its JSON path
-/// prefix (`""` or `"systems[i]."`).
-fn fused_of(world: &World, prefix: &str) -> Result<FusedWorld, String> {
-    if world.particle_material().is_some() {
-        return Err(format!(
-            "{prefix}particle_collisions is on, which couples its particles (only the flat path integrates \
-             particle-particle impacts)"
-        ));
-    }
-    world
-        .to_fused(fused_options(world.pool.capacity()))
-        .map_err(|e| match e {
-            // The caller says what to use instead.
-            Error::InvalidInput { field, what } => {
-                format!("{field}: {}", what.trim_end_matches("; use the flat path"))
-            }
-            other => other.to_string(),
-        })
 }
 
 /// The forces of `specs`, validated; `prefix` is their JSON path prefix (`""` or `"systems[i]."`).
@@ -789,3 +912,9 @@ fn visual(spec: Option<&VisualSpec>, path: &str, index: usize) -> Result<VisualM
         )),
     }
 }
+
+// A loaded scene (with what it built) can be sent to and shared between threads.
+const _: fn() = || {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Scene>();
+};

@@ -38,13 +38,6 @@ impl Scene {
         path: PathSpec,
         mut observe: impl FnMut(&[System], bool),
     ) -> Result<SceneResult, Error> {
-        if !self.springs.is_empty() {
-            return Err(Error::invalid(
-                "springs",
-                "a scene with spring bodies runs them with Scene::run_springs (Baraff–Witkin's implicit \
-                 step), not with the particle systems' run",
-            ));
-        }
         let mut systems = self.build_systems_on(path)?;
         let dt = systems[0].sim.dt();
         let out_dt = self.integrator.output_dt.unwrap_or(dt);
@@ -77,7 +70,7 @@ impl Scene {
         mut observe: impl FnMut(f64, &SpringBodies),
     ) -> Result<SpringBodies, Error> {
         self.springs_path()?;
-        let mut bodies = SpringBodies::from_scene(self)?;
+        let mut bodies = self.build_springs()?;
         let frames = Frames::new(self.integrator.dt, self.duration)?;
         observe(0.0, &bodies);
         frames.run(|_, _, t, t_next| {

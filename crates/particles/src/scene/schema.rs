@@ -9,7 +9,7 @@ use serde::Deserialize;
 pub const FORMAT_VERSION: u32 = 1;
 
 /// A scene as written in JSON.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Must be 1.
@@ -59,11 +59,14 @@ pub struct Scene {
     /// Ropes and cloths integrated by Baraff–Witkin's implicit step (`crate::springs`, `docs/cloth.md`).
     #[serde(default)]
     pub springs: Vec<SpringBodySpec>,
+    /// What loading validated, for the first run (`scene/build.rs`); compares equal always.
+    #[serde(skip)]
+    pub(crate) prebuilt: super::build::Prebuilt,
 }
 
 /// One entry of `systems`: a named set of similar particles sharing the scene's integrator, forces and
 /// colliders.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SystemSpec {
     /// Unique, non-empty name.
@@ -95,7 +98,7 @@ pub struct SystemSpec {
 }
 
 /// `material`: a constant `{"color", "size"}` or keyframes `{"keys": [{"age", "color", "size"}, …]}`.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct VisualSpec {
     /// `#rrggbb` (constant form).
@@ -110,7 +113,7 @@ pub struct VisualSpec {
 }
 
 /// One keyframe of `material.keys`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct VisualKeySpec {
     /// Age \[s\] ≥ 0, increasing from key to key.
@@ -123,7 +126,7 @@ pub struct VisualKeySpec {
 }
 
 /// `view`: how `stepwise scene run --out` draws the scene.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ViewSpec {
     /// Frames, spread evenly over [0, duration] (default [`DEFAULT_FRAMES`]).
@@ -190,7 +193,7 @@ impl PathSpec {
 pub const DEFAULT_CAPACITY: usize = 10_000;
 
 /// `pool`: `{capacity, when_full}`.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PoolSpec {
     /// Slots (default: the initial particles, plus [`DEFAULT_CAPACITY`] if the scene has emitters).
@@ -213,7 +216,7 @@ pub enum WhenFullSpec {
 }
 
 /// `particle_material`: `{restitution, friction}`.
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
     /// e ∈ [0, 1] (default 0.5).
@@ -225,7 +228,7 @@ pub struct MaterialSpec {
 }
 
 /// An emitter's `shape`, tagged by `type`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum EmitterShapeSpec {
     /// `{"type":"point","at":[..]}`.
@@ -271,7 +274,7 @@ pub enum EmitterShapeSpec {
 }
 
 /// One entry of `emitters`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct EmitterSpec {
     /// Where particles are born.
@@ -330,7 +333,7 @@ fn default_rest_speed() -> f64 {
 }
 
 /// `integrator`: `{scheme, dt, output_dt}`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct IntegratorSpec {
     /// Scheme name, as `stepwise list` shows it.
@@ -346,7 +349,7 @@ pub struct IntegratorSpec {
 }
 
 /// One entry of `particles`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
     /// \[m\].
@@ -382,7 +385,7 @@ pub enum FalloffSpec {
 }
 
 /// One entry of `forces`, tagged by `type`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ForceSpec {
     /// `{"type":"gravity","g":[0,-9.81,0]}`.
@@ -453,7 +456,7 @@ fn default_softening() -> f64 {
 
 /// One entry of `colliders`, tagged by `type`; every collider takes `restitution` (default 0.5) and
 /// `friction` (default 0).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ColliderSpec {
     /// Plane through `origin` with `normal` (normalised on load).
@@ -522,7 +525,7 @@ fn half() -> f64 {
 // Spring bodies (`springs`, schema in `docs/cloth.md`).
 
 /// One entry of `springs`, tagged by `type`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum SpringBodySpec {
     /// A rope: `n` particles over `length` metres from `start` along `direction`, unstretched.
@@ -595,7 +598,7 @@ pub enum SpringBodySpec {
 }
 
 /// Options every spring body takes.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 pub struct CommonSpec {
     /// `"cholesky"` (default), `"mixed-cholesky"`, `"cg"` or `"lu"`.
     #[serde(default)]
@@ -612,7 +615,7 @@ pub struct CommonSpec {
 }
 
 /// A sinusoidal motion applied to every pin of a body.
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PinMotionSpec {
     /// \[m\].
@@ -622,7 +625,7 @@ pub struct PinMotionSpec {
 }
 
 /// Stiffness and damping of a spring family as written.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct KindSpec {
     /// \[N/m\] ≥ 0.

@@ -152,6 +152,29 @@ pub struct World {
 }
 
 impl World {
+    /// Every check of [`World::new`], without allocating a world (a scene checks its systems with it at
+    /// load and builds them at the run).
+    pub(crate) fn check(
+        scheme: &Scheme,
+        options: &WorldOptions,
+        forces: &[Force],
+        colliders: &[Collider],
+    ) -> Result<(), Error> {
+        check_world_inputs(options, forces, colliders)?;
+        if scheme.family() == stepwise_ode::schemes::Family::Verlet
+            && let Some(i) = forces.iter().position(Force::velocity_dependent)
+        {
+            return Err(Error::invalid(
+                format!("forces[{i}]"),
+                format!(
+                    "depends on velocity, which scheme {} cannot integrate; use a Runge-Kutta scheme such as rk4",
+                    scheme.name()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// A world with room for `capacity` particles. Fails if the scheme cannot integrate the forces (a
     /// velocity-dependent force with a Verlet-family scheme) or an option is out of range.
     pub fn new(
@@ -161,21 +184,8 @@ impl World {
         forces: Vec<Force>,
         colliders: Vec<Collider>,
     ) -> Result<Self, Error> {
-        check_world_inputs(&options, &forces, &colliders)?;
+        Self::check(&scheme, &options, &forces, &colliders)?;
         let velocity_dependent = forces.iter().any(Force::velocity_dependent);
-        if velocity_dependent && scheme.family() == stepwise_ode::schemes::Family::Verlet {
-            let i = forces
-                .iter()
-                .position(Force::velocity_dependent)
-                .unwrap_or(0);
-            return Err(Error::invalid(
-                format!("forces[{i}]"),
-                format!(
-                    "depends on velocity, which scheme {} cannot integrate; use a Runge-Kutta scheme such as rk4",
-                    scheme.name()
-                ),
-            ));
-        }
         let shapes = colliders.iter().map(|c| c.shape).collect();
         // Explicit Runge-Kutta, Verlet and splitting steps are elementwise in the state (no norms): inert
         // padding changes no bit of the living particles. Implicit, Rosenbrock and embedded schemes take

@@ -893,6 +893,37 @@ pub struct FusedWorld {
 }
 
 impl FusedWorld {
+    /// Whether the fused path takes these inputs: every check of [`FusedWorld::new`] but the thread options,
+    /// without allocating a world (a scene checks its systems with it at load and builds them at the run).
+    pub(crate) fn check(
+        scheme: &Scheme,
+        options: &WorldOptions,
+        forces: &[Force],
+        colliders: &[Collider],
+    ) -> Result<(), Error> {
+        Self::kernel(scheme, options, forces, colliders).map(|_| ())
+    }
+
+    /// The checks of [`FusedWorld::check`], with the kernel that steps these inputs.
+    fn kernel(
+        scheme: &Scheme,
+        options: &WorldOptions,
+        forces: &[Force],
+        colliders: &[Collider],
+    ) -> Result<Kernel, Error> {
+        check_world_inputs(options, forces, colliders)?;
+        if colliders.len() > MAX_COLLIDERS {
+            return Err(Error::invalid(
+                "colliders",
+                format!(
+                    "the fused path takes at most {MAX_COLLIDERS} colliders, got {}; use the flat path",
+                    colliders.len()
+                ),
+            ));
+        }
+        Kernel::of(scheme, forces)
+    }
+
     /// A world with room for `capacity` particles. Fails, naming the field, if the scheme is not a
     /// per-particle map the fused path runs, a force needs what the scheme cannot give, an option is out of
     /// range, or the thread pool cannot be built.
@@ -904,23 +935,13 @@ impl FusedWorld {
         colliders: Vec<Collider>,
         fused: FusedOptions,
     ) -> Result<Self, Error> {
-        check_world_inputs(&options, &forces, &colliders)?;
-        if colliders.len() > MAX_COLLIDERS {
-            return Err(Error::invalid(
-                "colliders",
-                format!(
-                    "the fused path takes at most {MAX_COLLIDERS} colliders, got {}; use the flat path",
-                    colliders.len()
-                ),
-            ));
-        }
         if fused.threads == 0 {
             return Err(Error::invalid("threads", "must be at least 1"));
         }
         if fused.task_slots == 0 {
             return Err(Error::invalid("task_slots", "must be at least 1"));
         }
-        let kernel = Kernel::of(&scheme, &forces)?;
+        let kernel = Self::kernel(&scheme, &options, &forces, &colliders)?;
         let threads = if fused.threads > 1 {
             Some(
                 rayon::ThreadPoolBuilder::new()

@@ -303,9 +303,9 @@ impl SpringBodies {
 impl Scene {
     /// The scheme of a scene with `springs` is Baraff and Witkin's linear-implicit Euler (the registry's
     /// first-order, fixed-step Rosenbrock method); then its bodies are built, which validates them.
-    pub(crate) fn validate_springs(&self) -> Result<(), Error> {
+    pub(crate) fn validate_springs(&self) -> Result<SpringBodies, Error> {
         if self.springs.is_empty() {
-            return Ok(());
+            return Ok(SpringBodies { bodies: Vec::new() });
         }
         // Spring bodies have one integrator; another name would be silently ignored.
         let baraff_witkin = stepwise_ode::schemes::registry::find(&self.integrator.scheme)
@@ -319,7 +319,7 @@ impl Scene {
                 ),
             ));
         }
-        SpringBodies::from_scene(self).map(|_| ())
+        SpringBodies::from_scene(self)
     }
 
     /// A scene with `springs` runs its bodies only: it holds no particles, emitters or systems, and (with
