@@ -5,9 +5,8 @@ use super::schema::*;
 use super::system::{Sim, System};
 use crate::collider::Shape;
 use crate::emit::Schedule;
-use crate::emit::{Emitter, EmitterShape, SplitMix64};
+use crate::emit::{Emitter, EmitterShape};
 use crate::force::{Falloff, Force, MagnetSource};
-use crate::fused::{FusedOptions, FusedWorld};
 use crate::impulse::Material;
 use crate::pool::ParticleInit;
 use crate::springs::SpringBodies;
@@ -16,7 +15,11 @@ use crate::world::{Collider, WhenFull, World, WorldOptions};
 use crate::{Error, Vec3};
 use stepwise_ode::Scheme;
 
+mod plan;
 mod springs;
+
+pub(crate) use plan::Prebuilt;
+use plan::{Built, Plan, SystemPlan, fused_error};
 
 pub use springs::SPRINGS_ONLY;
 
@@ -578,13 +581,7 @@ impl Scene {
     /// from the parts loading validated; a scene with `springs` is refused at `springs` (its bodies run with
     /// [`Scene::run_springs`]).
     pub fn build_systems_on(&self, path: PathSpec) -> Result<Vec<System>, Error> {
-        if !self.springs.is_empty() {
-            return Err(Error::invalid(
-                "springs",
-                "a scene with spring bodies runs them with Scene::run_springs (Baraff–Witkin's implicit \
-                 step), not with the particle systems' run",
-            ));
-        }
+        self.no_springs()?;
         let plan = self.take_plan()?;
         let named = !self.systems.is_empty();
         let mut systems = Vec::with_capacity(plan.systems.len());
@@ -610,161 +607,27 @@ impl Scene {
 
     /// Builds the flat world of the first system at t = 0 (all of a scene without `systems`) (allocates).
     pub fn build(&self) -> Result<World, Error> {
+        self.no_springs()?;
         let plan = self.take_plan()?;
         plan.flat(&plan.systems[0])
+    }
+
+    /// A scene with `springs` has no particle systems: its bodies run with [`Scene::run_springs`].
+    fn no_springs(&self) -> Result<(), Error> {
+        if self.springs.is_empty() {
+            return Ok(());
+        }
+        Err(Error::invalid(
+            "springs",
+            "a scene with spring bodies runs them with Scene::run_springs (Baraff–Witkin's implicit step), \
+             not with the particle systems' run",
+        ))
     }
 
     /// The scene's spring bodies at t = 0 (none for a scene without `springs`): the ones loading built to
     /// validate them, the first time (allocates).
     pub(super) fn build_springs(&self) -> Result<SpringBodies, Error> {
         Ok(self.take_plan()?.springs)
-    }
-}
-
-/// What loading validated, kept for the scene's first run so that a scene is validated once and built once.
-#[derive(Default)]
-pub(crate) struct Prebuilt(std::sync::Mutex<Option<Box<Built>>>);
-
-/// A scene as loaded and its plan.
-struct Built {
-    /// The scene the plan was made from: a scene changed since is planned again.
-    source: Box<Scene>,
-    plan: Plan,
-}
-
-impl Prebuilt {
-    fn lock(&self) -> std::sync::MutexGuard<'_, Option<Box<Built>>> {
-        // A panic elsewhere while holding the lock leaves nothing half-written: the value is replaced whole.
-        self.0.lock().unwrap_or_else(|e| e.into_inner())
-    }
-}
-
-impl Clone for Prebuilt {
-    /// A copy of a scene plans again at its first run (spring bodies cannot be copied).
-    fn clone(&self) -> Self {
-        Prebuilt::default()
-    }
-}
-
-impl PartialEq for Prebuilt {
-    /// Scenes are equal when their files say the same.
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-impl std::fmt::Debug for Prebuilt {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Prebuilt")
-    }
-}
-
-/// A validated scene: the parts every world is built from, on either path, and the built spring bodies.
-struct Plan {
-    scheme: Scheme,
-    options: WorldOptions,
-    colliders: Vec<Collider>,
-    systems: Vec<SystemPlan>,
-    springs: SpringBodies,
-}
-
-/// One system's validated parts.
-struct SystemPlan {
-    /// JSON path prefix of its fields: `""` or `"systems[i]."`.
-    prefix: String,
-    name: String,
-    seed: u64,
-    particles: Vec<ParticleInit>,
-    /// The scene's forces, then its own.
-    forces: Vec<Force>,
-    emitters: Vec<Emitter>,
-    capacity: usize,
-    when_full: WhenFull,
-    /// The material between its particles if they collide.
-    pair: Option<Material>,
-    look: VisualMaterial,
-}
-
-impl Plan {
-    /// Why the fused path cannot take system `s`, if it cannot.
-    fn fused_refusal(&self, s: &SystemPlan) -> Result<(), String> {
-        if s.pair.is_some() {
-            return Err(format!(
-                "{}particle_collisions is on, which couples its particles (only the flat path integrates \
-                 particle-particle impacts)",
-                s.prefix
-            ));
-        }
-        FusedWorld::check(&self.scheme, &self.options, &s.forces, &self.colliders).map_err(|e| {
-            match e {
-                // The caller says what to use instead.
-                Error::InvalidInput { field, what } => {
-                    format!("{field}: {}", what.trim_end_matches("; use the flat path"))
-                }
-                other => other.to_string(),
-            }
-        })
-    }
-
-    /// System `s`'s flat world at t = 0 with its particles and emitters (allocates).
-    fn flat(&self, s: &SystemPlan) -> Result<World, Error> {
-        let mut world = World::new(
-            self.scheme.clone(),
-            self.options,
-            s.capacity,
-            s.forces.clone(),
-            self.colliders.clone(),
-        )?;
-        for p in &s.particles {
-            world.spawn(p);
-        }
-        world.set_emitters(s.emitters.clone(), s.seed, s.when_full);
-        world.set_particle_collisions(s.pair);
-        Ok(world)
-    }
-
-    /// System `s`'s fused world at t = 0 with its particles and emitters, built directly (allocates); the
-    /// same slots, ids and random stream as its flat world.
-    fn fused(&self, s: &SystemPlan) -> Result<FusedWorld, Error> {
-        let mut world = FusedWorld::new(
-            self.scheme.clone(),
-            self.options,
-            s.capacity,
-            s.forces.clone(),
-            self.colliders.clone(),
-            fused_options(s.capacity),
-        )?;
-        for p in &s.particles {
-            world.spawn(p);
-        }
-        world.set_emitters(s.emitters.clone(), SplitMix64::new(s.seed), s.when_full);
-        Ok(world)
-    }
-}
-
-/// The error of a fused `integrator.path` that cannot run system `s`, saying `why`.
-fn fused_error(named: bool, s: &SystemPlan, why: &str) -> Error {
-    let who = if named {
-        format!("system '{}' ({})", s.name, s.prefix.trim_end_matches('.'))
-    } else {
-        "this scene".to_string()
-    };
-    Error::invalid(
-        "integrator.path",
-        format!(
-            "\"fused\" cannot run {who}: {why}; use \"auto\" (fused where it can, flat elsewhere) or \"flat\""
-        ),
-    )
-}
-
-/// Threads of a fused world with `capacity` slots: one below the size where a pass forks (a pool of idle
-/// threads would cost without helping), else the machine's.
-fn fused_options(capacity: usize) -> FusedOptions {
-    let o = FusedOptions::default();
-    if capacity < o.parallel_threshold {
-        FusedOptions::serial()
-    } else {
-        o
     }
 }
 

@@ -144,6 +144,55 @@ mod tests {
         Scene::from_json(&json, "two_systems").unwrap()
     }
 
+    /// Loading validates a scene once and keeps its plan; the first run builds from that plan. A second
+    /// run, or a run after a field changed, validates again: a changed field is never ignored and an
+    /// invalid one never runs. `duration`, which only the run reads, may change without a new plan.
+    #[test]
+    fn a_scene_is_validated_once_and_again_only_when_changed() {
+        let sc = two_systems(false);
+        assert!(sc.prebuilt.lock().is_some(), "loading keeps its plan");
+        let first = sc.run_systems(|_, _| {}).unwrap();
+        assert!(sc.prebuilt.lock().is_none(), "the first run takes it");
+        let again = sc.run_systems(|_, _| {}).unwrap();
+        assert_eq!((again.hash, again.steps), (first.hash, first.steps));
+
+        let mut bad = two_systems(false);
+        bad.integrator.dt = -1.0;
+        assert!(matches!(
+            bad.run_systems(|_, _| {}),
+            Err(Error::InvalidInput { field, .. }) if field == "integrator.dt"
+        ));
+        let mut finer = two_systems(false);
+        finer.integrator.dt = 0.005;
+        assert_eq!(finer.run_systems(|_, _| {}).unwrap().steps, 2 * first.steps);
+
+        let mut shorter = two_systems(false);
+        shorter.duration = 0.3;
+        let half = shorter.run_systems(|_, _| {}).unwrap();
+        assert_eq!(half.steps, first.steps / 2);
+        assert!(
+            shorter.prebuilt.lock().is_none(),
+            "a new duration keeps the plan"
+        );
+        // A copy of a loaded scene has no plan of its own and makes one at its run.
+        let copy = two_systems(false).clone();
+        assert!(copy.prebuilt.lock().is_none());
+        assert_eq!(copy.run_systems(|_, _| {}).unwrap().hash, first.hash);
+    }
+
+    /// A spring scene has no particle systems to build: asking for them is an error at `springs`, not
+    /// an empty default system.
+    #[test]
+    fn spring_scenes_build_no_particle_systems() {
+        let rope = Scene::from_json(ROPE, "rope.json").unwrap();
+        for r in [rope.build_systems().map(|_| ()), rope.build().map(|_| ())] {
+            assert!(
+                matches!(&r, Err(Error::InvalidInput { field, .. }) if field == "springs"),
+                "{r:?}"
+            );
+        }
+    }
+
     /// Auto runs the local systems fused and the coupled one flat, with the flat path's results to the bit;
     /// forced fused on the coupled one is an error at `integrator.path`.
     #[test]
