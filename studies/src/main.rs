@@ -33,6 +33,8 @@ struct Cli {
     command: Command,
 }
 
+// Parsed once per process: the size of the largest variant (solve's many flags) costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand, Debug)]
 enum Command {
     /// The seed's worked examples.
@@ -82,14 +84,33 @@ struct LogisticArgs {
 #[derive(Args, Debug)]
 struct SolveArgs {
     /// A zoo problem (see `stepwise list`), instead of --rhs.
-    #[arg(long, conflicts_with_all = ["rhs", "var"])]
+    #[arg(long, conflicts_with_all = ["rhs", "var", "accel"])]
     problem: Option<String>,
     /// Right-hand side of one equation, e.g. "6*y - 0.007*y^2"; repeat for systems (one per --var name).
     #[arg(long, allow_hyphen_values = true)]
     rhs: Vec<String>,
-    /// Comma-separated state variable names (default y, or y1, y2, ... for systems); t is the time.
+    /// Acceleration of one position variable, x'' = a(t, x, x_v) (x_v is the velocity of x); repeat for
+    /// systems, one per --var name. Instead of --rhs; the initial state is --x0 and --v0.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "rhs")]
+    accel: Vec<String>,
+    /// Comma-separated state variable names (default y, or y1, y2, ... for systems); with --accel the
+    /// position names (default x, or x1, x2, ...). t is the time.
     #[arg(long)]
     var: Option<String>,
+    /// A parameter of the expressions, NAME=VALUE; repeat, or several comma-separated (a=1,b=2). With
+    /// --problem: one of the zoo problem's constants (e.g. van-der-pol's mu).
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    param: Vec<String>,
+    /// Initial positions with --accel, comma-separated in --var order.
+    #[arg(long, allow_hyphen_values = true)]
+    x0: Option<String>,
+    /// Initial velocities with --accel, comma-separated in --var order.
+    #[arg(long, allow_hyphen_values = true)]
+    v0: Option<String>,
+    /// An energy E(t, variables, velocities, parameters): its value at every sample and its drift
+    /// max |E - E0| are added to the table, JSON and CSV.
+    #[arg(long, allow_hyphen_values = true)]
+    energy: Option<String>,
     /// Initial state, comma-separated (e.g. 1,0).
     #[arg(long, allow_hyphen_values = true)]
     y0: Option<String>,
@@ -123,9 +144,16 @@ struct SolveArgs {
     /// Print every work counter (steps, rejections, evaluations, Jacobians, LU, Newton) after the table.
     #[arg(long)]
     stats: bool,
-    /// Print CSV.
-    #[arg(long, conflicts_with = "json")]
-    csv: bool,
+    /// Print CSV, or write it to FILE (no value or `-`: stdout).
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
+    csv: Option<PathBuf>,
+    /// Also write a chart of the trajectory to this SVG file: every component against t, or the phase
+    /// portrait of --plot.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// The two components of a phase portrait for --svg, e.g. x,x_v.
+    #[arg(long, value_name = "A,B", requires = "svg")]
+    plot: Option<String>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -423,11 +451,49 @@ fn run(cli: Cli) -> Result<()> {
                 t_eval,
                 jacobian: a.jacobian,
                 trace: a.trace,
+                params: solve::parse_params(&a.param)?,
+                accel: a.accel,
+                x0: a
+                    .x0
+                    .as_deref()
+                    .map(|s| solve::parse_vector("--x0", s))
+                    .transpose()?,
+                v0: a
+                    .v0
+                    .as_deref()
+                    .map(|s| solve::parse_vector("--v0", s))
+                    .transpose()?,
+                energy: a.energy,
             };
+            let csv_stdout = a
+                .csv
+                .as_deref()
+                .is_some_and(|p| p == std::path::Path::new("-"));
+            if csv_stdout && a.json {
+                return Err(stepwise_studies::Error::arg(
+                    "--csv",
+                    "--csv without a file prints CSV, --json prints JSON: give --csv a FILE to have both",
+                )
+                .into());
+            }
+            let plot = a.plot.as_deref().map(solve::parse_vars);
+            // The chart's request is checked before the run, and the data computed before anything is drawn.
             let o = solve::solve(&spec)?;
+            let chart = a
+                .svg
+                .as_ref()
+                .map(|_| solve::chart(&o, plot.as_deref()))
+                .transpose()?;
+            if let (Some(p), Some(c)) = (&a.svg, &chart) {
+                write_svg(p, c)?;
+            }
+            match &a.csv {
+                Some(p) if !csv_stdout => write_atomic(p, solve::csv(&o).as_bytes())?,
+                _ => {}
+            }
             if a.json {
                 out(&to_json(&o))?;
-            } else if a.csv {
+            } else if csv_stdout {
                 out(&solve::csv(&o))?;
             } else {
                 out(&solve::table(&o, a.stats))?;

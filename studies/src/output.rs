@@ -21,12 +21,42 @@ pub fn prepare_dir(dir: &Path) -> Result<()> {
         })
 }
 
-/// Writes `bytes` to `path` atomically.
+/// The file a write to `path` lands in: a symlink's target (written through, so the link stays a link);
+/// `path` itself otherwise. Anything but a regular file (a directory, a device, a FIFO) is refused rather
+/// than replaced.
+fn write_target(path: &Path) -> std::io::Result<PathBuf> {
+    let mut p = path.to_path_buf();
+    // A bounded walk down a chain of links (a loop is an error, as the OS reports it).
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let t = std::fs::read_link(&p)?;
+                p = match p.parent() {
+                    Some(d) if t.is_relative() => d.join(t),
+                    _ => t,
+                };
+            }
+            Ok(m) if !m.is_file() => {
+                return Err(std::io::Error::other(
+                    "not a regular file; refusing to replace it",
+                ));
+            }
+            Ok(_) => return Ok(p),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(p),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// Writes `bytes` to `path` atomically. A symlink is written through (its target is replaced); a path that is
+/// not a regular file is an error, never replaced.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let err = |source| Error::Write {
         path: path.to_path_buf(),
         source,
     };
+    let path = &write_target(path).map_err(err)?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -145,6 +175,39 @@ mod tests {
         let mut c = Csv::new(&["a", "b"]);
         c.row(&["1", "x,y"]);
         assert_eq!(c.as_str(), "a,b\n1,\"x,y\"\n");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn atomic_write_goes_through_symlinks_and_spares_other_files() {
+        let d = tempfile::tempdir().unwrap();
+        let real = d.path().join("real.csv");
+        let link = d.path().join("link.csv");
+        std::fs::write(&real, "old").unwrap();
+        std::os::unix::fs::symlink("real.csv", &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read_to_string(&real).unwrap(), "new");
+        let sub = d.path().join("dir");
+        std::fs::create_dir(&sub).unwrap();
+        let e = format!("{:#}", anyhow_free(write_atomic(&sub, b"x").unwrap_err()));
+        assert!(e.contains("not a regular file"), "{e}");
+        assert!(sub.is_dir());
+    }
+
+    fn anyhow_free(e: Error) -> String {
+        let mut s = e.to_string();
+        let mut src = std::error::Error::source(&e);
+        while let Some(c) = src {
+            s.push_str(&format!(": {c}"));
+            src = c.source();
+        }
+        s
     }
 
     #[test]

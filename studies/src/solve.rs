@@ -1,7 +1,7 @@
 //! `stepwise solve`: an ODE typed on the command line (through exmex) or taken from the zoo, solved with a
 //! named scheme, with an optional trace of every Runge–Kutta stage.
 
-pub use crate::expr::{ExprProblem, check_syntax};
+pub use crate::expr::{Equations, ExprProblem, check_syntax};
 use crate::{Error, Result, fmt};
 use serde::Serialize;
 use stepwise_ode::jacobian::JacobianMethod;
@@ -133,6 +133,16 @@ pub struct SolveSpec {
     pub jacobian: Option<String>,
     /// Record every stage.
     pub trace: bool,
+    /// Parameters (`--param NAME=VALUE`), in the order given.
+    pub params: Vec<(String, f64)>,
+    /// Accelerations of a second-order system (`--accel`), one per position variable.
+    pub accel: Vec<String>,
+    /// Initial positions (`--x0`, with `--accel`).
+    pub x0: Option<Vec<f64>>,
+    /// Initial velocities (`--v0`, with `--accel`).
+    pub v0: Option<Vec<f64>>,
+    /// An energy expression to report per sample (`--energy`).
+    pub energy: Option<String>,
 }
 
 /// Work counters in the output.
@@ -187,6 +197,9 @@ pub struct TrajectoryPoint {
     pub t: f64,
     /// State.
     pub y: Vec<f64>,
+    /// The `--energy` expression's value at this sample.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<f64>,
 }
 
 /// The result of a solve.
@@ -196,6 +209,12 @@ pub struct SolveOutput {
     pub problem: String,
     /// The right-hand sides as typed (empty for zoo problems).
     pub rhs: Vec<String>,
+    /// The accelerations as typed (`--accel`; only then present).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub accel: Vec<String>,
+    /// The parameters: those given with `--param` for typed equations, every named constant of a zoo
+    /// problem (given or default).
+    pub params: std::collections::BTreeMap<String, f64>,
     /// Component names.
     pub components: Vec<String>,
     /// Scheme name.
@@ -224,6 +243,9 @@ pub struct SolveOutput {
     /// Every stage of every step, with `--trace`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trace: Option<Vec<StepTrace>>,
+    /// max |E − E₀| over the trajectory, with `--energy`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_drift: Option<f64>,
 }
 
 /// A run's stored states and work.
@@ -281,7 +303,13 @@ fn run_fixed<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
         .map_err(|e| Error::from_ode(e, Some("--scheme")))?;
     let jacobian = solver.jacobian_method().map(|m| m.name().to_string());
     let mut traj = Vec::new();
-    let obs = |t: f64, y: &[f64]| traj.push(TrajectoryPoint { t, y: y.to_vec() });
+    let obs = |t: f64, y: &[f64]| {
+        traj.push(TrajectoryPoint {
+            t,
+            y: y.to_vec(),
+            energy: None,
+        })
+    };
     let (stats, trace) = if s.spec.trace {
         let Solver::ExplicitRk(rk) = solver else {
             return Err(trace_error());
@@ -358,9 +386,17 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
     let dense_only = !opts.t_eval.is_empty();
     let out = integrate_adaptive(p, solver.as_mut(), s.t_end, &opts, |sample| match sample {
         Sample::Start { t, y } | Sample::Step { t, y } if !dense_only => {
-            traj.push(TrajectoryPoint { t, y: y.to_vec() })
+            traj.push(TrajectoryPoint {
+                t,
+                y: y.to_vec(),
+                energy: None,
+            })
         }
-        Sample::Dense { t, y } if dense_only => traj.push(TrajectoryPoint { t, y: y.to_vec() }),
+        Sample::Dense { t, y } if dense_only => traj.push(TrajectoryPoint {
+            t,
+            y: y.to_vec(),
+            energy: None,
+        }),
         _ => {}
     })
     .map_err(|e| match e {
@@ -424,12 +460,68 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
             run_fixed(p, setup)
         }
     };
-    let (problem, rhs, components, t0, h, r) = match (&spec.problem, spec.rhs.is_empty()) {
+    let params: std::collections::BTreeMap<String, f64>;
+    let mut energy_of: Option<ExprProblem> = None;
+    let (problem, rhs, components, t0, h, mut r) = match (&spec.problem, spec.rhs.is_empty()) {
         (Some(_), false) => {
             return Err(Error::arg(
                 "--problem",
                 "give either --problem or --rhs, not both",
             ));
+        }
+        (None, true) if !spec.accel.is_empty() => {
+            let names = match &spec.vars {
+                Some(v) => v.clone(),
+                None if spec.accel.len() == 1 => vec!["x".into()],
+                None => (1..=spec.accel.len()).map(|i| format!("x{i}")).collect(),
+            };
+            if spec.y0.is_some() {
+                return Err(Error::arg(
+                    "--y0",
+                    "with --accel give the initial positions with --x0 and velocities with --v0",
+                ));
+            }
+            let p = ExprProblem::from_equations(&Equations {
+                accel: &spec.accel,
+                vars: &names,
+                params: &spec.params,
+                energy: spec.energy.as_deref(),
+                ..Equations::default()
+            })?;
+            let mut y0 = Vec::new();
+            for (flag, v) in [("--x0", &spec.x0), ("--v0", &spec.v0)] {
+                let v = v.as_ref().ok_or_else(|| {
+                    Error::arg(
+                        flag,
+                        format!(
+                            "{flag} is required with --accel (comma-separated, in --var order)"
+                        ),
+                    )
+                })?;
+                if v.len() != names.len() {
+                    return Err(Error::arg(
+                        flag,
+                        format!(
+                            "{} value(s) given but there are {} position(s) ({})",
+                            v.len(),
+                            names.len(),
+                            names.join(", ")
+                        ),
+                    ));
+                }
+                y0.extend_from_slice(v);
+            }
+            let (t0, r) = run_typed(&p, &y0, spec, &scheme, &run, &check_finite)?;
+            params = p.params().iter().cloned().collect();
+            energy_of = Some(p);
+            (
+                "rhs".to_string(),
+                vec![],
+                energy_of.as_ref().expect("set").names().to_vec(),
+                t0,
+                spec.h,
+                r,
+            )
         }
         (None, true) => {
             return Err(Error::arg(
@@ -438,7 +530,55 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
             ));
         }
         (Some(name), true) => {
-            let e = zoo::get(name).map_err(|e| Error::arg("--problem", e.to_string()))?;
+            for (flag, given) in [
+                ("--energy", spec.energy.is_some()),
+                ("--x0", spec.x0.is_some()),
+                ("--v0", spec.v0.is_some()),
+            ] {
+                if given {
+                    return Err(Error::arg(
+                        flag,
+                        format!(
+                            "{flag} applies to typed equations (--rhs, --accel), not to --problem"
+                        ),
+                    ));
+                }
+            }
+            let pairs: Vec<(&str, f64)> =
+                spec.params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+            let e = zoo::get_with(name, &pairs).map_err(|e| {
+                // An unknown problem is the --problem flag's fault, an unknown parameter --param's.
+                let flag = if zoo::NAMES.contains(&name.as_str()) {
+                    "--param"
+                } else {
+                    "--problem"
+                };
+                Error::arg(flag, e.to_string())
+            })?;
+            for (p, v) in &spec.params {
+                if !v.is_finite() {
+                    return Err(Error::arg(
+                        "--param",
+                        format!("'{p}' has the value {v}, not a finite number"),
+                    ));
+                }
+            }
+            let info = zoo::REGISTRY
+                .iter()
+                .find(|i| i.name == name)
+                .expect("get succeeded");
+            params = info
+                .params()
+                .iter()
+                .map(|p| {
+                    let v = spec
+                        .params
+                        .iter()
+                        .find(|(n, _)| n == p.name)
+                        .map_or(p.default, |x| x.1);
+                    (p.name.to_string(), v)
+                })
+                .collect();
             let t0 = check_finite("--t0", spec.t0.unwrap_or(e.t0))?;
             let y0 = spec.y0.clone().unwrap_or_else(|| e.y0.clone());
             if y0.len() != e.y0.len() {
@@ -480,7 +620,21 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 None if spec.rhs.len() == 1 => vec!["y".into()],
                 None => (1..=spec.rhs.len()).map(|i| format!("y{i}")).collect(),
             };
-            let p = ExprProblem::new(&spec.rhs, &names)?;
+            for (flag, given) in [("--x0", spec.x0.is_some()), ("--v0", spec.v0.is_some())] {
+                if given {
+                    return Err(Error::arg(
+                        flag,
+                        format!("{flag} gives the initial state of --accel; with --rhs use --y0"),
+                    ));
+                }
+            }
+            let p = ExprProblem::from_equations(&Equations {
+                rhs: &spec.rhs,
+                vars: &names,
+                params: &spec.params,
+                energy: spec.energy.as_deref(),
+                ..Equations::default()
+            })?;
             let y0 = spec
                 .y0
                 .clone()
@@ -496,27 +650,43 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                     ),
                 ));
             }
-            let t0 = check_finite("--t0", spec.t0.unwrap_or(0.0))?;
-            let t_end = check_finite(
-                "--t-end",
-                spec.t_end
-                    .ok_or_else(|| Error::arg("--t-end", "the end time is required with --rhs"))?,
-            )?;
-            let setup = Setup {
-                scheme: &scheme,
-                t0,
-                y0: &y0,
-                t_end,
-                h: spec.h,
-                spec,
-            };
-            let r = run(&p, &setup)?;
+            let (t0, r) = run_typed(&p, &y0, spec, &scheme, &run, &check_finite)?;
+            params = p.params().iter().cloned().collect();
+            energy_of = Some(p);
             ("rhs".to_string(), spec.rhs.clone(), names, t0, spec.h, r)
         }
     };
+    // The energy is evaluated on the stored samples after the run: the solve itself is untouched by it.
+    let mut energy_drift = None;
+    if let Some(p) = energy_of.as_ref().filter(|p| p.has_energy()) {
+        let mut e0 = None;
+        let mut drift = 0.0f64;
+        for pt in &mut r.trajectory {
+            let e = p.energy(pt.t, &pt.y).unwrap_or(f64::NAN);
+            pt.energy = Some(e);
+            let e0 = *e0.get_or_insert(e);
+            // NaN propagates (max would drop it): a non-finite energy is reported, not hidden.
+            let d = (e - e0).abs();
+            drift = if d.is_nan() || drift.is_nan() {
+                f64::NAN
+            } else {
+                drift.max(d)
+            };
+        }
+        if drift.is_nan() {
+            return Err(Error::arg(
+                "--energy",
+                "the energy is not a finite number along the trajectory (a domain error such as ln of a negative number)",
+            ));
+        }
+        energy_drift = Some(drift);
+    }
     Ok(SolveOutput {
         problem,
         rhs,
+        accel: spec.accel.clone(),
+        params,
+        energy_drift,
         components,
         scheme: scheme.name().to_string(),
         adaptive,
@@ -531,6 +701,63 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
         trajectory: r.trajectory,
         trace: r.trace,
     })
+}
+
+/// Runs a typed problem: the start and end time from the spec (the end time is required), then the solve.
+fn run_typed(
+    p: &ExprProblem,
+    y0: &[f64],
+    spec: &SolveSpec,
+    scheme: &Scheme,
+    run: &dyn Fn(&dyn Problem, &Setup<'_>) -> Result<Run>,
+    check_finite: &dyn Fn(&str, f64) -> Result<f64>,
+) -> Result<(f64, Run)> {
+    let t0 = check_finite("--t0", spec.t0.unwrap_or(0.0))?;
+    let t_end = check_finite(
+        "--t-end",
+        spec.t_end.ok_or_else(|| {
+            Error::arg("--t-end", "the end time is required with --rhs and --accel")
+        })?,
+    )?;
+    let setup = Setup {
+        scheme,
+        t0,
+        y0,
+        t_end,
+        h: spec.h,
+        spec,
+    };
+    Ok((t0, run(p, &setup)?))
+}
+
+/// Parses `--param` values: `NAME=VALUE`, several comma-separated in one (`a=1,b=2`); a value in any
+/// spelling of a number (`2`, `.5`, `1e-3`, `-3E+7`).
+pub fn parse_params(values: &[String]) -> Result<Vec<(String, f64)>> {
+    let mut out = Vec::new();
+    for s in values {
+        for item in s.split(',') {
+            let item = item.trim();
+            let Some((n, v)) = item.split_once('=') else {
+                return Err(Error::arg(
+                    "--param",
+                    format!("'{item}' is not NAME=VALUE (e.g. --param mu=1e3, or --param a=1,b=2)"),
+                ));
+            };
+            let (n, v) = (n.trim(), v.trim());
+            let x = v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    Error::arg(
+                        "--param",
+                        format!("the value of '{n}' is '{v}', not a finite number"),
+                    )
+                })?;
+            out.push((n.to_string(), x));
+        }
+    }
+    Ok(out)
 }
 
 /// Parses a comma-separated list of numbers for `flag`.
@@ -608,12 +835,16 @@ pub fn table(o: &SolveOutput, stats: bool) -> String {
     }
     let mut header = vec!["t".to_string()];
     header.extend(o.components.iter().cloned());
+    if o.energy_drift.is_some() {
+        header.push("energy".into());
+    }
     let rows: Vec<Vec<String>> = o
         .trajectory
         .iter()
         .map(|p| {
             let mut r = vec![fmt::sig(p.t, 10)];
             r.extend(p.y.iter().map(|v| fmt::sig(*v, 10)));
+            r.extend(p.energy.map(|e| fmt::sig(e, 10)));
             r
         })
         .collect();
@@ -637,6 +868,9 @@ pub fn table(o: &SolveOutput, stats: bool) -> String {
         o.stats.rejected,
         o.stats.rhs_evals
     ));
+    if let Some(d) = o.energy_drift {
+        s.push_str(&format!("energy drift max |E - E0| = {}\n", fmt::sig(d, 4)));
+    }
     if stats {
         let st = &o.stats;
         let rows: Vec<Vec<String>> = [
@@ -671,13 +905,104 @@ pub fn table(o: &SolveOutput, stats: bool) -> String {
 pub fn csv(o: &SolveOutput) -> String {
     let mut header = vec!["t".to_string()];
     header.extend(o.components.iter().cloned());
+    if o.energy_drift.is_some() {
+        header.push("energy".into());
+    }
     let mut c = crate::output::Csv::new(&header);
     for p in &o.trajectory {
         let mut r = vec![crate::output::num(p.t)];
         r.extend(p.y.iter().map(|v| crate::output::num(*v)));
+        r.extend(p.energy.map(crate::output::num));
         c.row(&r);
     }
     c.as_str().to_string()
+}
+
+/// An axis label for a component: a velocity of second-order input says whose.
+fn axis_name(o: &SolveOutput, c: &str) -> String {
+    match c.strip_suffix("_v") {
+        Some(x) if !o.accel.is_empty() && o.components.iter().any(|n| n == x) => {
+            format!("{c} (velocity of {x})")
+        }
+        _ => c.to_string(),
+    }
+}
+
+/// The chart of a solve (from its data; no solver runs here): every component against t, or with `phase`
+/// = `[a, b]` the phase portrait of component b against component a, with the start marked.
+pub fn chart(o: &SolveOutput, phase: Option<&[String]>) -> Result<crate::plot::Chart> {
+    use crate::plot::{Axis, Chart, Item, color};
+    let what = if o.problem == "rhs" {
+        "typed equations".to_string()
+    } else {
+        o.problem.clone()
+    };
+    let how = if o.adaptive {
+        format!("rtol {}", fmt::sig(o.rtol.unwrap_or(f64::NAN), 3))
+    } else {
+        format!("h = {}", o.h.map_or("?".into(), |h| fmt::sig(h, 4)))
+    };
+    let index = |name: &str| {
+        o.components.iter().position(|c| c == name).ok_or_else(|| {
+            Error::arg(
+                "--plot",
+                format!(
+                    "'{name}' is no component; the components are {}",
+                    o.components.join(", ")
+                ),
+            )
+        })
+    };
+    match phase {
+        Some(ab) => {
+            let [a, b] = ab else {
+                return Err(Error::arg(
+                    "--plot",
+                    format!(
+                        "give two components, e.g. --plot {}",
+                        o.components.join(",")
+                    ),
+                ));
+            };
+            let (i, j) = (index(a)?, index(b)?);
+            let pts: Vec<(f64, f64)> = o.trajectory.iter().map(|p| (p.y[i], p.y[j])).collect();
+            let mut c = Chart::new(
+                format!("Phase portrait, {} ({what}, {how})", o.scheme),
+                Axis::fit(axis_name(o, a), pts.iter().map(|p| p.0)),
+                Axis::fit(axis_name(o, b), pts.iter().map(|p| p.1)),
+            );
+            let start = pts[0];
+            c.items.push(Item::line(
+                pts,
+                color(0),
+                format!(
+                    "({a}, {b}) from t = {} to {}",
+                    fmt::sig(o.t0, 4),
+                    fmt::sig(o.t, 4)
+                ),
+            ));
+            c.items
+                .push(Item::line(vec![start], color(1), "start").with_markers(5));
+            Ok(c)
+        }
+        None => {
+            let all = o.trajectory.iter().flat_map(|p| p.y.iter().copied());
+            let mut c = Chart::new(
+                format!("Solution, {} ({what}, {how})", o.scheme),
+                Axis::fit("time t", o.trajectory.iter().map(|p| p.t)),
+                Axis::fit(o.components.join(", "), all),
+            );
+            for (k, name) in o.components.iter().enumerate() {
+                let pts = o.trajectory.iter().map(|p| (p.t, p.y[k])).collect();
+                c.items.push(Item::line(pts, color(k), name.as_str()));
+            }
+            if let Some(d) = o.energy_drift {
+                c.notes
+                    .push(format!("energy drift max |E - E0| = {}", fmt::sig(d, 3)));
+            }
+            Ok(c)
+        }
+    }
 }
 
 #[cfg(test)]

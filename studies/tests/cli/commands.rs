@@ -5,14 +5,14 @@ use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn stepwise(args: &[&str]) -> Output {
+pub(crate) fn stepwise(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_stepwise"))
         .args(args)
         .output()
         .expect("the binary runs")
 }
 
-fn ok_json(args: &[&str]) -> Value {
+pub(crate) fn ok_json(args: &[&str]) -> Value {
     let o = stepwise(args);
     assert!(
         o.status.success(),
@@ -27,7 +27,7 @@ fn ok_json(args: &[&str]) -> Value {
     serde_json::from_slice(&o.stdout).expect("stdout is JSON")
 }
 
-fn failure(args: &[&str], code: i32) -> String {
+pub(crate) fn failure(args: &[&str], code: i32) -> String {
     let o = stepwise(args);
     assert_eq!(
         o.status.code(),

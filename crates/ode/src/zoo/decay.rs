@@ -1,6 +1,6 @@
 //! Linear decay p' = λp, the seed's (`decay`).
 
-use super::{Reference, ZooEntry, ZooInfo};
+use super::{Reference, ZooEntry, ZooInfo, ZooParam, ZooParams};
 use crate::problem::{Problem, Scalar, ScalarRhs};
 
 /// The `decay` row of the zoo registry.
@@ -8,6 +8,16 @@ pub(super) const INFO: ZooInfo = ZooInfo {
     name: "decay",
     summary: "the seed's p' = -10p, p0 = 1 (exact, linear)",
     build: entry,
+};
+
+/// The `decay` rate λ, settable by name.
+pub(super) const PARAMS: ZooParams = ZooParams {
+    problem: INFO.name,
+    params: &[ZooParam {
+        name: "lambda",
+        default: -10.0,
+    }],
+    build: |v| Box::new(Decay { lambda: v[0] }),
 };
 
 fn entry() -> ZooEntry {

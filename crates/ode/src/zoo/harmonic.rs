@@ -1,6 +1,6 @@
 //! The harmonic oscillator (`harmonic`).
 
-use super::{Reference, ZooEntry, ZooInfo};
+use super::{Reference, ZooEntry, ZooInfo, ZooParam, ZooParams};
 use crate::problem::{Problem, Scalar, ScalarRhs, SecondOrder};
 
 /// The `harmonic` row of the zoo registry.
@@ -8,6 +8,16 @@ pub(super) const INFO: ZooInfo = ZooInfo {
     name: "harmonic",
     summary: "harmonic oscillator q'' = -q, (q, v) = (1, 0) (exact, linear)",
     build: entry,
+};
+
+/// The `harmonic` constant ω, settable by name.
+pub(super) const PARAMS: ZooParams = ZooParams {
+    problem: INFO.name,
+    params: &[ZooParam {
+        name: "omega",
+        default: 1.0,
+    }],
+    build: |v| Box::new(Harmonic { omega: v[0] }),
 };
 
 fn entry() -> ZooEntry {

@@ -1,6 +1,6 @@
 //! The Lorenz system (`lorenz`).
 
-use super::{Reference, ZooEntry, ZooInfo};
+use super::{Reference, ZooEntry, ZooInfo, ZooParam, ZooParams};
 use crate::problem::{Problem, Scalar, ScalarRhs};
 
 /// The `lorenz` row of the zoo registry.
@@ -8,6 +8,32 @@ pub(super) const INFO: ZooInfo = ZooInfo {
     name: "lorenz",
     summary: "Lorenz system (10, 28, 8/3) from (1, 1, 1) to t = 2 (high-accuracy reference)",
     build: entry,
+};
+
+/// The `lorenz` constants σ, ρ, β, settable by name.
+pub(super) const PARAMS: ZooParams = ZooParams {
+    problem: INFO.name,
+    params: &[
+        ZooParam {
+            name: "sigma",
+            default: Lorenz::CLASSIC.sigma,
+        },
+        ZooParam {
+            name: "rho",
+            default: Lorenz::CLASSIC.rho,
+        },
+        ZooParam {
+            name: "beta",
+            default: Lorenz::CLASSIC.beta,
+        },
+    ],
+    build: |v| {
+        Box::new(Lorenz {
+            sigma: v[0],
+            rho: v[1],
+            beta: v[2],
+        })
+    },
 };
 
 fn entry() -> ZooEntry {

@@ -55,7 +55,7 @@ pub use linear::Linear;
 pub use logistic::Logistic;
 pub use lorenz::Lorenz;
 pub use lorenz96::Lorenz96;
-pub use registry::{NAMES, REGISTRY, ZooInfo, all, get};
+pub use registry::{NAMES, PARAMETERS, REGISTRY, ZooInfo, all, get, get_with};
 pub use riccati::Riccati;
 pub use robertson::{ROBERTSON_SOURCE, Robertson};
 pub use sine::Sine;
@@ -74,6 +74,26 @@ pub enum Reference {
         /// How the values were obtained.
         source: &'static str,
     },
+}
+
+/// A named constant of a zoo problem (van der Pol's μ), as `stepwise solve --param` sets it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZooParam {
+    /// The name on the command line.
+    pub name: &'static str,
+    /// The standard value (the one of the zoo entry and its reference).
+    pub default: f64,
+}
+
+/// A zoo problem's named constants and how to build its right-hand side with other values.
+#[derive(Debug, Clone, Copy)]
+pub struct ZooParams {
+    /// The problem's zoo name.
+    pub problem: &'static str,
+    /// Its constants, in the order `build` takes them.
+    pub params: &'static [ZooParam],
+    /// The right-hand side with these values (one per entry of `params`).
+    pub build: fn(&[f64]) -> Box<dyn Problem + Send + Sync>,
 }
 
 /// A named initial value problem: the right-hand side, the initial state, the span and the reference.

@@ -1,6 +1,6 @@
 //! The van der Pol oscillator, unscaled μ = 1000 (`van-der-pol`).
 
-use super::{Reference, ZooEntry, ZooInfo};
+use super::{Reference, ZooEntry, ZooInfo, ZooParam, ZooParams};
 use crate::problem::{Problem, Scalar, ScalarRhs, SecondOrder};
 
 /// The `van-der-pol` row of the zoo registry.
@@ -8,6 +8,16 @@ pub(super) const INFO: ZooInfo = ZooInfo {
     name: "van-der-pol",
     summary: "van der Pol oscillator, unscaled mu = 1000, from (2, 0) to t = 500 along the slow manifold (stiff; high-accuracy reference)",
     build: entry,
+};
+
+/// The `van-der-pol` constant μ, settable by name.
+pub(super) const PARAMS: ZooParams = ZooParams {
+    problem: INFO.name,
+    params: &[ZooParam {
+        name: "mu",
+        default: VanDerPol::STIFF.mu,
+    }],
+    build: |v| Box::new(VanDerPol { mu: v[0] }),
 };
 
 fn entry() -> ZooEntry {
