@@ -8,7 +8,7 @@
 //! - a plot layer that turns the data into a [`plot::Chart`] and then into SVG; it never calls a solver.
 //!
 //! [`reproduce`] runs every study and writes its SVG and JSON and an `index.html` gallery. [`solve`] turns
-//! right-hand sides typed on the command line into a [`stepwise_ode::Problem`] (through exmex).
+//! right-hand sides typed on the command line into a [`stepwise_ode::Problem`] (through [`expr`]).
 //!
 //! ```
 //! use stepwise_studies::studies::logistic::{LogisticConfig, run};

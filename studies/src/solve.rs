@@ -1,4 +1,4 @@
-//! `stepwise solve`: an ODE typed on the command line (through exmex) or taken from the zoo, solved with a
+//! `stepwise solve`: an ODE typed on the command line (through [`crate::expr`]) or taken from the zoo, solved with a
 //! named scheme, with an optional trace of every Runge–Kutta stage.
 
 pub use crate::expr::{Equations, ExprProblem, check_syntax};
@@ -227,7 +227,7 @@ pub struct SolveOutput {
     pub rtol: Option<f64>,
     /// Absolute tolerance of an adaptive run (`null` for fixed steps).
     pub atol: Option<f64>,
-    /// How an implicit scheme obtained the Jacobian: `analytic` (the zoo's, or exmex's symbolic derivatives of
+    /// How an implicit scheme obtained the Jacobian: `analytic` (the zoo's, or the symbolic derivatives of the typed
     /// `--rhs`), `finite-difference` or `dual`; `null` for explicit schemes.
     pub jacobian: Option<String>,
     /// Start time.

@@ -50,7 +50,8 @@ pub enum F2 {
     Max,
 }
 
-/// The functions by name (`log` is the natural logarithm, `signum` the same as `sign`, as exmex named them).
+/// The functions by name (`log` is the natural logarithm and `signum` the same as `sign`: the names the
+/// earlier exmex-based parser accepted keep working).
 pub const FUNCTIONS: &[(&str, Fun)] = &[
     ("sin", Fun::One(F1::Sin)),
     ("cos", Fun::One(F1::Cos)),
