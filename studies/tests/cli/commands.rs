@@ -411,7 +411,7 @@ fn solve_implicit_schemes_with_symbolic_jacobian() {
         let d = run(scheme, None);
         assert_eq!(
             d["jacobian"], "analytic",
-            "{scheme}: exmex differentiates --rhs"
+            "{scheme}: the expression front end differentiates --rhs"
         );
         assert_eq!(d["stats"]["steps"], 100);
         assert!(d["stats"]["jac_evals"].as_u64().unwrap() >= 1);
