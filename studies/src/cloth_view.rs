@@ -183,7 +183,7 @@ pub fn render(
     name: &str,
     scene: &Scene,
     frames: Option<usize>,
-) -> Result<crate::reproduce::WrittenScene> {
+) -> Result<crate::view_scene::WrittenScene> {
     let dir = out.join("scenes").join(name);
     // A quick run (frames given) keeps the first QUICK_DURATION seconds: a 32×32 cloth costs tens of
     // milliseconds a step even optimised.
@@ -193,7 +193,7 @@ pub fn render(
     }
     let scene = &scene;
     let w = write(&dir, name, scene, frames.unwrap_or(FRAMES), name)?;
-    Ok(crate::reproduce::WrittenScene {
+    Ok(crate::view_scene::WrittenScene {
         name: name.to_string(),
         html: format!("scenes/{name}/{}", w.html),
         // Two thirds in, like the particle scenes: the bodies have moved.

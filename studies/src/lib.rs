@@ -123,3 +123,116 @@ impl Error {
 
 /// Result alias of the studies.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// The library's top-level modules import one another without a circle (checked from the sources, comment
+/// lines skipped): the module graph is a layering, so each module can be read after the ones it uses.
+#[cfg(test)]
+mod layout {
+    use std::collections::BTreeMap;
+    use std::path::Path;
+
+    /// Top-level module → the top-level modules its files name as `crate::<module>`.
+    fn graph() -> BTreeMap<String, Vec<String>> {
+        fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+            for e in std::fs::read_dir(dir).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    files(&p, out);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    out.push(p);
+                }
+            }
+        }
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut all = Vec::new();
+        files(&src, &mut all);
+        let module = |p: &Path| {
+            let rel = p.strip_prefix(&src).unwrap();
+            let first = rel
+                .components()
+                .next()
+                .unwrap()
+                .as_os_str()
+                .to_string_lossy();
+            first.trim_end_matches(".rs").to_string()
+        };
+        let mut g: BTreeMap<String, Vec<String>> = BTreeMap::new();
+        for p in &all {
+            let m = module(p);
+            if m == "lib" || m == "main" {
+                continue;
+            }
+            let text = std::fs::read_to_string(p).unwrap();
+            for line in text.lines().filter(|l| !l.trim_start().starts_with("//")) {
+                let mut rest = line;
+                while let Some(i) = rest.find("crate::") {
+                    rest = &rest[i + "crate::".len()..];
+                    // `crate::{a::x, b}` names every module in the braces.
+                    let names: Vec<&str> = match rest.strip_prefix('{') {
+                        Some(inner) => inner
+                            .split(',')
+                            .map(|s| s.trim().split("::").next().unwrap_or(""))
+                            .collect(),
+                        None => vec![
+                            rest.split(|c: char| !c.is_alphanumeric() && c != '_')
+                                .next()
+                                .unwrap_or(""),
+                        ],
+                    };
+                    for n in names {
+                        let n = n.trim_matches(|c: char| !c.is_alphanumeric() && c != '_');
+                        let is_module =
+                            src.join(format!("{n}.rs")).exists() || src.join(n).is_dir();
+                        if is_module && n != m {
+                            let e = g.entry(m.clone()).or_default();
+                            if !e.iter().any(|x| x == n) {
+                                e.push(n.to_string());
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn no_import_circle_between_top_level_modules() {
+        let g = graph();
+        assert!(
+            g.contains_key("reproduce"),
+            "the scan found no imports: {g:?}"
+        );
+        // Depth-first search; a module met again while on the stack closes a circle.
+        fn visit(
+            m: &str,
+            g: &BTreeMap<String, Vec<String>>,
+            stack: &mut Vec<String>,
+            done: &mut Vec<String>,
+        ) -> Option<Vec<String>> {
+            if let Some(i) = stack.iter().position(|s| s == m) {
+                let mut circle = stack[i..].to_vec();
+                circle.push(m.to_string());
+                return Some(circle);
+            }
+            if done.iter().any(|d| d == m) {
+                return None;
+            }
+            stack.push(m.to_string());
+            for n in g.get(m).into_iter().flatten() {
+                if let Some(c) = visit(n, g, stack, done) {
+                    return Some(c);
+                }
+            }
+            stack.pop();
+            done.push(m.to_string());
+            None
+        }
+        let (mut stack, mut done) = (Vec::new(), Vec::new());
+        for m in g.keys() {
+            if let Some(c) = visit(m, &g, &mut stack, &mut done) {
+                panic!("import circle: {}", c.join(" → "));
+            }
+        }
+    }
+}

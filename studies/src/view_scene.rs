@@ -5,12 +5,69 @@ use crate::Result;
 use crate::output::prepare_dir;
 use crate::plot::Color;
 use crate::view::{Dot, Frame as ViewFrame, Movie, MovieFiles, Outline, Polyline, write_movie};
+use serde::Serialize;
 use std::path::Path;
 use stepwise_particles::frames::{Frame, Recorder};
 use stepwise_particles::scene::{System, View};
 use stepwise_particles::visual::{Rgb, VisualMaterial};
 use stepwise_particles::world::ParticleView;
 use stepwise_particles::{Scene, SceneResult, Shape};
+
+/// One rendered scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct WrittenScene {
+    /// Scene name.
+    pub name: String,
+    /// The player page, relative to the output directory.
+    pub html: String,
+    /// The frame shown in the gallery (two thirds in), relative to the output directory.
+    pub poster: String,
+    /// Frames written.
+    pub frames: usize,
+    /// Bytes written (frames and page).
+    pub bytes: usize,
+    /// Simulated time \[s\].
+    pub duration: f64,
+    /// Particles emitted (all systems).
+    pub emitted: u64,
+    /// Impacts located (all systems).
+    pub impacts: usize,
+    /// Each particle system and the path it ran on, as in `stepwise scene run --json`; empty for a scene of
+    /// spring bodies, which Baraff–Witkin's implicit step integrates (neither particle path applies).
+    pub systems: Vec<ScenePath>,
+}
+
+/// The integration path one particle system of a rendered scene took.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ScenePath {
+    /// The system's name (`"default"` for a scene without `systems`).
+    pub name: String,
+    /// `"fused"` or `"flat"`.
+    pub path: String,
+    /// Why the system ran on the flat path (absent on the fused path).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flat_reason: Option<String>,
+}
+
+impl WrittenScene {
+    /// One line saying how the scene was integrated: `fused`, `flat (why)`, `fused; grains flat (why)`
+    /// per system when they differ, or the spring bodies' implicit step.
+    pub fn paths_summary(&self) -> String {
+        let one = |s: &ScenePath| match &s.flat_reason {
+            Some(why) => format!("{} ({why})", s.path),
+            None => s.path.clone(),
+        };
+        match self.systems.as_slice() {
+            [] => "spring bodies, Baraff–Witkin's implicit step".to_string(),
+            [s] => one(s),
+            many => many
+                .iter()
+                .map(|s| format!("{} {}", s.name, one(s)))
+                .collect::<Vec<_>>()
+                .join("; "),
+        }
+    }
+}
 
 /// A scene run with its recorded frames.
 #[derive(Debug, Clone)]
