@@ -2,16 +2,19 @@
 //!
 //! The studies behind the `stepwise` command line, as a library: each study is **data first**.
 //!
-//! - a config with a `quick()` size and a full size ([`studies`]),
-//! - a `run` that calls the solvers of `stepwise-ode` and returns a serializable data struct,
+//! - a config with a quick and a full size, a `run` that calls the solvers of `stepwise-ode` and returns a
+//!   serializable data struct, and its figures and table, tied together by the [`study::Study`] trait
+//!   ([`study`]),
 //! - writers for JSON and CSV ([`output`]), and
-//! - a plot layer that turns the data into a [`plot::Chart`] and then into SVG; it never calls a solver.
+//! - a drawing layer ([`render`]) that turns the data into a [`render::plot::Chart`] and then into SVG, and
+//!   scene recordings ([`record`]) into movies; it never calls a solver.
 //!
 //! [`reproduce`] runs every study and writes its SVG and JSON and an `index.html` gallery. [`solve`] turns
-//! right-hand sides typed on the command line into a [`stepwise_ode::Problem`] (through [`expr`]).
+//! right-hand sides typed on the command line into a [`stepwise_ode::Problem`] (through [`expr`]) and solves
+//! it. The command line itself (clap's subcommands, progress bars, printing) is the binary's `cli` module.
 //!
 //! ```
-//! use stepwise_studies::studies::logistic::{LogisticConfig, run};
+//! use stepwise_studies::study::logistic::{LogisticConfig, run};
 //!
 //! // The seed's worked example through the library's solvers: RK4's third slope, which the slides
 //! // misprint as 263.0, is flagged.
@@ -22,16 +25,17 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod cloth_view;
 pub mod expr;
 pub mod fmt;
 pub mod output;
-pub mod plot;
+pub mod record;
+pub mod render;
 pub mod reproduce;
 pub mod solve;
-pub mod studies;
-pub mod view;
-pub mod view_scene;
+pub mod study;
+
+/// The studies under their first name (prefer [`study`]).
+pub use study as studies;
 
 /// Errors of the studies: a solver error, bad input from the command line, or an output failure.
 #[derive(Debug, thiserror::Error)]
@@ -234,5 +238,51 @@ mod layout {
                 panic!("import circle: {}", c.join(" → "));
             }
         }
+    }
+
+    /// `render/` draws data and never computes it: no file of it names a solver, a scene run, a study, the
+    /// recorder or the typed-equation engine (comment lines skipped; test modules included, as they too
+    /// draw only data).
+    #[test]
+    fn render_runs_no_solver() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/render");
+        let forbidden = [
+            "stepwise_ode",
+            "run_systems",
+            "run_springs",
+            "SpringBodies",
+            "Recorder",
+            "crate::record",
+            "crate::study",
+            "crate::solve",
+            "crate::reproduce",
+            "crate::expr",
+        ];
+        let mut scanned = 0;
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            let text = std::fs::read_to_string(&p).unwrap();
+            scanned += 1;
+            for (n, line) in text.lines().enumerate() {
+                if line.trim_start().starts_with("//") {
+                    continue;
+                }
+                // `use crate::record::SpringRecording` names the recording's type, not the recorder.
+                if line.contains("crate::record::SpringRecording")
+                    || line.contains("crate::record::SceneRecording")
+                {
+                    continue;
+                }
+                for f in forbidden {
+                    assert!(
+                        !line.contains(f),
+                        "{}:{}: render/ names `{f}`: {line}",
+                        p.display(),
+                        n + 1
+                    );
+                }
+            }
+        }
+        assert!(scanned >= 4, "render/ has {scanned} files");
     }
 }

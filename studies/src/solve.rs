@@ -104,91 +104,112 @@ impl<P: Problem + ?Sized> Stepper<P> for Tracer {
     }
 }
 
-/// What `stepwise solve` was asked.
-#[derive(Debug, Clone, Default)]
+/// What `stepwise solve` is asked: the problem, the scheme and its settings, as the command line spells
+/// them (its flags are this struct's fields; vectors and parameters are parsed by [`solve`], which reports
+/// a malformed one at its flag).
+#[derive(Debug, Clone, Default, clap::Args)]
 pub struct SolveSpec {
-    /// A zoo problem, or `None` for `--rhs`.
+    /// A zoo problem (see `stepwise list`), instead of --rhs.
+    #[arg(long, conflicts_with_all = ["rhs", "var", "accel"])]
     pub problem: Option<String>,
-    /// Right-hand sides.
+    /// Right-hand side of one equation, e.g. "6*y - 0.007*y^2"; repeat for systems (one per --var name).
+    #[arg(long, allow_hyphen_values = true)]
     pub rhs: Vec<String>,
-    /// State variable names.
-    pub vars: Option<Vec<String>>,
-    /// Initial state.
-    pub y0: Option<Vec<f64>>,
-    /// Start time.
+    /// Acceleration of one position variable, x'' = a(t, x, x_v) (x_v is the velocity of x); repeat for
+    /// systems, one per --var name. Instead of --rhs; the initial state is --x0 and --v0.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "rhs")]
+    pub accel: Vec<String>,
+    /// Comma-separated state variable names (default y, or y1, y2, ... for systems); with --accel the
+    /// position names (default x, or x1, x2, ...). t is the time.
+    #[arg(long)]
+    pub var: Option<String>,
+    /// A parameter of the expressions, NAME=VALUE; repeat, or several comma-separated (a=1,b=2). With
+    /// --problem: one of the zoo problem's constants (e.g. van-der-pol's mu).
+    #[arg(long, value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub param: Vec<String>,
+    /// Initial positions with --accel, comma-separated in --var order.
+    #[arg(long, allow_hyphen_values = true)]
+    pub x0: Option<String>,
+    /// Initial velocities with --accel, comma-separated in --var order.
+    #[arg(long, allow_hyphen_values = true)]
+    pub v0: Option<String>,
+    /// An energy E(t, variables, velocities, parameters): its value at every sample and its drift
+    /// max |E - E0| are added to the table, JSON and CSV.
+    #[arg(long, allow_hyphen_values = true)]
+    pub energy: Option<String>,
+    /// Initial state, comma-separated (e.g. 1,0).
+    #[arg(long, allow_hyphen_values = true)]
+    pub y0: Option<String>,
+    /// Start time (default 0, or the zoo problem's).
+    #[arg(long, allow_hyphen_values = true)]
     pub t0: Option<f64>,
-    /// End time.
+    /// End time (required with --rhs).
+    #[arg(long, allow_hyphen_values = true)]
     pub t_end: Option<f64>,
-    /// Step size of fixed-step schemes; the initial step of adaptive ones.
+    /// Step size of fixed-step schemes (required with --rhs; default the zoo problem's h_max); the initial
+    /// step of adaptive schemes (default: chosen automatically).
+    #[arg(long, allow_hyphen_values = true)]
     pub h: Option<f64>,
     /// Scheme name.
+    #[arg(long, default_value = "rk4", help = scheme_help(), long_help = scheme_long_help())]
     pub scheme: String,
-    /// Relative tolerance (adaptive schemes only).
+    /// Relative tolerance of adaptive schemes (default 1e-6).
+    #[arg(long, allow_hyphen_values = true)]
     pub rtol: Option<f64>,
-    /// Absolute tolerance (adaptive schemes only).
+    /// Absolute tolerance of adaptive schemes (default 1e-9).
+    #[arg(long, allow_hyphen_values = true)]
     pub atol: Option<f64>,
-    /// Output times of the dense output (adaptive schemes only).
-    pub t_eval: Option<Vec<f64>>,
+    /// Comma-separated output times for adaptive schemes (dense output; steps are not shortened to hit
+    /// them); the trajectory then holds only these times.
+    #[arg(long, value_name = "T1,T2,...", allow_hyphen_values = true)]
+    pub t_eval: Option<String>,
     /// How implicit schemes get the Jacobian (`auto`, `analytic`, `finite-difference`, `dual`).
+    #[arg(long, help = jacobian_help(), long_help = jacobian_help())]
     pub jacobian: Option<String>,
-    /// Record every stage.
+    /// Print every stage of every step (stage time, stage state, slope), as the slides do for RK4.
+    #[arg(long)]
     pub trace: bool,
-    /// Parameters (`--param NAME=VALUE`), in the order given.
-    pub params: Vec<(String, f64)>,
-    /// Accelerations of a second-order system (`--accel`), one per position variable.
-    pub accel: Vec<String>,
-    /// Initial positions (`--x0`, with `--accel`).
-    pub x0: Option<Vec<f64>>,
-    /// Initial velocities (`--v0`, with `--accel`).
-    pub v0: Option<Vec<f64>>,
-    /// An energy expression to report per sample (`--energy`).
-    pub energy: Option<String>,
 }
 
-/// Work counters in the output.
-#[derive(Debug, Clone, Serialize)]
-pub struct StatsOut {
-    /// Accepted steps.
-    pub steps: u64,
-    /// Rejected step attempts.
-    pub rejected: u64,
-    /// Right-hand-side evaluations.
-    pub rhs_evals: u64,
-    /// Jacobian evaluations (implicit schemes).
-    pub jac_evals: u64,
-    /// Right-hand-side evaluations spent on finite-difference or dual-number Jacobians.
-    pub jac_rhs_evals: u64,
-    /// LU factorizations of the iteration matrix.
-    pub lu_factorizations: u64,
-    /// Newton iterations.
-    pub newton_iterations: u64,
-    /// Linear solves.
-    pub linear_solves: u64,
-    /// Newton solves that did not converge (retried).
-    pub newton_failures: u64,
-    /// Step halvings after Newton failures.
-    pub step_halvings: u64,
-    /// Attempts rejected for a Newton failure or a singular matrix (not the error test).
-    pub rejected_newton: u64,
+/// The help of `solve --scheme`, from the scheme registry.
+pub fn scheme_help() -> String {
+    format!(
+        "Scheme name (see `stepwise list`); {} adapt their step",
+        stepwise_ode::schemes::ADAPTIVE_NAMES.join(", ")
+    )
 }
 
-impl From<Stats> for StatsOut {
-    fn from(s: Stats) -> Self {
-        StatsOut {
-            steps: s.steps,
-            rejected: s.rejected,
-            rhs_evals: s.rhs_evals,
-            jac_evals: s.jac_evals,
-            jac_rhs_evals: s.jac_rhs_evals,
-            lu_factorizations: s.lu_factorizations,
-            newton_iterations: s.newton_iterations,
-            linear_solves: s.linear_solves,
-            newton_failures: s.newton_failures,
-            step_halvings: s.step_halvings,
-            rejected_newton: s.rejected_newton,
-        }
+/// The long help of `solve --scheme`: every scheme of the registry with its summary.
+pub fn scheme_long_help() -> String {
+    let w = stepwise_ode::schemes::NAMES
+        .iter()
+        .map(|n| n.len())
+        .max()
+        .unwrap_or(0);
+    let mut s = scheme_help();
+    s.push_str(":\n");
+    for i in stepwise_ode::schemes::REGISTRY {
+        let step = if i.adaptive { "adaptive" } else { "fixed" };
+        s.push_str(&format!("\n  {:<w$}  {step:<8}  {}", i.name, i.summary));
     }
+    s
 }
+
+/// The help of `solve --jacobian`, from the scheme registry and the Jacobian methods.
+pub fn jacobian_help() -> String {
+    let users: Vec<&str> = stepwise_ode::schemes::registry::using_jacobian()
+        .map(|i| i.name)
+        .collect();
+    format!(
+        "How the schemes that use a Jacobian ({}) get it: {} (auto: the problem's own, exact for --rhs \
+         through symbolic differentiation, else finite differences; accepted for every scheme)",
+        users.join(", "),
+        JacobianMethod::NAMES.join(", ")
+    )
+}
+
+/// The work counters of the output: the ODE crate's own, serialized directly (prefer [`Stats`]).
+pub type StatsOut = Stats;
 
 /// One stored state.
 #[derive(Debug, Clone, Serialize)]
@@ -237,7 +258,7 @@ pub struct SolveOutput {
     /// Final state.
     pub y: Vec<f64>,
     /// Work counters.
-    pub stats: StatsOut,
+    pub stats: Stats,
     /// Every step, or only the `--t-eval` times when given.
     pub trajectory: Vec<TrajectoryPoint>,
     /// Every stage of every step, with `--trace`.
@@ -267,6 +288,8 @@ struct Setup<'a> {
     y0: &'a [f64],
     t_end: f64,
     h: Option<f64>,
+    /// The output times (`--t-eval`), parsed.
+    t_eval: Option<&'a [f64]>,
     spec: &'a SolveSpec,
 }
 
@@ -366,8 +389,8 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
     let mut opts =
         AdaptiveOptions::new(rtol, atol).map_err(|e| Error::from_ode(e, Some("--rtol")))?;
     opts.h0 = s.h;
-    if let Some(te) = &s.spec.t_eval {
-        opts.t_eval = te.clone();
+    if let Some(te) = s.t_eval {
+        opts.t_eval = te.to_vec();
     }
     opts.validate(p.dim(), s.t0, s.t_end)
         .map_err(|e| Error::from_ode(e, Some("--t-end")))?;
@@ -422,6 +445,14 @@ fn run_adaptive<P: Problem + ?Sized>(p: &P, s: &Setup<'_>) -> Result<Run> {
 
 /// Solves what `spec` asks.
 pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
+    let vector =
+        |flag: &str, v: &Option<String>| v.as_deref().map(|s| parse_vector(flag, s)).transpose();
+    let t_eval = vector("--t-eval", &spec.t_eval)?;
+    let y0_given = vector("--y0", &spec.y0)?;
+    let params_given = parse_params(&spec.param)?;
+    let x0 = vector("--x0", &spec.x0)?;
+    let v0 = vector("--v0", &spec.v0)?;
+    let vars = spec.var.as_deref().map(parse_vars);
     let scheme =
         Scheme::by_name(&spec.scheme).map_err(|e| Error::arg("--scheme", e.to_string()))?;
     let adaptive = scheme.is_adaptive();
@@ -429,7 +460,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
         for (flag, given) in [
             ("--rtol", spec.rtol.is_some()),
             ("--atol", spec.atol.is_some()),
-            ("--t-eval", spec.t_eval.is_some()),
+            ("--t-eval", t_eval.is_some()),
         ] {
             if given {
                 return Err(Error::arg(
@@ -470,12 +501,12 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
             ));
         }
         (None, true) if !spec.accel.is_empty() => {
-            let names = match &spec.vars {
+            let names = match &vars {
                 Some(v) => v.clone(),
                 None if spec.accel.len() == 1 => vec!["x".into()],
                 None => (1..=spec.accel.len()).map(|i| format!("x{i}")).collect(),
             };
-            if spec.y0.is_some() {
+            if y0_given.is_some() {
                 return Err(Error::arg(
                     "--y0",
                     "with --accel give the initial positions with --x0 and velocities with --v0",
@@ -484,12 +515,12 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
             let p = ExprProblem::from_equations(&Equations {
                 accel: &spec.accel,
                 vars: &names,
-                params: &spec.params,
+                params: &params_given,
                 energy: spec.energy.as_deref(),
                 ..Equations::default()
             })?;
             let mut y0 = Vec::new();
-            for (flag, v) in [("--x0", &spec.x0), ("--v0", &spec.v0)] {
+            for (flag, v) in [("--x0", &x0), ("--v0", &v0)] {
                 let v = v.as_ref().ok_or_else(|| {
                     Error::arg(
                         flag,
@@ -511,7 +542,15 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 }
                 y0.extend_from_slice(v);
             }
-            let (t0, r) = run_typed(&p, &y0, spec, &scheme, &run, &check_finite)?;
+            let (t0, r) = run_typed(
+                &p,
+                &y0,
+                t_eval.as_deref(),
+                spec,
+                &scheme,
+                &run,
+                &check_finite,
+            )?;
             params = p.params().iter().cloned().collect();
             energy_of = Some(p);
             (
@@ -532,8 +571,8 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
         (Some(name), true) => {
             for (flag, given) in [
                 ("--energy", spec.energy.is_some()),
-                ("--x0", spec.x0.is_some()),
-                ("--v0", spec.v0.is_some()),
+                ("--x0", x0.is_some()),
+                ("--v0", v0.is_some()),
             ] {
                 if given {
                     return Err(Error::arg(
@@ -545,7 +584,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 }
             }
             let pairs: Vec<(&str, f64)> =
-                spec.params.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+                params_given.iter().map(|(n, v)| (n.as_str(), *v)).collect();
             let e = zoo::get_with(name, &pairs).map_err(|e| {
                 // An unknown problem is the --problem flag's fault, an unknown parameter --param's.
                 let flag = if zoo::NAMES.contains(&name.as_str()) {
@@ -555,7 +594,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 };
                 Error::arg(flag, e.to_string())
             })?;
-            for (p, v) in &spec.params {
+            for (p, v) in &params_given {
                 if !v.is_finite() {
                     return Err(Error::arg(
                         "--param",
@@ -571,8 +610,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 .params()
                 .iter()
                 .map(|p| {
-                    let v = spec
-                        .params
+                    let v = params_given
                         .iter()
                         .find(|(n, _)| n == p.name)
                         .map_or(p.default, |x| x.1);
@@ -580,7 +618,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 })
                 .collect();
             let t0 = check_finite("--t0", spec.t0.unwrap_or(e.t0))?;
-            let y0 = spec.y0.clone().unwrap_or_else(|| e.y0.clone());
+            let y0 = y0_given.clone().unwrap_or_else(|| e.y0.clone());
             if y0.len() != e.y0.len() {
                 return Err(Error::arg(
                     "--y0",
@@ -602,6 +640,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                 y0: &y0,
                 t_end,
                 h,
+                t_eval: t_eval.as_deref(),
                 spec,
             };
             let r = run(e.problem.as_ref(), &setup)?;
@@ -615,12 +654,12 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
             )
         }
         (None, false) => {
-            let names = match &spec.vars {
+            let names = match &vars {
                 Some(v) => v.clone(),
                 None if spec.rhs.len() == 1 => vec!["y".into()],
                 None => (1..=spec.rhs.len()).map(|i| format!("y{i}")).collect(),
             };
-            for (flag, given) in [("--x0", spec.x0.is_some()), ("--v0", spec.v0.is_some())] {
+            for (flag, given) in [("--x0", x0.is_some()), ("--v0", v0.is_some())] {
                 if given {
                     return Err(Error::arg(
                         flag,
@@ -631,12 +670,11 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
             let p = ExprProblem::from_equations(&Equations {
                 rhs: &spec.rhs,
                 vars: &names,
-                params: &spec.params,
+                params: &params_given,
                 energy: spec.energy.as_deref(),
                 ..Equations::default()
             })?;
-            let y0 = spec
-                .y0
+            let y0 = y0_given
                 .clone()
                 .ok_or_else(|| Error::arg("--y0", "the initial state is required with --rhs"))?;
             if y0.len() != names.len() {
@@ -650,7 +688,15 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
                     ),
                 ));
             }
-            let (t0, r) = run_typed(&p, &y0, spec, &scheme, &run, &check_finite)?;
+            let (t0, r) = run_typed(
+                &p,
+                &y0,
+                t_eval.as_deref(),
+                spec,
+                &scheme,
+                &run,
+                &check_finite,
+            )?;
             params = p.params().iter().cloned().collect();
             energy_of = Some(p);
             ("rhs".to_string(), spec.rhs.clone(), names, t0, spec.h, r)
@@ -697,7 +743,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
         t0,
         t: r.t,
         y: r.y,
-        stats: r.stats.into(),
+        stats: r.stats,
         trajectory: r.trajectory,
         trace: r.trace,
     })
@@ -707,6 +753,7 @@ pub fn solve(spec: &SolveSpec) -> Result<SolveOutput> {
 fn run_typed(
     p: &ExprProblem,
     y0: &[f64],
+    t_eval: Option<&[f64]>,
     spec: &SolveSpec,
     scheme: &Scheme,
     run: &dyn Fn(&dyn Problem, &Setup<'_>) -> Result<Run>,
@@ -725,6 +772,7 @@ fn run_typed(
         y0,
         t_end,
         h: spec.h,
+        t_eval,
         spec,
     };
     Ok((t0, run(p, &setup)?))
@@ -930,8 +978,8 @@ fn axis_name(o: &SolveOutput, c: &str) -> String {
 
 /// The chart of a solve (from its data; no solver runs here): every component against t, or with `phase`
 /// = `[a, b]` the phase portrait of component b against component a, with the start marked.
-pub fn chart(o: &SolveOutput, phase: Option<&[String]>) -> Result<crate::plot::Chart> {
-    use crate::plot::{Axis, Chart, Item, color};
+pub fn chart(o: &SolveOutput, phase: Option<&[String]>) -> Result<crate::render::plot::Chart> {
+    use crate::render::plot::{Axis, Chart, Item, color};
     let what = if o.problem == "rhs" {
         "typed equations".to_string()
     } else {

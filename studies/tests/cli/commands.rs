@@ -1089,11 +1089,13 @@ fn full_size_figures_have_clean_tick_labels() {
         "converge-implicit",
         "stability",
     ];
-    for (name, runner) in stepwise_studies::studies::REGISTRY {
-        if !ours.contains(name) {
+    for study in stepwise_studies::study::REGISTRY {
+        if !ours.contains(&study.name()) {
             continue;
         }
-        let o = runner(stepwise_studies::studies::Size::Full).expect("study runs");
+        let o = study
+            .output(stepwise_studies::study::Size::Full)
+            .expect("study runs");
         for f in &o.figures {
             let labels = f.chart.tick_labels();
             assert!(labels.len() >= 4, "{}: {labels:?}", f.stem);
@@ -1106,7 +1108,7 @@ fn full_size_figures_have_clean_tick_labels() {
                     f.stem
                 );
             }
-            let svg = stepwise_studies::plot::render_svg(&f.chart, &f.stem).unwrap();
+            let svg = stepwise_studies::render::plot::render_svg(&f.chart, &f.stem).unwrap();
             roxmltree::Document::parse(&svg).unwrap_or_else(|e| panic!("{}: {e}", f.stem));
             assert!(!f.caption.is_empty() && !f.title.is_empty());
         }

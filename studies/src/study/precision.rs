@@ -11,7 +11,7 @@
 
 use super::{Figure, Size};
 use crate::fmt;
-use crate::plot::{Axis, Chart, Item, color};
+use crate::render::plot::{Axis, Chart, Item, color};
 use serde::Serialize;
 use std::time::Instant;
 use stepwise_ode::driver_adaptive::adaptive_stepper;
@@ -431,9 +431,9 @@ fn schemes_in_order(d: &PrecisionData) -> Vec<&'static str> {
 /// One chart: error (y) against `x` of each point, one line per scheme, log axes.
 fn chart_by(d: &PrecisionData, x_label: &str, title: &str, x: impl Fn(&Point) -> f64) -> Chart {
     let ok = |p: &&Point| p.error > 0.0 && x(p) > 0.0;
-    let (xlo, xhi) =
-        crate::plot::finite_range(d.points.iter().filter(ok).map(&x)).unwrap_or((1e-6, 1.0));
-    let (elo, ehi) = crate::plot::finite_range(d.points.iter().filter(ok).map(|p| p.error))
+    let (xlo, xhi) = crate::render::plot::finite_range(d.points.iter().filter(ok).map(&x))
+        .unwrap_or((1e-6, 1.0));
+    let (elo, ehi) = crate::render::plot::finite_range(d.points.iter().filter(ok).map(|p| p.error))
         .unwrap_or((1e-12, 1.0));
     let mut c = Chart::new(
         title.to_string(),
@@ -601,4 +601,59 @@ pub fn run_stiff(size: Size) -> crate::Result<StiffPrecisionData> {
         .map(|(name, ratio)| run(&PrecisionConfig::stiff(name, *ratio, size)))
         .collect::<crate::Result<_>>()?;
     Ok(StiffPrecisionData { problems })
+}
+
+/// The study (see the module docs).
+pub struct Precision;
+
+impl super::Study for Precision {
+    const NAME: &'static str = "precision";
+    type Config = PrecisionConfig;
+    type Data = PrecisionData;
+
+    /// The command line's default problem, Arenstorf's orbit.
+    fn config(size: Size) -> crate::Result<PrecisionConfig> {
+        Ok(PrecisionConfig::for_size("arenstorf", size))
+    }
+
+    fn work(cfg: &PrecisionConfig) -> usize {
+        cfg.schemes.len()
+    }
+
+    fn run(cfg: &PrecisionConfig, progress: &mut dyn FnMut(&str)) -> crate::Result<PrecisionData> {
+        run_with(cfg, progress)
+    }
+
+    fn figures(d: &PrecisionData, _: &str) -> Vec<Figure> {
+        figures(d)
+    }
+
+    fn table(d: &PrecisionData) -> String {
+        table(d)
+    }
+}
+
+/// The stiff work-precision sweeps of [`STIFF_PROBLEMS`] as one study (its config is the size).
+pub struct StiffPrecision;
+
+impl super::Study for StiffPrecision {
+    const NAME: &'static str = "precision-stiff";
+    type Config = Size;
+    type Data = StiffPrecisionData;
+
+    fn config(size: Size) -> crate::Result<Size> {
+        Ok(size)
+    }
+
+    fn run(size: &Size, _: &mut dyn FnMut(&str)) -> crate::Result<StiffPrecisionData> {
+        run_stiff(*size)
+    }
+
+    fn figures(d: &StiffPrecisionData, _: &str) -> Vec<Figure> {
+        d.problems.iter().flat_map(figures).collect()
+    }
+
+    fn table(d: &StiffPrecisionData) -> String {
+        d.problems.iter().map(table).collect::<Vec<_>>().join("\n")
+    }
 }

@@ -3,7 +3,7 @@
 
 use super::Figure;
 use crate::fmt;
-use crate::plot::{Axis, Chart, Color, Item, color};
+use crate::render::plot::{Axis, Chart, Color, Item, color};
 use serde::Serialize;
 use stepwise_ode::solver::{ExplicitRk, Method, Stepper};
 use stepwise_ode::{Problem, schemes, zoo};
@@ -116,7 +116,7 @@ fn point(at: (f64, f64), col: Color, label: String) -> Item {
         points: vec![at],
         color: col,
         width: 1,
-        stroke: crate::plot::Stroke::None,
+        stroke: crate::render::plot::Stroke::None,
         marker: 7,
         label: Some(label),
     }
@@ -140,7 +140,7 @@ pub fn euler_chart(d: &ConstructionData) -> Chart {
         points: vec![],
         color: color(0),
         width: 3,
-        stroke: crate::plot::Stroke::Solid,
+        stroke: crate::render::plot::Stroke::Solid,
         marker: 0,
         label: Some(format!(
             "tangent, slope F(p(t), t) = {}",
@@ -194,7 +194,7 @@ pub fn midpoint_chart(d: &ConstructionData) -> Chart {
         points: vec![],
         color: color(0),
         width: 2,
-        stroke: crate::plot::Stroke::Solid,
+        stroke: crate::render::plot::Stroke::Solid,
         marker: 0,
         label: Some(format!(
             "half step along F(p(t), t) = {}",
@@ -210,7 +210,7 @@ pub fn midpoint_chart(d: &ConstructionData) -> Chart {
         ],
         color: color(2),
         width: 3,
-        stroke: crate::plot::Stroke::Dashed,
+        stroke: crate::render::plot::Stroke::Dashed,
         marker: 0,
         label: Some(format!(
             "slope k there: k = {}",
@@ -285,4 +285,56 @@ pub fn figures(d: &ConstructionData) -> Vec<Figure> {
             chart: midpoint_chart(d),
         },
     ]
+}
+
+/// The study (see the module docs).
+pub struct Constructions;
+
+impl super::Study for Constructions {
+    const NAME: &'static str = "constructions";
+    type Config = ConstructionConfig;
+    type Data = ConstructionData;
+
+    /// The lecture's construction at every size (it is one step).
+    fn config(_: crate::study::Size) -> crate::Result<ConstructionConfig> {
+        Ok(ConstructionConfig::seed())
+    }
+
+    fn run(cfg: &ConstructionConfig, _: &mut dyn FnMut(&str)) -> crate::Result<ConstructionData> {
+        run(cfg)
+    }
+
+    fn figures(d: &ConstructionData, _: &str) -> Vec<Figure> {
+        figures(d)
+    }
+
+    fn table(d: &ConstructionData) -> String {
+        table(d)
+    }
+}
+
+/// The constructions' quantities, one per line.
+pub fn table(d: &ConstructionData) -> String {
+    let header: Vec<String> = ["quantity", "value"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let rows: Vec<Vec<String>> = [
+        ("p(t)", d.y0),
+        ("h", d.h),
+        ("slope F(p(t), t)", d.slope0),
+        ("Euler p(t) + hF", d.euler),
+        ("half step p(t) + (h/2)F", d.half_step),
+        ("midpoint slope k", d.midpoint_slope),
+        ("midpoint p(t) + hk", d.midpoint),
+        ("exact p(t + h)", d.exact),
+    ]
+    .iter()
+    .map(|(n, v)| vec![n.to_string(), crate::fmt::sig(*v, 7)])
+    .collect();
+    format!(
+        "one step from t = {}\n{}",
+        crate::fmt::sig(d.t0, 4),
+        crate::output::aligned_table(&header, &rows)
+    )
 }

@@ -4,7 +4,7 @@
 
 use super::{Figure, Size};
 use crate::fmt;
-use crate::plot::{Axis, Chart, Color, Item, color};
+use crate::render::plot::{Axis, Chart, Color, Item, color};
 use serde::Serialize;
 use stepwise_ode::{FixedOptions, Scheme, solve_fixed, zoo};
 
@@ -118,7 +118,7 @@ pub fn chart(d: &InaccuracyData) -> Chart {
         points: vec![],
         color: Color::LIGHT_GREY,
         width: 2,
-        stroke: crate::plot::Stroke::Solid,
+        stroke: crate::render::plot::Stroke::Solid,
         marker: 0,
         label: Some("velocity field v(p) = (p₂, −p₁)".into()),
     });
@@ -154,7 +154,7 @@ pub fn chart(d: &InaccuracyData) -> Chart {
         points: vec![(d.start[0], d.start[1])],
         color: Color::BLACK,
         width: 1,
-        stroke: crate::plot::Stroke::None,
+        stroke: crate::render::plot::Stroke::None,
         marker: 7,
         label: Some("particle at t = 0".into()),
     });
@@ -181,4 +181,54 @@ pub fn figures(d: &InaccuracyData) -> Vec<Figure> {
         ),
         chart: chart(d),
     }]
+}
+
+/// The study (see the module docs).
+pub struct Inaccuracy;
+
+impl super::Study for Inaccuracy {
+    const NAME: &'static str = "inaccuracy";
+    type Config = InaccuracyConfig;
+    type Data = InaccuracyData;
+
+    fn config(size: Size) -> crate::Result<InaccuracyConfig> {
+        Ok(InaccuracyConfig::for_size(size))
+    }
+
+    fn run(cfg: &InaccuracyConfig, _: &mut dyn FnMut(&str)) -> crate::Result<InaccuracyData> {
+        run(cfg)
+    }
+
+    fn figures(d: &InaccuracyData, _: &str) -> Vec<Figure> {
+        figures(d)
+    }
+
+    fn table(d: &InaccuracyData) -> String {
+        table(d)
+    }
+}
+
+/// Each Euler spiral's step, step count, and final radius beside the predicted (1 + h²)^(n/2).
+pub fn table(d: &InaccuracyData) -> String {
+    let header: Vec<String> = ["h", "steps", "final radius", "predicted (1 + h²)^(n/2)"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let rows: Vec<Vec<String>> = d
+        .euler
+        .iter()
+        .map(|s| {
+            vec![
+                crate::fmt::sig(s.h, 4),
+                (s.points.len().saturating_sub(1)).to_string(),
+                crate::fmt::sig(s.final_radius, 6),
+                crate::fmt::sig(s.predicted_radius, 6),
+            ]
+        })
+        .collect();
+    format!(
+        "explicit Euler on the unit circle, t in [0, {}] (exact radius 1)\n{}",
+        crate::fmt::sig(d.t_end, 4),
+        crate::output::aligned_table(&header, &rows)
+    )
 }

@@ -1,7 +1,7 @@
 //! `stepwise scene run FILE [--json] [--trajectory out.csv] [--out DIR [--frames N]] [--path P]`: runs a
 //! particle scene (see `docs/scenes.md`) and reports its steps, every located impact, the final particles and
 //! the path (fused or flat) each system ran on; with `--out` also writes SVG views of recorded frames and an
-//! HTML player (`stepwise_studies::view_scene`).
+//! HTML player (`stepwise_studies::render::scene`).
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
@@ -11,8 +11,10 @@ use std::path::PathBuf;
 use stepwise_particles::scene::PathSpec;
 use stepwise_particles::world::ParticleView;
 use stepwise_particles::{Scene, SceneResult, WorldStats};
+use stepwise_studies::output::prepare_dir;
 use stepwise_studies::output::{Csv, num, to_json, write_atomic};
-use stepwise_studies::view_scene::{record, write_views};
+use stepwise_studies::record::{record, record_springs};
+use stepwise_studies::render::scene::write_views;
 
 /// `stepwise scene ...`.
 #[derive(Subcommand, Debug)]
@@ -432,7 +434,10 @@ fn run_springs(a: &RunArgs, file: &str, scene: &Scene) -> Result<()> {
             let frames = a
                 .frames
                 .map_or(scene.view.frames.unwrap_or(40), |n| n as usize);
-            let w = stepwise_studies::cloth_view::write(dir, &stem, scene, frames, &stem)?;
+            // The directory is checked before the run, as the particle path's is.
+            prepare_dir(dir)?;
+            let rec = record_springs(scene, frames)?;
+            let w = stepwise_studies::render::cloth::write(dir, &stem, &rec, &stem)?;
             Some(ViewsOut {
                 dir: dir.display().to_string(),
                 html: dir.join(&w.html).display().to_string(),

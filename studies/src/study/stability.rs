@@ -4,7 +4,7 @@
 
 use super::{Figure, Size};
 use crate::fmt;
-use crate::plot::{Axis, Chart, Color, Item, color};
+use crate::render::plot::{Axis, Chart, Color, Item, color};
 use num_complex::Complex64;
 use serde::Serialize;
 use stepwise_ode::Scheme;
@@ -442,7 +442,7 @@ pub fn chart_subset(
                     points: chain.iter().map(|p| (p[0], p[1])).collect(),
                     color: colour_of(members[0]),
                     width: 2,
-                    stroke: crate::plot::Stroke::Solid,
+                    stroke: crate::render::plot::Stroke::Solid,
                     marker: 0,
                     label: None,
                 });
@@ -463,7 +463,7 @@ pub fn chart_subset(
             points: vec![(x, lo), (x, hi)],
             color: colour_of(*i),
             width: 6,
-            stroke: crate::plot::Stroke::Solid,
+            stroke: crate::render::plot::Stroke::Solid,
             marker: 0,
             label: Some(format!(
                 "{} (oscillator q'' = −ω²q): stable for hλ = ±ihω with hω in {}",
@@ -476,7 +476,7 @@ pub fn chart_subset(
         points: vec![(-1e3, 0.0), (1e3, 0.0)],
         color: Color::BLACK,
         width: 1,
-        stroke: crate::plot::Stroke::Solid,
+        stroke: crate::render::plot::Stroke::Solid,
         marker: 0,
         label: None,
     });
@@ -484,7 +484,7 @@ pub fn chart_subset(
         points: vec![(0.0, -1e3), (0.0, 1e3)],
         color: Color::BLACK,
         width: 1,
-        stroke: crate::plot::Stroke::Solid,
+        stroke: crate::render::plot::Stroke::Solid,
         marker: 0,
         label: None,
     });
@@ -560,4 +560,33 @@ pub fn figures(d: &StabilityData) -> Vec<Figure> {
         });
     }
     figs
+}
+
+/// The study (see the module docs).
+pub struct Stability;
+
+impl super::Study for Stability {
+    const NAME: &'static str = "stability";
+    type Config = StabilityConfig;
+    type Data = StabilityData;
+
+    fn config(size: Size) -> crate::Result<StabilityConfig> {
+        StabilityConfig::for_size(size, None)
+    }
+
+    fn work(cfg: &StabilityConfig) -> usize {
+        cfg.schemes.len()
+    }
+
+    fn run(cfg: &StabilityConfig, progress: &mut dyn FnMut(&str)) -> crate::Result<StabilityData> {
+        run_with(cfg, progress)
+    }
+
+    fn figures(d: &StabilityData, _: &str) -> Vec<Figure> {
+        figures(d)
+    }
+
+    fn table(d: &StabilityData) -> String {
+        table(d)
+    }
 }

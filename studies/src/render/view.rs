@@ -14,8 +14,8 @@
 //! 3. Or draw single frames with [`frame_svg`] and build the page with [`player_html`].
 //!
 //! ```
-//! use stepwise_studies::plot::Color;
-//! use stepwise_studies::view::{Dot, Frame, Movie, Outline, frame_svg};
+//! use stepwise_studies::render::plot::Color;
+//! use stepwise_studies::render::view::{Dot, Frame, Movie, Outline, frame_svg};
 //! let frame = Frame {
 //!     t: 0.0,
 //!     dots: vec![Dot { p: [0.0, 1.0, 0.0], color: Color(0, 114, 178), radius: 0.05 }],
@@ -38,7 +38,7 @@
 use crate::Result;
 use crate::fmt::{linear_ticks, tick_label};
 use crate::output::write_atomic;
-use crate::plot::{Color, FONT};
+use crate::render::plot::{Color, FONT};
 use std::fmt::Write as _;
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 
 use super::{Figure, Size};
 use crate::fmt;
-use crate::plot::{Axis, Chart, Item, color};
+use crate::render::plot::{Axis, Chart, Item, color};
 use serde::Serialize;
 use stepwise_ode::{Scheme, convergence_study, zoo};
 
@@ -257,8 +257,10 @@ pub fn chart(d: &ConvergeData) -> Chart {
         .iter()
         .flat_map(|r| r.points.iter())
         .filter(|p| p.error > 0.0 && p.error.is_finite());
-    let (hlo, hhi) = crate::plot::finite_range(pts.clone().map(|p| p.h)).unwrap_or((1e-3, 1.0));
-    let (elo, ehi) = crate::plot::finite_range(pts.map(|p| p.error)).unwrap_or((1e-12, 1.0));
+    let (hlo, hhi) =
+        crate::render::plot::finite_range(pts.clone().map(|p| p.h)).unwrap_or((1e-3, 1.0));
+    let (elo, ehi) =
+        crate::render::plot::finite_range(pts.map(|p| p.error)).unwrap_or((1e-12, 1.0));
     let mut c = Chart::new(
         format!(
             "Convergence on {} (error at t = {})",
@@ -306,7 +308,7 @@ pub fn chart(d: &ConvergeData) -> Chart {
                 points: vec![(h0, e0), (h1, e0), (h1, e1), (h0, e0)],
                 color: col,
                 width: 2,
-                stroke: crate::plot::Stroke::Solid,
+                stroke: crate::render::plot::Stroke::Solid,
                 marker: 0,
                 label: None,
             });
@@ -356,4 +358,33 @@ pub fn figures(d: &ConvergeData, stem: &str) -> Vec<Figure> {
         ),
         chart: chart(d),
     }]
+}
+
+/// The study (see the module docs).
+pub struct Converge;
+
+impl super::Study for Converge {
+    const NAME: &'static str = "converge";
+    type Config = ConvergeConfig;
+    type Data = ConvergeData;
+
+    fn config(size: Size) -> crate::Result<ConvergeConfig> {
+        Ok(ConvergeConfig::runge_kutta(size))
+    }
+
+    fn work(cfg: &ConvergeConfig) -> usize {
+        cfg.schemes.len()
+    }
+
+    fn run(cfg: &ConvergeConfig, progress: &mut dyn FnMut(&str)) -> crate::Result<ConvergeData> {
+        run_with(cfg, progress)
+    }
+
+    fn figures(d: &ConvergeData, stem: &str) -> Vec<Figure> {
+        figures(d, stem)
+    }
+
+    fn table(d: &ConvergeData) -> String {
+        table(d)
+    }
 }

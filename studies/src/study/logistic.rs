@@ -4,7 +4,7 @@
 
 use super::{Figure, Size};
 use crate::fmt;
-use crate::plot::{Axis, Chart, Color, Item, color};
+use crate::render::plot::{Axis, Chart, Color, Item, color};
 use serde::Serialize;
 use stepwise_ode::solver::{ExplicitRk, Method, Stepper};
 use stepwise_ode::stability::{real_interval, rk_stability_function};
@@ -503,7 +503,7 @@ pub fn chart(d: &LogisticData) -> Chart {
         points: d.analytic.iter().map(|s| (s.t, s.y)).collect(),
         color: Color::BLACK,
         width: 2,
-        stroke: crate::plot::Stroke::Dashed,
+        stroke: crate::render::plot::Stroke::Dashed,
         marker: 0,
         label: Some("analytic".into()),
     };
@@ -541,4 +541,29 @@ pub fn figures(d: &LogisticData) -> Vec<Figure> {
         caption: caption(d),
         chart: chart(d),
     }]
+}
+
+/// The study (see the module docs).
+pub struct Logistic;
+
+impl super::Study for Logistic {
+    const NAME: &'static str = "logistic";
+    type Config = LogisticConfig;
+    type Data = LogisticData;
+
+    fn config(size: Size) -> crate::Result<LogisticConfig> {
+        Ok(LogisticConfig::for_size(size))
+    }
+
+    fn run(cfg: &LogisticConfig, _: &mut dyn FnMut(&str)) -> crate::Result<LogisticData> {
+        run(cfg)
+    }
+
+    fn figures(d: &LogisticData, _: &str) -> Vec<Figure> {
+        figures(d)
+    }
+
+    fn table(d: &LogisticData) -> String {
+        table(d)
+    }
 }

@@ -16,7 +16,7 @@ use plotters::style::FontStyle;
 /// Font family name used for every text element (embedded, and named so SVG viewers find it).
 pub const FONT: &str = "DejaVu Sans";
 
-static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();

@@ -28,7 +28,7 @@
 
 use super::{Figure, Size};
 use crate::fmt;
-use crate::plot::{Axis, Chart, Item, Stroke, color};
+use crate::render::plot::{Axis, Chart, Item, Stroke, color};
 use num_complex::Complex64;
 use serde::Serialize;
 use stepwise_ode::problem::second_order_rhs;
@@ -1158,8 +1158,8 @@ pub fn chart(d: &StiffnessData, s: &SystemData) -> Chart {
             ys.extend(r.theory_h.filter(|t| *t > 0.0));
         }
     }
-    let (klo, khi) = crate::plot::finite_range(ks.iter().copied()).unwrap_or((1.0, 10.0));
-    let (ylo, yhi) = crate::plot::finite_range(ys.iter().copied()).unwrap_or((1e-4, 1.0));
+    let (klo, khi) = crate::render::plot::finite_range(ks.iter().copied()).unwrap_or((1.0, 10.0));
+    let (ylo, yhi) = crate::render::plot::finite_range(ys.iter().copied()).unwrap_or((1e-4, 1.0));
     let mut c = Chart::new(
         format!("Largest stable step against stiffness: {}", s.system),
         Axis::log("spring stiffness k (N/m)", klo, khi),
@@ -1170,7 +1170,7 @@ pub fn chart(d: &StiffnessData, s: &SystemData) -> Chart {
     if c.y.lo < frame && frame < c.y.hi {
         c.items.push(Item::Line {
             points: vec![(c.x.lo, frame), (c.x.hi, frame)],
-            color: crate::plot::Color::LIGHT_GREY,
+            color: crate::render::plot::Color::LIGHT_GREY,
             width: 2,
             stroke: Stroke::Solid,
             marker: 0,
@@ -1270,6 +1270,36 @@ pub fn figures(d: &StiffnessData) -> Vec<Figure> {
             chart: chart(d, s),
         })
         .collect()
+}
+
+/// The study (see the module docs).
+pub struct Stiffness;
+
+impl super::Study for Stiffness {
+    const NAME: &'static str = "stiffness";
+    type Config = StiffnessConfig;
+    type Data = StiffnessData;
+
+    fn config(size: Size) -> crate::Result<StiffnessConfig> {
+        Ok(StiffnessConfig::for_size(size))
+    }
+
+    /// One unit per system and stiffness.
+    fn work(cfg: &StiffnessConfig) -> usize {
+        3 * cfg.stiffnesses.len()
+    }
+
+    fn run(cfg: &StiffnessConfig, progress: &mut dyn FnMut(&str)) -> crate::Result<StiffnessData> {
+        run_with(cfg, |sys, k| progress(&format!("{sys} k = {k}")))
+    }
+
+    fn figures(d: &StiffnessData, _: &str) -> Vec<Figure> {
+        figures(d)
+    }
+
+    fn table(d: &StiffnessData) -> String {
+        table(d)
+    }
 }
 
 #[cfg(test)]
@@ -1609,7 +1639,7 @@ mod tests {
                 let d = crate::fmt::significant_digits(&l).expect("numeric tick");
                 assert!(d <= 4, "{}: {l}", f.stem);
             }
-            crate::plot::render_svg(&f.chart, &f.stem).expect("renders");
+            crate::render::plot::render_svg(&f.chart, &f.stem).expect("renders");
         }
     }
 

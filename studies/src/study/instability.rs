@@ -4,7 +4,7 @@
 
 use super::{Figure, Size};
 use crate::fmt;
-use crate::plot::{Axis, Chart, Color, Item, color};
+use crate::render::plot::{Axis, Chart, Color, Item, color};
 use serde::Serialize;
 use stepwise_ode::{FixedOptions, Problem, Scheme, integrate_fixed, zoo};
 
@@ -168,7 +168,8 @@ pub fn run(cfg: &InstabilityConfig) -> crate::Result<InstabilityData> {
 pub fn stiff_chart(d: &InstabilityData) -> Chart {
     let s = &d.stiff;
     let all = s.explicit.p.iter().chain(&s.implicit.p).map(|v| v.abs());
-    let (lo, hi) = crate::plot::finite_range(all.filter(|v| *v > 0.0)).unwrap_or((1e-12, 1e12));
+    let (lo, hi) =
+        crate::render::plot::finite_range(all.filter(|v| *v > 0.0)).unwrap_or((1e-12, 1e12));
     let span = s.implicit.t.last().copied().unwrap_or(1.0);
     let mut c = Chart::new(
         format!(
@@ -309,7 +310,7 @@ pub fn factor_chart(d: &InstabilityData) -> Chart {
             points: vec![(r.h, r.factor)],
             color: color(i),
             width: 1,
-            stroke: crate::plot::Stroke::None,
+            stroke: crate::render::plot::Stroke::None,
             marker: 8,
             label: Some(format!(
                 "h = {}: R = {}, {}",
@@ -388,4 +389,55 @@ pub fn figures(d: &InstabilityData) -> Vec<Figure> {
             chart: stiff_chart(d),
         },
     ]
+}
+
+/// The study (see the module docs).
+pub struct Instability;
+
+impl super::Study for Instability {
+    const NAME: &'static str = "instability";
+    type Config = InstabilityConfig;
+    type Data = InstabilityData;
+
+    fn config(size: Size) -> crate::Result<InstabilityConfig> {
+        Ok(InstabilityConfig::for_size(size))
+    }
+
+    fn run(cfg: &InstabilityConfig, _: &mut dyn FnMut(&str)) -> crate::Result<InstabilityData> {
+        run(cfg)
+    }
+
+    fn figures(d: &InstabilityData, _: &str) -> Vec<Figure> {
+        figures(d)
+    }
+
+    fn table(d: &InstabilityData) -> String {
+        table(d)
+    }
+}
+
+/// Each run's step, amplification factor and behaviour, the thresholds, and the explicit/implicit pair.
+pub fn table(d: &InstabilityData) -> String {
+    let header: Vec<String> = ["scheme", "h", "factor", "behaviour"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let row = |scheme: &str, r: &Run| {
+        vec![
+            scheme.to_string(),
+            crate::fmt::sig(r.h, 4),
+            crate::fmt::sig(r.factor, 4),
+            r.behaviour.clone(),
+        ]
+    };
+    let mut rows: Vec<Vec<String>> = d.runs.iter().map(|r| row("euler", r)).collect();
+    rows.push(row("euler", &d.stiff.explicit));
+    rows.push(row("implicit-euler", &d.stiff.implicit));
+    format!(
+        "p' = {}p: oscillation past h = 1/|λ| = {}, divergence past h = 2/|λ| = {}\n{}",
+        crate::fmt::sig(d.lambda, 4),
+        crate::fmt::sig(d.oscillation_threshold, 4),
+        crate::fmt::sig(d.divergence_threshold, 4),
+        crate::output::aligned_table(&header, &rows)
+    )
 }
