@@ -4,6 +4,7 @@
 
 mod adaptive;
 mod architecture;
+mod code_map;
 mod errors;
 mod events;
 mod implicit;
