@@ -11,6 +11,8 @@
 //!   (diagonals) and bending (every second neighbour) springs, each family with its own [`SpringKind`]
 //!   stiffness and damping (stiffness 0 leaves the family out), pinned corners ([`Corner`]) and/or a whole
 //!   [`Edge`].
+//! - [`SpringSystem::taut_cloth`] from [`TautClothParams`]: a flat grid pinned on its whole boundary, its
+//!   structural and shear springs pre-stretched (out-of-plane stiffness at rest; for stability analysis).
 //! - [`SpringSystem::new`] from any particles, [`Spring`]s and [`Pin`]s.
 //!
 //! Every constructor validates its input and returns [`Error::InvalidInput`] naming the field. Then
@@ -67,6 +69,7 @@
 //! `crate::springs::baraff_witkin` (see `docs/cloth.md`).
 
 use crate::springs::spring::{Definiteness, Spring, SpringJacobian};
+pub use crate::springs::taut::TautClothParams;
 use crate::{Error, Vec3};
 use nalgebra::{DMatrix, Matrix3};
 use stepwise_ode::Problem;
