@@ -801,8 +801,8 @@ impl SpringSystem {
         }
     }
 
-    /// Position and velocity of a spring end at time t.
-    #[inline]
+    /// Position and velocity of a spring end at time t (always inlined: the force loop's hot path).
+    #[inline(always)]
     fn end_state(&self, e: End, t: f64, x: &[f64], v: &[f64]) -> (Vec3, Vec3) {
         match e {
             End::Free(f) => (
@@ -828,7 +828,13 @@ impl SpringSystem {
         for (s, ends) in self.springs.iter().zip(&self.ends) {
             let (xi, vi) = self.end_state(ends[0], t, x, v);
             let (xj, vj) = self.end_state(ends[1], t, x, v);
-            let fi = s.force(xi, xj, vi, vj);
+            // An undamped spring skips the dashpot term (0·(wᵀu) = ±0 adds nothing for finite velocities,
+            // so the forces are the same bit for bit), the common case of stiff cloth and chains.
+            let fi = if s.damping == 0.0 {
+                s.elastic_force(xi, xj)
+            } else {
+                s.force(xi, xj, vi, vj)
+            };
             if let End::Free(a) = ends[0] {
                 for c in 0..3 {
                     f[3 * a + c] += fi[c];

@@ -55,6 +55,7 @@ pub enum Definiteness {
 
 /// The unit direction from i to j and the length; a zero-length spring gets the deterministic direction +y
 /// (the particle crate's convention for degenerate normals).
+#[inline(always)]
 fn direction(d: Vec3) -> (Vec3, f64) {
     let l = d.norm();
     if l > 0.0 {
@@ -75,10 +76,21 @@ pub struct SpringJacobian {
 }
 
 impl Spring {
-    /// The force on particle i (the force on j is its negative).
+    /// The force on particle i (the force on j is its negative). Always inlined: it is the inner loop of
+    /// every spring system's force evaluation.
+    #[inline(always)]
     pub fn force(&self, xi: Vec3, xj: Vec3, vi: Vec3, vj: Vec3) -> Vec3 {
         let (u, l) = direction(xj - xi);
         (self.stiffness * (l - self.rest_length) + self.damping * (vj - vi).dot(&u)) * u
+    }
+
+    /// The elastic part k (l − L) u of [`force`](Self::force): the whole force of an undamped spring, equal
+    /// to `force` bit for bit when `damping == 0` and the velocities are finite (the dashpot term is then
+    /// ±0), without reading them.
+    #[inline(always)]
+    pub fn elastic_force(&self, xi: Vec3, xj: Vec3) -> Vec3 {
+        let (u, l) = direction(xj - xi);
+        (self.stiffness * (l - self.rest_length)) * u
     }
 
     /// The elastic energy k (l − L)²/2.
@@ -212,6 +224,27 @@ mod tests {
         let a = S.jacobian(xi, xj, vi, vj, Definiteness::Exact).dx;
         let b = S.jacobian(xi, xj, vi, vj, Definiteness::ClampCompressed).dx;
         assert!((a - b).abs().max() < 1e-12);
+    }
+
+    #[test]
+    fn elastic_force_is_the_undamped_force_bit_for_bit() {
+        let undamped = Spring { damping: 0.0, ..S };
+        let (vi, vj) = (Vec3::new(0.3, 0.1, -0.4), Vec3::new(-0.5, 0.9, 0.2));
+        for xj in [
+            Vec3::new(1.9, 0.7, -0.4),
+            Vec3::new(0.6, 0.1, 0.2),
+            Vec3::zeros(),
+        ] {
+            let (a, b) = (
+                undamped.elastic_force(Vec3::zeros(), xj),
+                undamped.force(Vec3::zeros(), xj, vi, vj),
+            );
+            assert!(
+                a.iter()
+                    .zip(b.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+            );
+        }
     }
 
     #[test]
