@@ -11,6 +11,8 @@
 //!   (diagonals) and bending (every second neighbour) springs, each family with its own [`SpringKind`]
 //!   stiffness and damping (stiffness 0 leaves the family out), pinned corners ([`Corner`]) and/or a whole
 //!   [`Edge`].
+//! - [`SpringSystem::taut_cloth`] from [`TautClothParams`]: a flat grid pinned on its whole boundary, its
+//!   structural and shear springs pre-stretched (out-of-plane stiffness at rest; for stability analysis).
 //! - [`SpringSystem::new`] from any particles, [`Spring`]s and [`Pin`]s.
 //!
 //! Every constructor validates its input and returns [`Error::InvalidInput`] naming the field. Then
@@ -67,6 +69,7 @@
 //! `crate::springs::baraff_witkin` (see `docs/cloth.md`).
 
 use crate::springs::spring::{Definiteness, Spring, SpringJacobian};
+pub use crate::springs::taut::TautClothParams;
 use crate::{Error, Vec3};
 use nalgebra::{DMatrix, Matrix3};
 use stepwise_ode::Problem;
@@ -798,8 +801,8 @@ impl SpringSystem {
         }
     }
 
-    /// Position and velocity of a spring end at time t.
-    #[inline]
+    /// Position and velocity of a spring end at time t (always inlined: the force loop's hot path).
+    #[inline(always)]
     fn end_state(&self, e: End, t: f64, x: &[f64], v: &[f64]) -> (Vec3, Vec3) {
         match e {
             End::Free(f) => (
@@ -825,7 +828,13 @@ impl SpringSystem {
         for (s, ends) in self.springs.iter().zip(&self.ends) {
             let (xi, vi) = self.end_state(ends[0], t, x, v);
             let (xj, vj) = self.end_state(ends[1], t, x, v);
-            let fi = s.force(xi, xj, vi, vj);
+            // An undamped spring skips the dashpot term (0·(wᵀu) = ±0 adds nothing for finite velocities,
+            // so the forces are the same bit for bit), the common case of stiff cloth and chains.
+            let fi = if s.damping == 0.0 {
+                s.elastic_force(xi, xj)
+            } else {
+                s.force(xi, xj, vi, vj)
+            };
             if let End::Free(a) = ends[0] {
                 for c in 0..3 {
                     f[3 * a + c] += fi[c];
