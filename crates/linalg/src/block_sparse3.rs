@@ -11,7 +11,7 @@
 /// for the sparse factorizations.
 ///
 /// ```
-/// use stepwise_ode::linalg::BlockSparse3;
+/// use stepwise_linalg::BlockSparse3;
 /// // Two particles joined by one spring: blocks (0,0), (0,1), (1,0), (1,1).
 /// let mut a = BlockSparse3::new(2, &[(0, 1)])?;
 /// let s = a.slot(0, 1).unwrap();
@@ -23,7 +23,7 @@
 /// let mut y = [0.0; 6];
 /// a.mul_vec_into(&[1.0, 0.0, 0.0, 1.0, 0.0, 0.0], &mut y);
 /// assert_eq!(y, [1.0, 0.0, 0.0, 2.0, 0.0, 0.0]); // the (1, 0) block is still zero
-/// # Ok::<(), stepwise_ode::Error>(())
+/// # Ok::<(), stepwise_linalg::InvalidInput>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlockSparse3 {
@@ -39,7 +39,7 @@ impl BlockSparse3 {
     /// zero. `InvalidInput` if an index is ≥ `nb`. Allocates.
     pub fn new(nb: usize, pairs: &[(usize, usize)]) -> crate::Result<Self> {
         if let Some(&(i, j)) = pairs.iter().find(|&&(i, j)| i >= nb || j >= nb) {
-            return Err(crate::Error::invalid(format!(
+            return Err(crate::InvalidInput::new(format!(
                 "block pattern pair ({i}, {j}) is outside the {nb}×{nb} block matrix"
             )));
         }
@@ -71,37 +71,44 @@ impl BlockSparse3 {
     }
 
     /// Number of block rows (the scalar dimension is 3·nb).
+    #[inline]
     pub fn block_dim(&self) -> usize {
         self.nb
     }
 
     /// Number of stored blocks.
+    #[inline]
     pub fn nnz_blocks(&self) -> usize {
         self.blocks.len()
     }
 
     /// The slot of block (i, j), if it is in the pattern (binary search in row i).
+    #[inline]
     pub fn slot(&self, i: usize, j: usize) -> Option<usize> {
         let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
         self.col_idx[a..b].binary_search(&j).ok().map(|k| a + k)
     }
 
     /// The slot of diagonal block (i, i).
+    #[inline]
     pub fn diag_slot(&self, i: usize) -> usize {
         self.diag[i]
     }
 
     /// The blocks, row-major 3×3 each (`b[3 r + c]`), in slot order.
+    #[inline]
     pub fn blocks(&self) -> &[[f64; 9]] {
         &self.blocks
     }
 
     /// Mutable blocks, for assembly by slot.
+    #[inline]
     pub fn blocks_mut(&mut self) -> &mut [[f64; 9]] {
         &mut self.blocks
     }
 
     /// Sets every block to zero (the pattern stays).
+    #[inline]
     pub fn clear(&mut self) {
         self.blocks.fill([0.0; 9]);
     }
@@ -130,7 +137,7 @@ impl BlockSparse3 {
     /// (row ≥ column) when `lower` — and, for each of its entries in CSC order, the index into the
     /// flattened blocks (`slot * 9 + 3 r + c`) that [`gather_into`](BlockSparse3::gather_into) reads.
     /// Allocates.
-    pub fn scalar_pattern(&self, lower: bool) -> (crate::sparsity::Pattern, Vec<usize>) {
+    pub fn scalar_pattern(&self, lower: bool) -> (crate::Pattern, Vec<usize>) {
         let n = 3 * self.nb;
         let mut entries = Vec::with_capacity(9 * self.blocks.len());
         for i in 0..self.nb {
@@ -146,7 +153,7 @@ impl BlockSparse3 {
                 }
             }
         }
-        let pat = crate::sparsity::Pattern::from_entries(n, &entries)
+        let pat = crate::Pattern::from_entries(n, &entries)
             .expect("indices are below 3·nb by construction");
         let mut map = Vec::with_capacity(pat.nnz());
         for col in 0..n {

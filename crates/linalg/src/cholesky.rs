@@ -15,14 +15,14 @@ use super::NotPositiveDefinite;
 /// [`factor_in_place`](SparseCholesky::factor_in_place) and [`solve_in_place`](SparseCholesky::solve_in_place)
 /// never allocate. Half the flops and memory of [`SparseLu`](super::SparseLu) and no pivoting, but only for SPD matrices.
 pub struct SparseCholesky {
-    pattern: crate::sparsity::Pattern,
+    pattern: crate::Pattern,
     values: Vec<f64>,
     symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     /// The lower triangle of P A Pᵀ (P the AMD ordering) that faer factors, with no ordering of its own,
     /// so that faer does not re-permute A on every factorization; `scatter[k]` is where `values[k]` goes
     /// in it, `perm[i]` the row of A that is row i of P A Pᵀ.
-    permuted: crate::sparsity::Pattern,
+    permuted: crate::Pattern,
     scatter: Vec<usize>,
     perm: Vec<usize>,
     permuted_values: Vec<f64>,
@@ -44,7 +44,7 @@ struct SingleFactor {
 /// LLᵀ of `values` (lower triangle on `pattern`) into `l_values`, in T = f64 or f32.
 fn llt_numeric<T: faer::traits::RealField>(
     symbolic: &faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
-    pattern: &crate::sparsity::Pattern,
+    pattern: &crate::Pattern,
     values: &[T],
     l_values: &mut [T],
     scratch: &mut MemBuffer,
@@ -101,7 +101,7 @@ impl std::fmt::Debug for SparseCholesky {
 impl SparseCholesky {
     /// The symbolic factorization of the lower triangle of `pattern` (which must contain the diagonal)
     /// and storage for its values and factor. Allocates.
-    pub fn new(pattern: &crate::sparsity::Pattern) -> crate::Result<Self> {
+    pub fn new(pattern: &crate::Pattern) -> crate::Result<Self> {
         use faer::sparse::SymbolicSparseColMatRef;
         use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
         let n = pattern.n();
@@ -110,17 +110,17 @@ impl SparseCholesky {
             entries.extend(pattern.col(j).iter().filter(|&&i| i >= j).map(|&i| (i, j)));
         }
         if let Some(j) = (0..n).find(|&j| !pattern.col(j).contains(&j)) {
-            return Err(crate::Error::invalid(format!(
+            return Err(crate::InvalidInput::new(format!(
                 "sparse Cholesky: the pattern has no diagonal entry in column {j}"
             )));
         }
-        let lower = crate::sparsity::Pattern::from_entries(n, &entries)?;
+        let lower = crate::Pattern::from_entries(n, &entries)?;
         let sym =
             SymbolicSparseColMatRef::new_checked(n, n, lower.col_ptr(), None, lower.row_idx());
         // AMD: on the 64×64 cloth a geometric nested dissection (straight two-row separators, tried)
         // needed 1.7× the flops of AMD's ordering (3.6e8 against 2.2e8 multiply-adds).
         let failed = |e: faer::sparse::FaerError| {
-            crate::Error::invalid(format!(
+            crate::InvalidInput::new(format!(
                 "sparse Cholesky: symbolic analysis of the {n}×{n} pattern failed: {e:?}"
             ))
         };
@@ -148,7 +148,7 @@ impl SparseCholesky {
                 (a.max(b), a.min(b))
             })
             .collect();
-        let permuted = crate::sparsity::Pattern::from_entries(n, &moved)?;
+        let permuted = crate::Pattern::from_entries(n, &moved)?;
         let scatter = (0..n)
             .flat_map(|j| lower.col(j).iter().map(move |&i| (i, j)))
             .map(|(i, j)| {
@@ -161,7 +161,7 @@ impl SparseCholesky {
         // faer reads a pattern given in its own order as the upper triangle; the numeric factorization
         // then takes the lower one (the supernodal kernel's side, so it does not transpose either).
         let upper_entries: Vec<(usize, usize)> = moved.iter().map(|&(r, c)| (c, r)).collect();
-        let upper = crate::sparsity::Pattern::from_entries(n, &upper_entries)?;
+        let upper = crate::Pattern::from_entries(n, &upper_entries)?;
         let psym =
             SymbolicSparseColMatRef::new_checked(n, n, upper.col_ptr(), None, upper.row_idx());
         let symbolic = factorize_symbolic_cholesky(
@@ -212,21 +212,25 @@ impl SparseCholesky {
     }
 
     /// `true` if factor and solve are in single precision ([`single_precision`](SparseCholesky::single_precision)).
+    #[inline]
     pub fn is_single_precision(&self) -> bool {
         self.single.is_some()
     }
 
     /// Dimension n.
+    #[inline]
     pub fn dim(&self) -> usize {
         self.pattern.n()
     }
 
     /// The lower-triangle pattern whose values [`values_mut`](SparseCholesky::values_mut) holds.
-    pub fn pattern(&self) -> &crate::sparsity::Pattern {
+    #[inline]
+    pub fn pattern(&self) -> &crate::Pattern {
         &self.pattern
     }
 
     /// Number of stored entries of the factor L (the fill).
+    #[inline]
     pub fn factor_nnz(&self) -> usize {
         self.symbolic.len_val()
     }
@@ -257,6 +261,7 @@ impl SparseCholesky {
 
     /// The lower-triangle values in [`pattern`](SparseCholesky::pattern)'s CSC order; writing them
     /// invalidates the factorization.
+    #[inline]
     pub fn values_mut(&mut self) -> &mut [f64] {
         self.factored = false;
         &mut self.values

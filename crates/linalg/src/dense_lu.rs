@@ -81,11 +81,13 @@ impl DenseLu {
     }
 
     /// Dimension n.
+    #[inline]
     pub fn dim(&self) -> usize {
         self.n
     }
 
     /// The matrix to factor, column-major (`a[i + j * n]`). Writing to it invalidates the factorization.
+    #[inline]
     pub fn matrix_mut(&mut self) -> &mut [f64] {
         self.factored = false;
         &mut self.a
@@ -93,12 +95,14 @@ impl DenseLu {
 
     /// `true` after a successful [`factor_in_place`](DenseLu::factor_in_place) that no write has
     /// invalidated.
+    #[inline]
     pub fn is_factored(&self) -> bool {
         self.factored
     }
 
     /// Factors the stored matrix in place. Never allocates. On [`Singular`] the factorization is unusable
     /// until the matrix is written and factored again.
+    #[inline]
     pub fn factor_in_place(&mut self) -> Result<(), Singular> {
         let n = self.n;
         // The threshold is relative to the matrix's own scale, read before the factors overwrite it.
@@ -133,6 +137,7 @@ impl DenseLu {
     /// # Panics
     /// If the matrix is not factored or `b` does not have n entries (both are programming errors inside a
     /// solver, not user input).
+    #[inline]
     pub fn solve_in_place(&mut self, b: &mut [f64]) {
         assert!(
             self.factored,

@@ -1,4 +1,47 @@
-//! Why a factorization failed: [`Singular`] (the LU factorizations) and [`NotPositiveDefinite`] (Cholesky).
+//! Why a constructor refused its input ([`InvalidInput`]) and why a factorization failed: [`Singular`] (the
+//! LU factorizations) and [`NotPositiveDefinite`] (Cholesky).
+
+/// The caller passed something the linear algebra cannot take: an index outside the matrix, a pattern
+/// without its diagonal where one is needed, a pattern the symbolic analysis rejects.
+///
+/// Displayed as `invalid input: {what}`, as `stepwise_ode::Error::InvalidInput` is, which it converts into
+/// (naming its `pattern` parameter when [`in_pattern`](InvalidInput::in_pattern)).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InvalidInput {
+    /// What is wrong, in words a student understands.
+    pub what: String,
+    /// `true` when the invalid value is a sparsity pattern's own entries ([`Pattern::from_entries`]), so
+    /// that a caller can name the argument that holds the pattern.
+    ///
+    /// [`Pattern::from_entries`]: crate::Pattern::from_entries
+    pub in_pattern: bool,
+}
+
+impl InvalidInput {
+    /// Invalid input described by `what`, not about a pattern's entries.
+    pub fn new(what: impl Into<String>) -> Self {
+        Self {
+            what: what.into(),
+            in_pattern: false,
+        }
+    }
+
+    /// Invalid entries of a sparsity pattern, described by `what`.
+    pub fn pattern(what: impl Into<String>) -> Self {
+        Self {
+            what: what.into(),
+            in_pattern: true,
+        }
+    }
+}
+
+impl std::fmt::Display for InvalidInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "invalid input: {}", self.what)
+    }
+}
+
+impl std::error::Error for InvalidInput {}
 
 /// The matrix was singular to working precision: a pivot of U was zero, non-finite, or below
 /// n·ε·max|aᵢⱼ| (so a solve would amplify rounding by more than 1/(nε)).

@@ -16,7 +16,7 @@ pub struct SparseShiftedLu {
 
 impl SparseShiftedLu {
     /// The symbolic factorization of I − γhJ for J on `pattern`. Allocates.
-    pub fn new(pattern: &crate::sparsity::Pattern) -> crate::Result<Self> {
+    pub fn new(pattern: &crate::Pattern) -> crate::Result<Self> {
         let full = pattern.with_diagonal();
         let index = |i: usize, j: usize| full.index(i, j).expect("J's pattern is inside I + J's");
         let map = (0..pattern.n())
@@ -33,6 +33,7 @@ impl SparseShiftedLu {
 
     /// Writes I − gh·J (`jvals`: J's values in its pattern's order) and factors it. Allocates nothing
     /// once faer's storage has grown to the pattern's fill.
+    #[inline]
     pub fn factor(&mut self, gh: f64, jvals: &[f64]) -> Result<(), Singular> {
         assert_eq!(
             jvals.len(),
@@ -51,6 +52,7 @@ impl SparseShiftedLu {
     }
 
     /// Overwrites `b` with (I − γhJ)⁻¹b, as [`SparseLu::solve_in_place`].
+    #[inline]
     pub fn solve_in_place(&mut self, b: &mut [f64]) -> Result<(), Singular> {
         self.lu.solve_in_place(b)
     }

@@ -6,13 +6,13 @@ use faer::{MatMut, Par};
 use super::Singular;
 
 /// A sparse n×n LU factorization with partial pivoting (faer's supernodal or simplicial LU, chosen by
-/// faer from the fill), on a fixed [`Pattern`](crate::sparsity::Pattern).
+/// faer from the fill), on a fixed [`Pattern`](crate::Pattern).
 ///
 /// The symbolic analysis (fill-reducing column ordering, elimination structure) is done once in `new`;
 /// every [`factor_in_place`](SparseLu::factor_in_place) after writing new values through
 /// [`values_mut`](SparseLu::values_mut) reuses it, which is what an implicit solver refactoring I − γhJ
 /// with the same sparsity needs. The pattern must contain the diagonal (see
-/// [`Pattern::with_diagonal`](crate::sparsity::Pattern::with_diagonal)).
+/// [`Pattern::with_diagonal`](crate::Pattern::with_diagonal)).
 pub struct SparseLu {
     n: usize,
     col_ptr: Vec<usize>,
@@ -36,14 +36,14 @@ impl std::fmt::Debug for SparseLu {
 
 impl SparseLu {
     /// The symbolic factorization of `pattern` and storage for its values (all zero). Allocates.
-    pub fn new(pattern: &crate::sparsity::Pattern) -> crate::Result<Self> {
+    pub fn new(pattern: &crate::Pattern) -> crate::Result<Self> {
         use faer::sparse::SymbolicSparseColMatRef;
         use faer::sparse::linalg::lu::{NumericLu, factorize_symbolic_lu};
         let n = pattern.n();
         let sym =
             SymbolicSparseColMatRef::new_checked(n, n, pattern.col_ptr(), None, pattern.row_idx());
         let symbolic = factorize_symbolic_lu(sym, Default::default()).map_err(|e| {
-            crate::Error::invalid(format!(
+            crate::InvalidInput::new(format!(
                 "sparse LU: symbolic analysis of the {n}×{n} pattern failed: {e:?}"
             ))
         })?;
@@ -64,11 +64,13 @@ impl SparseLu {
     }
 
     /// Dimension n.
+    #[inline]
     pub fn dim(&self) -> usize {
         self.n
     }
 
     /// The values in the pattern's column-major (CSC) order; writing them invalidates the factorization.
+    #[inline]
     pub fn values_mut(&mut self) -> &mut [f64] {
         self.factored = false;
         &mut self.values
@@ -112,6 +114,7 @@ impl SparseLu {
     /// Overwrites `b` with A⁻¹b. A result that is not finite (a numerically zero pivot that partial
     /// pivoting could not avoid) is [`Singular`]. Panics if called before a successful factorization or
     /// with a `b` of the wrong length (both are programming errors of the caller).
+    #[inline]
     pub fn solve_in_place(&mut self, b: &mut [f64]) -> Result<(), Singular> {
         use faer::sparse::linalg::lu::LuRef;
         assert!(

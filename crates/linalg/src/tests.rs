@@ -42,7 +42,7 @@ fn refactoring_reuses_storage() {
 
 #[test]
 fn sparse_lu_matches_dense_and_reuses_its_symbolic_analysis() {
-    use crate::sparsity::Pattern;
+    use crate::Pattern;
     // A tridiagonal matrix plus a far corner entry (so the ordering has something to do).
     let n = 30;
     let mut entries = vec![(n - 1, 0), (0, n - 1)];
@@ -91,7 +91,7 @@ fn sparse_lu_matches_dense_and_reuses_its_symbolic_analysis() {
 
 #[test]
 fn structurally_singular_sparse_matrix_is_an_error() {
-    use crate::sparsity::Pattern;
+    use crate::Pattern;
     // Column 1 is empty: no pivot can be found for it.
     let pat = Pattern::from_entries(3, &[(0, 0), (2, 2), (1, 0)]).unwrap();
     let mut sp = SparseLu::new(&pat).unwrap();

@@ -224,5 +224,17 @@ impl Error {
     }
 }
 
+/// The linear algebra's invalid input, as [`Error::InvalidInput`] with the same message; a pattern's
+/// invalid entries name [`Param::Pattern`].
+impl From<stepwise_linalg::InvalidInput> for Error {
+    fn from(e: stepwise_linalg::InvalidInput) -> Self {
+        let param = e.in_pattern.then_some(Param::Pattern);
+        Error::InvalidInput {
+            param,
+            what: e.what,
+        }
+    }
+}
+
 /// Result alias used throughout the crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -38,10 +38,8 @@ pub mod error;
 pub mod integrate;
 pub mod jacobian;
 pub mod kernel;
-pub mod linalg;
 pub mod method;
 pub mod order_conditions;
-pub mod pattern;
 pub mod problem;
 pub mod scalar;
 pub mod schemes;
@@ -53,6 +51,16 @@ pub mod tableau;
 pub mod tableau_embedded;
 pub mod tableau_rosenbrock;
 pub mod zoo;
+
+/// The linear algebra of the implicit solvers (dense and sparse LU, sparse Cholesky, 3×3-block sparse
+/// matrices, conjugate gradients): the [`stepwise_linalg`] crate, re-exported at its path from before it
+/// became a crate.
+pub use stepwise_linalg as linalg;
+
+/// The sparsity pattern's old path (it lives in [`stepwise_linalg`]; [`sparsity`] re-exports it too).
+pub mod pattern {
+    pub use stepwise_linalg::Pattern;
+}
 
 /// Step-size control's old path (now [`control`]), kept for existing callers.
 pub mod controller {

@@ -32,7 +32,7 @@ pub trait Problem {
         &self,
         _t: f64,
         _y: &[f64],
-        _pattern: &crate::pattern::Pattern,
+        _pattern: &stepwise_linalg::Pattern,
         _values: &mut [f64],
     ) -> bool {
         false

@@ -11,22 +11,26 @@
 //! Patterns are compressed sparse columns (CSC) with sorted row indices; values of a sparse Jacobian are
 //! stored in the same order.
 
-pub use crate::pattern::Pattern;
+pub use stepwise_linalg::Pattern;
+
 use crate::scalar::Dual;
 use crate::{Error, Problem, Result, Stats};
 
-impl Pattern {
+/// Sparsity detection on [`Pattern`], a trait because the pattern lives in `stepwise-linalg`, which knows
+/// no problems: with it in scope, `Pattern::detect(&problem, t, &y, samples)` reads as before.
+pub trait Detect: Sized {
+    /// Detects the pattern of ∂f/∂y by evaluating the Jacobian at `samples` states near `y` (see the
+    /// implementation on [`Pattern`]).
+    fn detect<P: Problem + ?Sized>(problem: &P, t: f64, y: &[f64], samples: usize) -> Result<Self>;
+}
+
+impl Detect for Pattern {
     /// Detects the pattern of ∂f/∂y by evaluating the Jacobian at `samples` states near `y` (deterministic
     /// pseudo-random perturbations of relative size 1e-2), and taking the union of non-zero entries:
     /// exactly with dual numbers when the problem has a scalar-generic right-hand side (n dual evaluations
     /// per sample), otherwise by finite differences (an entry is kept when f changes at all). An entry
     /// that vanishes at every sampled state by coincidence is missed; declare the pattern when in doubt.
-    pub fn detect<P: Problem + ?Sized>(
-        problem: &P,
-        t: f64,
-        y: &[f64],
-        samples: usize,
-    ) -> Result<Self> {
+    fn detect<P: Problem + ?Sized>(problem: &P, t: f64, y: &[f64], samples: usize) -> Result<Self> {
         crate::problem::check_dim(problem, y, "the state given to sparsity detection")?;
         let n = y.len();
         let mut seen = vec![false; n * n];
@@ -77,7 +81,7 @@ impl Pattern {
             .flat_map(|j| (0..n).map(move |i| (i, j)))
             .filter(|&(i, j)| seen[i + j * n])
             .collect();
-        Self::from_entries(n, &entries)
+        Ok(Self::from_entries(n, &entries)?)
     }
 }
 
@@ -93,7 +97,7 @@ pub struct Coloring {
 /// Greedy colouring of the column intersection graph, columns visited by decreasing number of neighbours
 /// (Welsh–Powell), each given the smallest colour none of its neighbours has.
 pub fn color_columns(p: &Pattern) -> Coloring {
-    let n = p.n;
+    let n = p.n();
     // Rows → columns (the transpose), to find the columns that share a row with column j.
     let mut rows: Vec<Vec<usize>> = vec![Vec::new(); n];
     for j in 0..n {
@@ -149,7 +153,7 @@ impl ColoredFd {
             .with_param(crate::Param::Implicit));
         }
         let coloring = color_columns(&pattern);
-        let n = pattern.n;
+        let n = pattern.n();
         let mut group_ptr = vec![0; coloring.count + 1];
         for &c in &coloring.color {
             group_ptr[c + 1] += 1;
@@ -196,7 +200,7 @@ impl ColoredFd {
         values: &mut [f64],
         stats: &mut Stats,
     ) -> Result<()> {
-        let n = self.pattern.n;
+        let n = self.pattern.n();
         if y.len() != n || f0.len() != n || values.len() != self.pattern.nnz() {
             return Err(Error::invalid(format!(
                 "compressed Jacobian: expected y and f0 of length {n} and values of length {}, got {}, {}, {}",
@@ -207,6 +211,8 @@ impl ColoredFd {
             )));
         }
         let eps_sqrt = f64::EPSILON.sqrt();
+        // The pattern's arrays, read once: the loop indexes them exactly as it indexed the fields.
+        let (col_ptr, row_idx) = (self.pattern.col_ptr(), self.pattern.row_idx());
         for c in 0..self.coloring.count {
             let cols = &self.groups[self.group_ptr[c]..self.group_ptr[c + 1]];
             self.y_pert.copy_from_slice(y);
@@ -220,9 +226,9 @@ impl ColoredFd {
             // Evaluations for Jacobians are counted apart from the solver's own (as `jacobian.rs` does).
             stats.jac_rhs_evals += 1;
             for &j in cols {
-                let (lo, hi) = (self.pattern.col_ptr[j], self.pattern.col_ptr[j + 1]);
+                let (lo, hi) = (col_ptr[j], col_ptr[j + 1]);
                 for k in lo..hi {
-                    let i = self.pattern.row_idx[k];
+                    let i = row_idx[k];
                     values[k] = (self.f1[i] - f0[i]) / self.delta[j];
                 }
             }

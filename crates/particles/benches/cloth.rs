@@ -8,7 +8,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use stepwise_ode::linalg::SparseCholesky;
+use stepwise_linalg::SparseCholesky;
 use stepwise_particles::Vec3;
 use stepwise_particles::baraff_witkin::{BaraffWitkin, BwOptions, LinearSolver};
 use stepwise_particles::cloth::{ClothParams, SpringSystem};

@@ -54,6 +54,14 @@ pub enum Error {
     Ode(#[from] stepwise_ode::Error),
 }
 
+/// The linear algebra's invalid input (a block pattern outside its matrix, …), as the ODE crate reports
+/// it ([`Error::Ode`]), so its message is the one it was when the linear algebra was part of that crate.
+impl From<stepwise_linalg::InvalidInput> for Error {
+    fn from(e: stepwise_linalg::InvalidInput) -> Self {
+        Error::Ode(e.into())
+    }
+}
+
 impl Error {
     /// Shorthand for [`Error::InvalidInput`].
     pub fn invalid(field: impl Into<String>, what: impl Into<String>) -> Self {

@@ -10,8 +10,14 @@
 //! - `kernel/` and `control/` (shared arithmetic and step-size control) never refer to `schemes`, `method`,
 //!   `solver`, `integrate`, `driver*` or `events`;
 //! - only `schemes/` matches on `Scheme::` variants (a match arm or another pattern);
-//! - only `linalg/` names `faer`;
 //! - no file above 800 lines without a `// Long file: <reason>` line at its top.
+//!
+//! Two rules read the whole workspace (every `.rs` file and `Cargo.toml` outside `target/` and hidden
+//! directories, test code included):
+//!
+//! - only `crates/linalg` (`stepwise-linalg`) names `faer`, in code and as a dependency;
+//! - `crates/linalg` depends on nothing in the workspace (no `stepwise-*` dependency, no `stepwise_*`
+//!   path), so no import circle can run through it.
 //!
 //! Comments, doc comments and string literals are skipped, and so is code in `#[cfg(test)]` modules (the
 //! layering is the library's; a unit test may drive its module through a higher layer). Dependency-free:
@@ -272,7 +278,6 @@ struct Hit {
 struct Scan {
     refs: Vec<Ref>,
     scheme_patterns: Vec<Hit>,
-    faer: Vec<Hit>,
     /// Child modules declared with `mod x;` under `#[cfg(test)]`.
     test_children: Vec<String>,
 }
@@ -520,14 +525,6 @@ fn scan(file: &SourceFile) -> Scan {
             i += 1;
             continue;
         }
-        // faer, anywhere in code.
-        if t.is_ident("faer") {
-            scan.faer.push(Hit {
-                file: file.rel.clone(),
-                line: t.line,
-                what: "faer".into(),
-            });
-        }
         // Scheme::Variant in a pattern position.
         if t.is_ident("Scheme")
             && toks.get(i + 1).is_some_and(|t| t.is("::"))
@@ -725,6 +722,9 @@ impl Crate {
 /// One broken rule at one place.
 #[derive(Debug, Clone, PartialEq)]
 struct Violation {
+    /// The directory `file` is relative to, from the workspace root ([`ODE`], or `""` for the rules on
+    /// the whole workspace).
+    root: &'static str,
     file: String,
     line: usize,
     message: String,
@@ -734,8 +734,8 @@ impl fmt::Display for Violation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "crates/ode/src/{}:{}: {}",
-            self.file, self.line, self.message
+            "{}{}:{}: {}",
+            self.root, self.file, self.line, self.message
         )
     }
 }
@@ -844,6 +844,7 @@ fn cycles(g: &BTreeMap<String, BTreeMap<String, Edge>>) -> Vec<Vec<Violation>> {
             .map(|w| {
                 let e = &g[w[0]][w[1]];
                 Violation {
+                    root: ODE,
                     file: e.file.clone(),
                     line: e.line,
                     message: format!(
@@ -871,6 +872,7 @@ fn forbidden(
         .into_iter()
         .filter(|(f, t, _)| from.contains(&f.as_str()) && to(t))
         .map(|(f, t, r)| Violation {
+            root: ODE,
             file: r.file.clone(),
             line: r.line,
             message: format!("{f}/ refers to {t} via {} (rule: {rule})", r.to.join("::")),
@@ -919,6 +921,7 @@ fn scheme_matches_outside_schemes(k: &Crate) -> Vec<Violation> {
         })
         .flat_map(|(_, s)| s.scheme_patterns.iter())
         .map(|h| Violation {
+            root: ODE,
             file: h.file.clone(),
             line: h.line,
             message: format!(
@@ -929,17 +932,96 @@ fn scheme_matches_outside_schemes(k: &Crate) -> Vec<Violation> {
         .collect()
 }
 
-fn faer_outside_linalg(k: &Crate) -> Vec<Violation> {
-    k.files
+/// The lines of a `Cargo.toml` that declare a dependency whose key or table (or `package`) is `name`:
+/// `name = …`, `name.workspace = true`, `[dependencies.name]`, `alias = { package = "name", … }`.
+fn manifest_deps_named(text: &str, name: &dyn Fn(&str) -> bool) -> Vec<usize> {
+    let unquote = |s: &str| s.trim().trim_matches('"').trim_matches('\'').to_string();
+    let mut out = Vec::new();
+    for (k, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.starts_with('#') || line.is_empty() {
+            continue;
+        }
+        let hit = if let Some(header) = line.strip_prefix('[') {
+            let header = header
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or_default();
+            header.split('.').any(|seg| name(&unquote(seg)))
+        } else if let Some((key, value)) = line.split_once('=') {
+            let package = value
+                .split_once("package")
+                .and_then(|(_, rest)| rest.trim_start().strip_prefix('='))
+                .and_then(|rest| rest.split([',', '}']).next())
+                .is_some_and(|p| name(&unquote(p)));
+            name(&unquote(key.split('.').next().unwrap_or_default())) || package
+        } else {
+            false
+        };
+        if hit {
+            out.push(k + 1);
+        }
+    }
+    out
+}
+
+/// Places outside `crates/linalg/` that name faer: the identifier in Rust code (comments and strings are
+/// skipped, test code is not), or a dependency in a `Cargo.toml` (the workspace's own included).
+fn faer_outside_linalg(files: &[SourceFile]) -> Vec<Violation> {
+    let mut out = Vec::new();
+    for f in files
         .iter()
-        .filter(|(f, _)| module_of(&f.rel).first().map(String::as_str) != Some("linalg"))
-        .flat_map(|(_, s)| s.faer.iter())
-        .map(|h| Violation {
-            file: h.file.clone(),
-            line: h.line,
-            message: "names faer outside linalg/ (rule: only linalg/ names faer)".into(),
-        })
-        .collect()
+        .filter(|f| !f.rel.starts_with("crates/linalg/"))
+    {
+        let lines: Vec<usize> = if f.rel.ends_with(".rs") {
+            lex(&f.text)
+                .iter()
+                .filter(|t| t.is_ident("faer"))
+                .map(|t| t.line)
+                .collect()
+        } else {
+            manifest_deps_named(&f.text, &|k| k == "faer")
+        };
+        out.extend(lines.into_iter().map(|line| Violation {
+            root: "",
+            file: f.rel.clone(),
+            line,
+            message:
+                "names faer outside crates/linalg (rule: only crates/linalg names faer)".into(),
+        }));
+    }
+    out
+}
+
+/// Places where `crates/linalg` depends on another package of the workspace: a `stepwise-*` dependency
+/// in its `Cargo.toml`, or a `stepwise_*` path other than its own in its code.
+fn linalg_depends_on_the_workspace(files: &[SourceFile]) -> Vec<Violation> {
+    let mut out = Vec::new();
+    for f in files.iter().filter(|f| f.rel.starts_with("crates/linalg/")) {
+        let hits: Vec<(usize, String)> = if f.rel.ends_with(".rs") {
+            lex(&f.text)
+                .iter()
+                .filter_map(|t| t.ident().map(|id| (t.line, id)))
+                .filter(|(_, id)| id.starts_with("stepwise_") && *id != "stepwise_linalg")
+                .map(|(line, id)| (line, id.to_string()))
+                .collect()
+        } else {
+            manifest_deps_named(&f.text, &|k| k.starts_with("stepwise"))
+                .into_iter()
+                .map(|line| (line, "a stepwise-* dependency".to_string()))
+                .collect()
+        };
+        out.extend(hits.into_iter().map(|(line, what)| Violation {
+            root: "",
+            file: f.rel.clone(),
+            line,
+            message: format!(
+                "crates/linalg names {what} (rule: stepwise-linalg depends on nothing in the workspace)"
+            ),
+        }));
+    }
+    out
 }
 
 /// Files longer than `limit` lines whose first line is not `// Long file: <reason>`.
@@ -954,6 +1036,7 @@ fn long_files(files: &[SourceFile], limit: usize) -> Vec<Violation> {
                 .is_some_and(|l| l.starts_with("// Long file: ") && l.len() > "// Long file: ".len())
         })
         .map(|f| Violation {
+            root: ODE,
             file: f.rel.clone(),
             line: 1,
             message: format!(
@@ -977,8 +1060,43 @@ fn report(rule: &str, v: &[Violation]) {
     );
 }
 
+/// The ODE crate's sources, from the workspace root (the prefix of its violations' paths).
+const ODE: &str = "crates/ode/src/";
+
 fn ode_src() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/ode/src")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(ODE)
+}
+
+/// Every `.rs` file and `Cargo.toml` of the workspace, paths relative to its root with `/`; `target/` and
+/// hidden directories (`.git`, …) are skipped.
+fn workspace_files() -> Vec<SourceFile> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut files = Vec::new();
+    let mut stack = vec![root.clone()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).expect("readable workspace directory") {
+            let path = entry.expect("directory entry").path();
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+            let name = name.unwrap_or_default();
+            if path.is_dir() {
+                if name != "target" && !name.starts_with('.') {
+                    stack.push(path);
+                }
+            } else if name == "Cargo.toml" || name.ends_with(".rs") {
+                let rel = path
+                    .strip_prefix(&root)
+                    .expect("under the workspace root")
+                    .components()
+                    .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                    .collect::<Vec<_>>()
+                    .join("/");
+                let text = std::fs::read_to_string(&path).expect("readable source file");
+                files.push(SourceFile { rel, text });
+            }
+        }
+    }
+    files.sort_by(|a, b| a.rel.cmp(&b.rel));
+    files
 }
 
 fn ode() -> Crate {
@@ -1029,7 +1147,18 @@ fn only_schemes_match_on_scheme_variants() {
 
 #[test]
 fn only_linalg_names_faer() {
-    report("faer outside linalg/", &faer_outside_linalg(&ode()));
+    report(
+        "faer outside crates/linalg",
+        &faer_outside_linalg(&workspace_files()),
+    );
+}
+
+#[test]
+fn linalg_depends_on_nothing_in_the_workspace() {
+    report(
+        "crates/linalg's dependencies",
+        &linalg_depends_on_the_workspace(&workspace_files()),
+    );
 }
 
 #[test]
@@ -1048,7 +1177,7 @@ fn the_scan_sees_the_crate() {
         k.files.len(),
         ode_src()
     );
-    for m in ["schemes", "linalg", "zoo", "problem"] {
+    for m in ["schemes", "sparsity", "zoo", "problem"] {
         assert!(k.top.contains(m), "top-level module {m} not found");
     }
     let g = k.graph();
@@ -1059,6 +1188,23 @@ fn the_scan_sees_the_crate() {
     assert_eq!(
         k.root_items.get("Scheme").map(String::as_str),
         Some("schemes")
+    );
+    // The workspace rules must see every package, the linear algebra and its manifest among them.
+    let ws = workspace_files();
+    for want in [
+        "Cargo.toml",
+        "crates/linalg/Cargo.toml",
+        "crates/linalg/src/dense_lu.rs",
+        "crates/ode/Cargo.toml",
+        "crates/particles/src/lib.rs",
+        "studies/Cargo.toml",
+        "tests/tests/it/architecture.rs",
+    ] {
+        assert!(ws.iter().any(|f| f.rel == want), "{want} not seen");
+    }
+    assert!(
+        ws.iter().all(|f| !f.rel.starts_with("target/")),
+        "target/ is scanned"
     );
 }
 
@@ -1225,14 +1371,81 @@ fn checker_finds_scheme_patterns_but_not_constructions() {
     assert!(v.iter().all(|v| v.file == "a.rs"));
 }
 
+/// A small synthetic workspace with planted faer names and a planted dependency of linalg.
+fn synthetic_workspace() -> Vec<SourceFile> {
+    let f = |rel: &str, text: &str| SourceFile {
+        rel: rel.into(),
+        text: text.into(),
+    };
+    vec![
+        f(
+            "Cargo.toml",
+            "[workspace]\nmembers = [\"crates/linalg\"]\n# faer = \"0.24\" (a comment)\n\
+             [workspace.dependencies]\nfaer = { version = \"0.24\" }\nfaerie = \"1\"\n",
+        ),
+        f(
+            "crates/linalg/Cargo.toml",
+            "[package]\nname = \"stepwise-linalg\"\ndescription = \"names faer\"\n\
+             [dependencies]\nfaer = \"0.24\"\nstepwise-ode.workspace = true\n",
+        ),
+        f(
+            "crates/linalg/src/lib.rs",
+            "//! stepwise_ode::Error in a doc comment\nuse faer::Mat;\nfn f() -> stepwise_ode::Error { todo!() }\n\
+             fn g() { stepwise_linalg::solve(); }\n",
+        ),
+        f(
+            "crates/ode/Cargo.toml",
+            "[dependencies]\nstepwise-linalg.workspace = true\n\
+             [target.'cfg(unix)'.dependencies.faer]\nversion = \"0.24\"\n",
+        ),
+        f(
+            "crates/particles/Cargo.toml",
+            "[dev-dependencies]\nla = { version = \"0.24\", package = \"faer\" }\nfaer.workspace = true\n",
+        ),
+        f(
+            "crates/ode/src/a.rs",
+            "// faer in a comment\nfn s() -> &'static str { \"faer\" }\nfn m() -> faer::Mat<f64> { todo!() }\n\
+             #[cfg(test)]\nmod tests { use faer::Mat; }\nfn faerie() {}\n",
+        ),
+    ]
+}
+
 #[test]
 fn checker_finds_faer_outside_linalg() {
-    let v = faer_outside_linalg(&synthetic());
+    let v = faer_outside_linalg(&synthetic_workspace());
     assert_eq!(
         v.iter()
             .map(|v| (v.file.as_str(), v.line))
             .collect::<Vec<_>>(),
-        [("c.rs", 2)],
+        [
+            ("Cargo.toml", 5),
+            ("crates/ode/Cargo.toml", 3),
+            ("crates/ode/src/a.rs", 3),
+            ("crates/ode/src/a.rs", 5),
+            ("crates/particles/Cargo.toml", 2),
+            ("crates/particles/Cargo.toml", 3),
+        ],
+        "{v:#?}"
+    );
+    assert!(
+        v[0].to_string()
+            .starts_with("Cargo.toml:5: names faer outside crates/linalg"),
+        "{}",
+        v[0]
+    );
+}
+
+#[test]
+fn checker_finds_linalg_depending_on_the_workspace() {
+    let v = linalg_depends_on_the_workspace(&synthetic_workspace());
+    assert_eq!(
+        v.iter()
+            .map(|v| (v.file.as_str(), v.line))
+            .collect::<Vec<_>>(),
+        [
+            ("crates/linalg/Cargo.toml", 6),
+            ("crates/linalg/src/lib.rs", 3)
+        ],
         "{v:#?}"
     );
 }

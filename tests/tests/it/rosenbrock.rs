@@ -317,7 +317,7 @@ mod sparse {
     use proptest::prelude::*;
     use stepwise_ode::Stats;
     use stepwise_ode::jacobian::jacobian;
-    use stepwise_ode::sparsity::{ColoredFd, Pattern};
+    use stepwise_ode::sparsity::{ColoredFd, Detect, Pattern};
     use stepwise_ode::zoo::Brusselator;
 
     const B: Brusselator = Brusselator { n: 40, alpha: 0.02 };

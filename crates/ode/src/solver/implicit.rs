@@ -26,10 +26,10 @@
 
 use super::{check_start, check_step};
 use crate::jacobian::{JacobianEvaluator, JacobianMethod};
-use crate::linalg::{DenseLu, SparseShiftedLu};
 use crate::method::{Method, Stepper};
 use crate::sparsity::{ColoredFd, Pattern};
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
+use stepwise_linalg::{DenseLu, SparseShiftedLu};
 
 /// Options of the implicit solvers. Build with `Default` and adjust fields, then
 /// [`validate`](ImplicitOptions::validate) (the solvers call it too).

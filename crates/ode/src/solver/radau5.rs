@@ -13,11 +13,11 @@ use crate::control::Tolerances;
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
 use crate::kernel::RmsNorm;
-use crate::linalg::DenseLu;
 use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::problem::check_dim;
 use crate::schemes::radau5 as coef;
 use crate::{Error, Problem, Result, Stats};
+use stepwise_linalg::DenseLu;
 
 /// Maximum Newton iterations per attempt (RADAU5's NIT).
 const NIT: u32 = 7;

@@ -19,11 +19,11 @@ use crate::control::{Controller, ControllerParams, Tolerances};
 use crate::dense::DenseOutput;
 use crate::jacobian::JacobianMethod;
 use crate::kernel::RmsNorm;
-use crate::linalg::SparseShiftedLu;
 use crate::method::{Adaptive, Attempt, Method, Stepper};
 use crate::problem::check_dim;
 use crate::sparsity::{ColoredFd, Pattern};
 use crate::{Error, Problem, Result, Stats};
+use stepwise_linalg::SparseShiftedLu;
 
 pub use crate::tableau_rosenbrock::RosenbrockTableau;
 

@@ -44,7 +44,7 @@ use crate::springs::cloth::{End, SpringSystem};
 use crate::springs::spring::Definiteness;
 use crate::{Error, Shape, Vec3};
 use std::time::Instant;
-use stepwise_ode::linalg::{BlockJacobiCg, BlockSparse3, DenseLu, SparseCholesky, SparseLu};
+use stepwise_linalg::{BlockJacobiCg, BlockSparse3, DenseLu, SparseCholesky, SparseLu};
 
 /// How the linear system of a step is solved.
 #[derive(Debug, Clone, Copy, PartialEq)]
