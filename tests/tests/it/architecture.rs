@@ -1420,10 +1420,10 @@ fn checker_finds_faer_outside_linalg() {
         [
             ("Cargo.toml", 5),
             ("crates/ode/Cargo.toml", 3),
-            ("crates/ode/src/a.rs", 3),
-            ("crates/ode/src/a.rs", 5),
             ("crates/particles/Cargo.toml", 2),
             ("crates/particles/Cargo.toml", 3),
+            ("crates/ode/src/a.rs", 3),
+            ("crates/ode/src/a.rs", 5),
         ],
         "{v:#?}"
     );
