@@ -532,7 +532,8 @@ impl ImplicitRk {
     }
 
     /// A solver whose Jacobian has the sparsity `pattern` (declared, e.g. a spring system's, or from
-    /// [`Pattern::detect`]), with default options: see [`sparse_with_options`](Self::sparse_with_options).
+    /// [`Pattern::detect`](crate::sparsity::Detect::detect)), with default options: see
+    /// [`sparse_with_options`](Self::sparse_with_options).
     pub fn new_sparse(tableau: ButcherTableau, pattern: Pattern) -> Result<Self> {
         Self::sparse_with_options(tableau, pattern, ImplicitOptions::default())
     }

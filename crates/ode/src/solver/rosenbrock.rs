@@ -135,9 +135,10 @@ impl Rosenbrock {
         })
     }
 
-    /// A solver whose Jacobian has the sparsity `pattern` (declared, or from [`Pattern::detect`]): J is the
-    /// problem's [`Problem::sparse_jacobian`] when it provides one, else estimated by compressed forward
-    /// differences (as many RHS evaluations as the pattern's columns need colours), and I − γhJ is factored
+    /// A solver whose Jacobian has the sparsity `pattern` (declared, or from
+    /// [`Pattern::detect`](crate::sparsity::Detect::detect)): J is the problem's
+    /// [`Problem::sparse_jacobian`] when it provides one, else estimated by compressed forward differences
+    /// (as many RHS evaluations as the pattern's columns need colours), and I − γhJ is factored
     /// by the sparse LU, its symbolic analysis done once here. faer's
     /// numeric factorization keeps its storage and grows it to the largest fill partial pivoting has
     /// produced, so the first steps may allocate (measured: 32 allocations in the first 100 attempts on the
