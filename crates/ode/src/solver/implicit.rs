@@ -26,10 +26,10 @@
 
 use super::{check_start, check_step};
 use crate::jacobian::{JacobianEvaluator, JacobianMethod};
-use crate::linalg::{DenseLu, SparseShiftedLu};
 use crate::method::{Method, Stepper};
 use crate::sparsity::{ColoredFd, Pattern};
 use crate::{ButcherTableau, Error, Problem, Result, Stats};
+use stepwise_linalg::{DenseLu, SparseShiftedLu};
 
 /// Options of the implicit solvers. Build with `Default` and adjust fields, then
 /// [`validate`](ImplicitOptions::validate) (the solvers call it too).
@@ -532,7 +532,8 @@ impl ImplicitRk {
     }
 
     /// A solver whose Jacobian has the sparsity `pattern` (declared, e.g. a spring system's, or from
-    /// [`Pattern::detect`]), with default options: see [`sparse_with_options`](Self::sparse_with_options).
+    /// [`Pattern::detect`](crate::sparsity::Detect::detect)), with default options: see
+    /// [`sparse_with_options`](Self::sparse_with_options).
     pub fn new_sparse(tableau: ButcherTableau, pattern: Pattern) -> Result<Self> {
         Self::sparse_with_options(tableau, pattern, ImplicitOptions::default())
     }
